@@ -7,6 +7,7 @@
 find_program(POSTURE_NODE node)
 find_program(POSTURE_NPM npm)
 find_program(POSTURE_CHROMIUM NAMES chromium chromium-browser)
+find_program(POSTURE_BLENDER blender)  # optional: the Blender import test (scripts/setup --with-blender)
 set(POSTURE_VIEWER_JS "${CMAKE_CURRENT_BINARY_DIR}/dist/viewer.js")
 
 # Paths the CLI needs at run time (compiled into viewer_page.cpp only).
@@ -17,7 +18,8 @@ set_property(SOURCE ${CMAKE_SOURCE_DIR}/apps/posture/viewer_page.cpp TARGET_DIRE
 # checks when node or the bundle is missing.
 if(TARGET test_apps)
   target_compile_definitions(test_apps PRIVATE POSTURE_VIEWER_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
-    POSTURE_VIEWER_JS="${POSTURE_VIEWER_JS}" POSTURE_NODE="${POSTURE_NODE}")
+    POSTURE_VIEWER_JS="${POSTURE_VIEWER_JS}" POSTURE_NODE="${POSTURE_NODE}"
+    POSTURE_BLENDER="${POSTURE_BLENDER}" POSTURE_TESTS_APPS_DIR="${CMAKE_SOURCE_DIR}/tests/apps")
 endif()
 
 if(NOT POSTURE_NODE OR NOT POSTURE_NPM)

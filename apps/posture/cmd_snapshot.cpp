@@ -1,6 +1,6 @@
 // posture snapshot: PNG pictures of chosen frames of a motion, rendered by the viewer page in
-// headless Chromium (the same page `posture view` writes, opened at #frame=N&ui=0).
-#include <sys/wait.h>
+// headless Chromium (the same page `posture view` writes, opened with &ui=0): one browser session
+// for all frames (chromium_session.hpp), the page's timeline moved from frame to frame.
 #include <unistd.h>
 
 #include <cstdlib>
@@ -13,6 +13,7 @@
 #include "posture/atomic_file.hpp"
 #include "posture/error.hpp"
 #include "posture/trajectory_io.hpp"
+#include "chromium_session.hpp"
 #include "progress.hpp"
 #include "viewer_page.hpp"
 
@@ -55,29 +56,9 @@ std::vector<int> parse_frames(const std::string& spec, int count) {
   return out;
 }
 
-// Runs a program without a shell; returns its exit status (-1 if it could not start).
-int run_quiet(const std::vector<std::string>& argv) {
-  const pid_t pid = fork();
-  if (pid < 0) return -1;
-  if (pid == 0) {
-    std::vector<char*> args;
-    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    if (FILE* null = std::fopen("/dev/null", "w")) {
-      dup2(fileno(null), STDOUT_FILENO);
-      dup2(fileno(null), STDERR_FILENO);
-    }
-    execv(args[0], args.data());
-    _exit(127);
-  }
-  int status = 0;
-  if (waitpid(pid, &status, 0) < 0) return -1;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
 std::function<int()> setup_snapshot(CLI::App& sub) {
   auto args = std::make_shared<SnapshotArgs>();
-  sub.add_option("motion", args->motion, "Trajectory (.json) to picture")->required();
+  sub.add_option("motion", args->motion, "Trajectory to picture: .json, .bvh or .csv (with --figure, default human)")->required();
   sub.add_option("--scene", args->scene, "Scene file or shipped scene name (default: the one the motion names)");
   sub.add_option("--figure", args->figure, "Figure file or shipped name (default: the one the motion names)");
   sub.add_option("--frames", args->frames, "Frames to picture: numbers (negative from the end), first, mid, last")
@@ -91,9 +72,10 @@ std::function<int()> setup_snapshot(CLI::App& sub) {
     if (std::sscanf(args->size.c_str(), "%dx%d", &width, &height) != 2 || width < 16 || height < 16 || width > 8192 ||
         height > 8192)
       throw InputError("", "--size", "'" + args->size + "' is not WIDTHxHEIGHT (e.g. 1280x720)");
-    const Trajectory tr = read_trajectory(args->motion);
+    const cli::Motion motion = cli::read_motion(args->motion, args->figure);
+    const Trajectory& tr = motion.trajectory;
+    const Figure& figure = motion.figure;
     const std::vector<int> frames = parse_frames(args->frames, static_cast<int>(tr.frames.size()));
-    const Figure figure = cli::figure_for(tr, args->motion, args->figure);
     const auto scene = cli::scene_for(tr, args->scene);
     const std::string chromium = cli::chromium_path();
     if (chromium.empty())
@@ -121,28 +103,35 @@ std::function<int()> setup_snapshot(CLI::App& sub) {
     write_file_atomically(page.string(), html);
 
     const std::string stem = fs::path(args->motion).stem().string();
-    cli::Progress bar("snapshot", frames.size());
+    cli::Progress bar("snapshot", frames.size() + 1);
+    // One browser for every frame: open the page once, then move its timeline and take pictures.
+    cli::ChromiumSession browser(chromium, width, height, (work / "profile").string());
+    browser.open("file://" + fs::absolute(page).string() + "#frame=" + std::to_string(frames.front()) +
+                 "&ui=0&w=" + std::to_string(width) + "&h=" + std::to_string(height));
+    browser.evaluate(
+        "new Promise((resolve, reject) => { const t0 = Date.now(); const check = () => {"
+        " const failed = document.querySelector('body > pre');"
+        " if (failed) reject(new Error(failed.textContent));"
+        " else if (window.posture && window.posture.ready) resolve(true);"
+        " else if (Date.now() - t0 > 60000) reject(new Error('the viewer did not start within 60 s'));"
+        " else setTimeout(check, 20); }; check(); })");
+    bar.step("page");
     std::vector<std::string> written;
     for (int f : frames) {
       char name[64];
       std::snprintf(name, sizeof name, "-frame%04d.png", f);
       const fs::path target = fs::path(args->out) / (stem + name);
-      const fs::path shot = work / ("shot" + std::string(name));
-      const std::string url = "file://" + fs::absolute(page).string() + "#frame=" + std::to_string(f) + "&ui=0&w=" +
-                              std::to_string(width) + "&h=" + std::to_string(height);
-      const int rc = run_quiet({chromium, "--headless", "--no-sandbox", "--use-angle=swiftshader",
-                                "--enable-unsafe-swiftshader", "--hide-scrollbars", "--no-first-run",
-                                "--user-data-dir=" + (work / "profile").string(),
-                                "--window-size=" + std::to_string(width) + "," + std::to_string(height),
-                                "--virtual-time-budget=1000", "--screenshot=" + shot.string(), url});
-      if (rc != 0 || !fs::exists(shot) || fs::file_size(shot) == 0)
-        throw std::runtime_error("chromium (" + chromium + ") failed to render frame " + std::to_string(f) +
-                                 " (exit " + std::to_string(rc) + ")");
-      fs::rename(shot, target, ec);
-      if (ec) {  // other file system: copy then remove
-        fs::copy_file(shot, target, fs::copy_options::overwrite_existing);
-        fs::remove(shot);
-      }
+      // Show the frame, then wait for two animation frames so the canvas holds it.
+      const nlohmann::json shown = browser.evaluate(
+          "(() => { const i = window.posture.setFrame(" + std::to_string(f) +
+          "); return new Promise((r) => { let done = false; const fin = () => { if (!done) { done = true; r(i); } };"
+          " requestAnimationFrame(() => requestAnimationFrame(fin)); setTimeout(fin, 500); }); })()");
+      if (!shown.is_number_integer() || shown.get<int>() != f)
+        throw std::runtime_error("the viewer page did not go to frame " + std::to_string(f));
+      const std::string png = browser.screenshot_png();
+      if (png.size() < 8 || png.compare(1, 3, "PNG") != 0)
+        throw std::runtime_error("chromium (" + chromium + ") returned no picture for frame " + std::to_string(f));
+      write_file_atomically(target.string(), png);
       written.push_back(target.string());
       bar.step("frame " + std::to_string(f));
     }

@@ -15,7 +15,7 @@ struct ViewArgs {
 
 std::function<int()> setup_view(CLI::App& sub) {
   auto args = std::make_shared<ViewArgs>();
-  sub.add_option("motion", args->motion, "Trajectory (.json, posture-trajectory) to show")->required();
+  sub.add_option("motion", args->motion, "Trajectory to show: .json (posture-trajectory), .bvh or .csv (with --figure, default human)")->required();
   sub.add_option("--scene", args->scene, "Scene file or shipped scene name (default: the one the motion names)");
   sub.add_option("--figure", args->figure, "Figure file or shipped name (default: the one the motion names)");
   sub.add_option("-o,--out", args->out, "HTML file to write")->required();
@@ -24,8 +24,9 @@ std::function<int()> setup_view(CLI::App& sub) {
       ->check(CLI::NonNegativeNumber);
   return [args] {
     using namespace posture;
-    const Trajectory tr = read_trajectory(args->motion);
-    const Figure figure = cli::figure_for(tr, args->motion, args->figure);
+    const cli::Motion motion = cli::read_motion(args->motion, args->figure);
+    const Trajectory& tr = motion.trajectory;
+    const Figure& figure = motion.figure;
     const auto scene = cli::scene_for(tr, args->scene);
     cli::ViewOptions opt;
     opt.title = args->title.empty() ? args->motion : args->title;

@@ -12,10 +12,12 @@
 #include <sstream>
 
 #include "command.hpp"
+#include "posture/broad_phase.hpp"
 #include "posture/distance.hpp"
 #include "posture/error.hpp"
 #include "posture/kinematics.hpp"
 #include "posture/sensors.hpp"
+#include "posture/trajectory_io.hpp"
 #include "progress.hpp"
 
 #ifndef POSTURE_VIEWER_JS
@@ -185,6 +187,18 @@ Figure figure_for(const Trajectory& tr, const std::string& trajectory_file, cons
   return load_figure(path);
 }
 
+Motion read_motion(const std::string& path, const std::string& figure_override) {
+  const TrajectoryFormat format = trajectory_format_from_path(path);
+  if (format == TrajectoryFormat::Json) {
+    Trajectory tr = read_trajectory(path);
+    Figure figure = figure_for(tr, path, figure_override);
+    return {std::move(tr), std::move(figure)};
+  }
+  Figure figure = load_figure(resolve_named_file(figure_override.empty() ? kDefaultFigure : figure_override, "figures"));
+  Trajectory tr = read_trajectory(path, figure);
+  return {std::move(tr), std::move(figure)};
+}
+
 std::optional<Scene> scene_for(const Trajectory& tr, const std::string& override_path) {
   const std::string name = override_path.empty() ? tr.scene : override_path;
   if (name.empty()) return std::nullopt;
@@ -241,6 +255,13 @@ json view_document(const Trajectory& tr, const Figure& figure, const Scene* scen
 
   KinematicsData kd(figure);
   WorldShapes ws;
+  std::vector<Aabb> boxes;
+  SweepAndPrune sweep;
+  struct SelfPair {
+    double d;
+    int a, b;
+    Eigen::Vector3d pa, pb;
+  };
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
   Eigen::Vector3d hi = -lo;
   json frames = json::array();
@@ -265,8 +286,43 @@ json view_document(const Trajectory& tr, const Figure& figure, const Scene* scen
     lo = lo.cwiseMin(blo);
     hi = hi.cwiseMax(bhi);
 
+    world_shapes(figure, kd, ws);
+    {
+      // Self pairs: the closest pairs of segments that may not touch (not parent and child, not in
+      // the figure's allowed contacts), within options.self_margin of each other.
+      boxes.resize(ws.shapes.size());
+      for (std::size_t k = 0; k < ws.shapes.size(); ++k) boxes[k] = world_aabb(ws.shapes[k]);
+      std::map<std::pair<int, int>, SelfPair> closest;
+      for (const auto& [a, b] : sweep.self_pairs(boxes, options.self_margin)) {
+        const int sa = ws.segment[a], sb = ws.segment[b];
+        if (sa == sb || figure.contact_allowed(sa, sb)) continue;
+        const DistanceResult r = distance(ws.shapes[a], ws.shapes[b]);
+        if (r.distance > options.self_margin) continue;
+        const auto key = std::minmax(sa, sb);
+        auto it = closest.find(key);
+        if (it == closest.end() || r.distance < it->second.d)
+          closest[key] = {r.distance, sa, sb, r.point_a, r.point_b};
+      }
+      std::vector<SelfPair> pairs;
+      for (const auto& [key, pair] : closest) pairs.push_back(pair);
+      std::sort(pairs.begin(), pairs.end(), [](const SelfPair& x, const SelfPair& y) { return x.d < y.d; });
+      json self = json::array();
+      std::vector<double> self_clear(nseg, std::numeric_limits<double>::infinity());
+      for (const auto& pair : pairs) {
+        self_clear[pair.a] = std::min(self_clear[pair.a], pair.d);
+        self_clear[pair.b] = std::min(self_clear[pair.b], pair.d);
+      }
+      for (int k = 0; k < std::min<int>(options.witness_pairs, static_cast<int>(pairs.size())); ++k) {
+        const SelfPair& x = pairs[k];
+        self.push_back({r6(x.pa.x()), r6(x.pa.y()), r6(x.pa.z()), r6(x.pb.x()), r6(x.pb.y()), r6(x.pb.z()), r6(x.d),
+                        x.a, x.b});
+      }
+      fr["self_witness"] = self;
+      json sc = json::array();
+      for (double d : self_clear) sc.push_back(std::isfinite(d) ? json(r6(d)) : json(nullptr));
+      fr["segment_self_clearance"] = sc;
+    }
     if (scene && !scene->obstacles.empty()) {
-      world_shapes(figure, kd, ws);
       std::vector<double> seg_clear(nseg, std::numeric_limits<double>::infinity());
       struct Pair {
         double d;

@@ -2,7 +2,9 @@
 // The self-contained viewer page shared by `posture view` and `posture snapshot`: a "posture-view"
 // JSON document (per-frame world poses of the figure's segments computed here with
 // forward_kinematics, the shapes in their segment frames, sensors, obstacles, floor, per-segment
-// clearance and witness lines of the closest segment–obstacle pairs, C-space cells of a reach)
+// clearance and witness lines of the closest segment–obstacle pairs and of the closest self pairs
+// (segments that may not touch: not parent and child, not in the figure's allowed contacts), C-space
+// cells of a reach)
 // embedded in one HTML file together with the bundled three.js viewer. Nothing is fetched when
 // the page opens.
 #include <optional>
@@ -19,7 +21,8 @@ namespace posture::cli {
 struct ViewOptions {
   std::string title;
   double sensor_spacing = 0.06;  // m, spacing of the sensor points shown (0: none)
-  int witness_pairs = 3;         // closest segment–obstacle pairs drawn per frame
+  int witness_pairs = 3;         // closest segment–obstacle pairs and self pairs drawn per frame
+  double self_margin = 0.05;     // m: self pairs (segments not allowed to touch) closer than this are listed
 };
 
 /// "figures/human.json", "human" or a path -> an existing file (or the name as given, so the loader
@@ -29,6 +32,17 @@ std::string resolve_named_file(const std::string& name, const std::string& kind)
 /// The figure a trajectory names (or `override_path` if not empty). Throws InputError naming the
 /// trajectory's "figure" field when it names none and no override is given.
 Figure figure_for(const Trajectory& trajectory, const std::string& trajectory_file, const std::string& override_path);
+/// A motion and its figure, read from any trajectory format: .json with the figure it names (or
+/// `figure_override`), .bvh and .csv with `figure_override` or, if that is empty, the shipped human
+/// (figures/human.json). InputError on a bad file, naming it.
+struct Motion {
+  Trajectory trajectory;
+  Figure figure;
+};
+Motion read_motion(const std::string& path, const std::string& figure_override);
+/// The figure for a BVH or CSV file: `figure_override`, or the shipped human.
+inline const char* kDefaultFigure = "human";
+
 /// The scene: `override_path` if not empty, else the trajectory's "scene" (none if that is empty).
 std::optional<Scene> scene_for(const Trajectory& trajectory, const std::string& override_path);
 

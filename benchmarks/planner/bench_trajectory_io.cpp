@@ -1,9 +1,11 @@
 // Export speed: a 10 s motion (300 frames) of the shipped 102-DOF figure to BVH, CSV and JSON text,
-// and the JSON parsed and validated back.
+// the JSON parsed and validated back, and BVH and CSV text read back into the figure's DOFs.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 
+#include "posture/bvh_import.hpp"
+#include "posture/csv_import.hpp"
 #include "posture/figure.hpp"
 #include "posture/trajectory_io.hpp"
 
@@ -53,5 +55,19 @@ void BM_JsonRoundTrip300Frames(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * 300);
 }
 BENCHMARK(BM_JsonRoundTrip300Frames)->Unit(benchmark::kMillisecond);
+
+void BM_BvhRead300Frames(benchmark::State& state) {
+  const std::string text = posture::trajectory_bvh(motion(300), human());
+  for (auto _ : state) benchmark::DoNotOptimize(posture::trajectory_from_bvh(text, human(), "bench.bvh"));
+  state.SetItemsProcessed(state.iterations() * 300);
+}
+BENCHMARK(BM_BvhRead300Frames)->Unit(benchmark::kMillisecond);
+
+void BM_CsvRead300Frames(benchmark::State& state) {
+  const std::string text = posture::trajectory_csv(motion(300), human());
+  for (auto _ : state) benchmark::DoNotOptimize(posture::trajectory_from_csv(text, human(), "bench.csv"));
+  state.SetItemsProcessed(state.iterations() * 300);
+}
+BENCHMARK(BM_CsvRead300Frames)->Unit(benchmark::kMillisecond);
 
 }  // namespace

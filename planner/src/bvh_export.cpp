@@ -54,7 +54,8 @@ double unwrap(double value, double previous) {
   return value + two_pi * std::round((previous - value) / two_pi);
 }
 
-// Far end of a segment, in its frame: the farthest end point of its shapes from the segment origin.
+// Far end of a segment, in its frame: the farthest end point of its shapes (axis ends of cylinders
+// and capsules, vertices of polyhedra) from the segment origin.
 Eigen::Vector3d segment_tip(const Segment& s) {
   Eigen::Vector3d best = Eigen::Vector3d::Zero();
   auto consider = [&](const Eigen::Vector3d& p) {
@@ -73,6 +74,12 @@ Eigen::Vector3d segment_tip(const Segment& s) {
         shape.geometry);
     consider(shape.pose * Eigen::Vector3d(0, 0, half));
     consider(shape.pose * Eigen::Vector3d(0, 0, -half));
+    // Polyhedra (the hand's and fingers' meshes): their farthest vertex.
+    const TriangleMesh* mesh = nullptr;
+    if (const auto* c = std::get_if<ConvexPolyhedron>(&shape.geometry)) mesh = c->hull.get();
+    if (const auto* m = std::get_if<Mesh>(&shape.geometry)) mesh = m->mesh.get();
+    if (mesh)
+      for (const Eigen::Vector3d& v : mesh->vertices) consider(shape.pose * v);
   }
   return best;
 }
@@ -107,7 +114,9 @@ std::vector<BvhJoint> bvh_layout(const Figure& figure) {
     b.segment = static_cast<int>(j);
     b.name = s.name;
     b.parent = s.parent;
-    const Eigen::Matrix3d G = M * rest[j];  // joint-frame vectors -> rest-aligned BVH frame
+    // B: the joint frame's axes seen in the parent's BVH joint frame (for the root: the BVH world).
+    const Eigen::Matrix3d parent_to_bvh = s.parent < 0 ? M : Eigen::Matrix3d(joints[s.parent].frame.transpose());
+    const Eigen::Matrix3d B = parent_to_bvh * s.origin.rotation();
     if (s.parent < 0) {
       b.offset.setZero();
       for (const char* c : {"Xposition", "Yposition", "Zposition"}) {
@@ -116,9 +125,15 @@ std::vector<BvhJoint> bvh_layout(const Figure& figure) {
         b.sign.push_back(1.0);
       }
     } else {
-      b.offset = M * rest[s.parent] * s.origin.translation();
+      b.offset = parent_to_bvh * s.origin.translation();
     }
-    // Rotation DOFs: one channel each if every axis maps to a distinct BVH axis.
+    for (int i = 0; i < s.dof_count(); ++i)
+      if (s.joint.dofs[i].type == Dof::Type::Prismatic && s.parent >= 0)
+        throw InputError(figure.source, "segments[" + std::to_string(j) + "].joint.dofs[" + std::to_string(i) + "]",
+                         "prismatic DOF '" + s.joint.dofs[i].name +
+                             "' on a non-root joint has no BVH channel; export a figure whose only sliding DOFs are the root's");
+    // Rotation DOFs: one channel each if every axis, seen in the parent's BVH frame, is a distinct
+    // BVH axis. Then the joint's BVH frame is B^T (L = prod R(B a_i, q_i)).
     std::vector<int> rot;
     for (int i = 0; i < s.dof_count(); ++i)
       if (s.joint.dofs[i].type == Dof::Type::Revolute) rot.push_back(i);
@@ -126,7 +141,7 @@ std::vector<BvhJoint> bvh_layout(const Figure& figure) {
     std::vector<int> used;
     std::vector<std::pair<int, double>> mapped;
     for (int i : rot) {
-      const Eigen::Vector3d a = G * s.joint.dofs[i].axis.normalized();
+      const Eigen::Vector3d a = B * s.joint.dofs[i].axis.normalized();
       int k = 0;
       a.cwiseAbs().maxCoeff(&k);
       if (std::abs(std::abs(a[k]) - 1.0) > 1e-9 || std::find(used.begin(), used.end(), k) != used.end()) {
@@ -137,13 +152,35 @@ std::vector<BvhJoint> bvh_layout(const Figure& figure) {
       mapped.emplace_back(k, a[k] > 0 ? 1.0 : -1.0);
     }
     if (aligned) {
+      b.frame = B.transpose();
       for (std::size_t r = 0; r < rot.size(); ++r) {
         b.channels.push_back(std::string(axis_letter(mapped[r].first)) + "rotation");
         b.dof.push_back(s.first_dof + rot[r]);
         b.sign.push_back(mapped[r].second);
       }
+      // Blender's importer reads exactly three rotation channels per joint: the axes the joint
+      // cannot turn about follow as channels that are always 0.
+      for (int k = 0; k < 3; ++k)
+        if (std::find(used.begin(), used.end(), k) == used.end()) {
+          b.channels.push_back(std::string(axis_letter(k)) + "rotation");
+          b.dof.push_back(-1);
+          b.sign.push_back(0.0);
+        }
     } else {
+      // Euler joint. Its BVH frame is the rest-aligned frame rounded to the nearest axis
+      // permutation of the segment frame, so that children whose axes are the segment's axes
+      // (the thumb's further joints) get one channel per DOF again.
       b.euler = true;
+      const Eigen::Matrix3d exact = (M * rest[j]).transpose();  // rest-aligned: segment <- BVH
+      Eigen::Matrix3d rounded = Eigen::Matrix3d::Zero();
+      for (int r = 0; r < 3; ++r) {
+        int k = 0;
+        exact.row(r).cwiseAbs().maxCoeff(&k);
+        rounded(r, k) = exact(r, k) > 0 ? 1.0 : -1.0;
+      }
+      const bool permutation = (rounded.transpose() * rounded - Eigen::Matrix3d::Identity()).norm() < 1e-12 &&
+                               rounded.determinant() > 0;
+      b.frame = permutation ? rounded : exact;
       for (const char* c : {"Zrotation", "Xrotation", "Yrotation"}) {
         b.channels.push_back(c);
         b.dof.push_back(-1);
@@ -152,16 +189,25 @@ std::vector<BvhJoint> bvh_layout(const Figure& figure) {
     }
     if (!has_child[j]) {
       b.end_site = true;
-      b.end_offset = G * segment_tip(s);
+      b.end_offset = b.frame.transpose() * segment_tip(s);
     }
   }
   return joints;
 }
 
+Eigen::Matrix3d bvh_local_rotation(const Figure& figure, const std::vector<BvhJoint>& layout, int j,
+                                   const Eigen::VectorXd& q) {
+  const Segment& s = figure.segments[j];
+  const Eigen::Matrix3d parent_to_bvh =
+      s.parent < 0 ? zup_to_yup() : Eigen::Matrix3d(layout[s.parent].frame.transpose());
+  return parent_to_bvh * s.origin.rotation() * joint_motion(s, q).rotation() * layout[j].frame;
+}
+
+Eigen::Vector3d bvh_euler_zxy(const Eigen::Matrix3d& R) { return euler_zxy(R); }
+
 std::string trajectory_bvh(const Trajectory& tr, const Figure& figure) {
   if (!(tr.fps > 0.0)) throw InputError(tr.figure, "fps", "must be positive to write a BVH frame time");
   const Eigen::Matrix3d M = zup_to_yup();
-  const auto rest = rest_rotations(figure);
   const auto joints = bvh_layout(figure);
 
   // HIERARCHY: depth-first, children in segment order.
@@ -199,22 +245,21 @@ std::string trajectory_bvh(const Trajectory& tr, const Figure& figure) {
     for (int j : order) {
       const BvhJoint& b = joints[j];
       const Segment& s = figure.segments[j];
-      const Eigen::Matrix3d G = M * rest[j];
       if (b.parent < 0) {
         const Pose world = s.origin * joint_motion(s, f.q);
         const Eigen::Vector3d p = M * world.translation();
         row += fmt(p.x()) + " " + fmt(p.y()) + " " + fmt(p.z()) + " ";
       }
       if (b.euler) {
-        Pose motion = joint_motion(s, f.q);
-        const Eigen::Matrix3d local = G * motion.rotation() * G.transpose();
-        Eigen::Vector3d e = euler_zxy(local);
+        Eigen::Vector3d e = euler_zxy(bvh_local_rotation(figure, joints, j, f.q));
         for (int k = 0; k < 3; ++k) e[k] = unwrap(e[k], previous_euler[j][k]);
         previous_euler[j] = e;
         row += fmt(e[0] * deg) + " " + fmt(e[1] * deg) + " " + fmt(e[2] * deg) + " ";
       } else {
-        for (std::size_t c = 0; c < b.channels.size(); ++c)
+        for (std::size_t c = 0; c < b.channels.size(); ++c) {
           if (b.dof[c] >= 0) row += fmt(b.sign[c] * f.q[b.dof[c]] * deg) + " ";
+          else if (b.channels[c].ends_with("rotation")) row += "0 ";  // an axis the joint cannot turn about
+        }
       }
     }
     if (!row.empty()) row.pop_back();

@@ -11,6 +11,8 @@
 #include <sstream>
 
 #include "posture/atomic_file.hpp"
+#include "posture/bvh_import.hpp"
+#include "posture/csv_import.hpp"
 #include "posture/error.hpp"
 #include "posture/json_input.hpp"
 
@@ -100,7 +102,7 @@ TrajectoryFormat trajectory_format_from_path(const std::string& path) {
   if (ext == ".json") return TrajectoryFormat::Json;
   if (ext == ".bvh") return TrajectoryFormat::Bvh;
   if (ext == ".csv") return TrajectoryFormat::Csv;
-  throw InputError(path, "", "unknown output format '" + ext + "'; name the file .json, .bvh or .csv");
+  throw InputError(path, "", "unknown trajectory format '" + ext + "'; name the file .json, .bvh or .csv");
 }
 
 nlohmann::json trajectory_to_json(const Trajectory& tr) {
@@ -204,8 +206,20 @@ Trajectory trajectory_from_json(const nlohmann::json& doc, const std::string& fi
 
 Trajectory read_trajectory(const std::string& path) {
   if (trajectory_format_from_path(path) != TrajectoryFormat::Json)
-    throw InputError(path, "", "only .json trajectories can be read; BVH and CSV are export formats");
+    throw InputError(path, "", "BVH and CSV trajectories are read with their figure (e.g. posture convert IN OUT --figure human)");
   return trajectory_from_json(read_json_file(path), path);
+}
+
+Trajectory read_trajectory(const std::string& path, const Figure& figure) {
+  switch (trajectory_format_from_path(path)) {
+    case TrajectoryFormat::Json:
+      return read_trajectory(path);
+    case TrajectoryFormat::Bvh:
+      return read_bvh_trajectory(path, figure);
+    case TrajectoryFormat::Csv:
+      return read_csv_trajectory(path, figure);
+  }
+  return read_trajectory(path);
 }
 
 std::string trajectory_csv(const Trajectory& tr, const Figure& figure) {

@@ -6,10 +6,13 @@
 #include <filesystem>
 #include <fstream>
 #include <numbers>
+#include <set>
 #include <sstream>
 
 #include "apps/bvh_reader.hpp"
 #include "apps/test_motion.hpp"
+#include "posture/bvh_import.hpp"
+#include "posture/csv_import.hpp"
 #include "posture/error.hpp"
 #include "posture/kinematics.hpp"
 #include "posture/trajectory_io.hpp"
@@ -213,9 +216,11 @@ TEST(TrajectoryBvh, ReproducesForwardKinematics) {
   EXPECT_NEAR(bvh.frame_time, 1.0 / tr.fps, 1e-9);
 
   const Eigen::Matrix3d M = zup_to_yup();
-  KinematicsData rest(fig), kd(fig);
-  forward_kinematics(fig, rest, Eigen::VectorXd::Zero(fig.dof_count()));
-  double worst_p = 0, worst_r = 0;
+  const auto layout = bvh_layout(fig);
+  KinematicsData kd(fig), kd0(fig);
+  forward_kinematics(fig, kd0, tr.frames[0].q);
+  const auto world0 = bvh.world(0);
+  double worst_p = 0, worst_r = 0, worst_rel = 0;
   for (int f = 0; f < bvh.frame_count; ++f) {
     forward_kinematics(fig, kd, tr.frames[f].q);
     const auto world = bvh.world(f);
@@ -223,13 +228,40 @@ TEST(TrajectoryBvh, ReproducesForwardKinematics) {
       const int node = bvh.find(fig.segments[j].name);
       ASSERT_GE(node, 0) << fig.segments[j].name;
       const Eigen::Vector3d expect_p = M * kd.world[j].translation();
-      const Eigen::Matrix3d expect_R = M * kd.world[j].linear() * rest.world[j].linear().transpose() * M.transpose();
+      const Eigen::Matrix3d expect_R = M * kd.world[j].linear() * layout[j].frame;
       worst_p = std::max(worst_p, (world[node].translation() - expect_p).norm());
       worst_r = std::max(worst_r, (world[node].linear() - expect_R).norm());
+      // Independent of the layout's frames: the rotation from frame 0 to frame f is the segment's.
+      const Eigen::Matrix3d rel_bvh = world[node].linear() * world0[node].linear().transpose();
+      const Eigen::Matrix3d rel_fk = M * kd.world[j].linear() * kd0.world[j].linear().transpose() * M.transpose();
+      worst_rel = std::max(worst_rel, (rel_bvh - rel_fk).norm());
     }
   }
   EXPECT_LT(worst_p, 1e-6) << "joint position error, m";
   EXPECT_LT(worst_r, 1e-6) << "joint rotation error";
+  EXPECT_LT(worst_rel, 1e-6) << "joint rotation (relative to frame 0) error";
+}
+
+// Every joint whose frame is rest-aligned has the BVH world's axes at rest: the frame is then
+// (M R_rest)^T. Only joints below an oblique joint have other frames, and those are axis permutations
+// of their segment frames.
+TEST(TrajectoryBvh, JointFramesAreRestAlignedOrAxisPermutations) {
+  const Figure& fig = human();
+  const auto layout = bvh_layout(fig);
+  KinematicsData rest(fig);
+  forward_kinematics(fig, rest, Eigen::VectorXd::Zero(fig.dof_count()));
+  int aligned = 0;
+  for (int j = 0; j < fig.segment_count(); ++j) {
+    const Eigen::Matrix3d F = layout[j].frame;
+    EXPECT_LT((F.transpose() * F - Eigen::Matrix3d::Identity()).norm(), 1e-12);
+    EXPECT_NEAR(F.determinant(), 1.0, 1e-12);
+    if ((F - (zup_to_yup() * rest.world[j].linear()).transpose()).norm() < 1e-9) {
+      ++aligned;
+    } else {
+      EXPECT_NE(fig.segments[j].name.find("thumb"), std::string::npos) << fig.segments[j].name;
+    }
+  }
+  EXPECT_EQ(aligned, fig.segment_count() - 6) << "all but the six thumb segments are rest-aligned";
 }
 
 // Y up: the standing figure's head is above its pelvis along BVH +Y; the figure's forward is BVH +Z.
@@ -269,7 +301,15 @@ TEST(TrajectoryBvh, ChannelValuesGiveBackTheDofs) {
     ASSERT_GE(node, 0);
     EXPECT_EQ(bvh.nodes[node].channels, b.channels);
     euler += b.euler ? 1 : 0;
+    // Blender's importer needs exactly three rotation channels per joint, about distinct axes.
+    std::set<std::string> rotations;
+    for (const auto& c : b.channels)
+      if (c.ends_with("rotation")) rotations.insert(c);
+    EXPECT_EQ(rotations.size(), 3u) << b.name;
     for (std::size_t c = 0; c < b.channels.size(); ++c) {
+      if (!b.euler && b.dof[c] < 0 && b.channels[c].ends_with("rotation")) {  // an axis it cannot turn about
+        for (int f = 0; f < bvh.frame_count; ++f) EXPECT_EQ(bvh.rows[f][bvh.nodes[node].first_channel + c], 0.0);
+      }
       if (b.dof[c] < 0) continue;
       ++single;
       for (int f = 0; f < bvh.frame_count; ++f) {
@@ -279,10 +319,17 @@ TEST(TrajectoryBvh, ChannelValuesGiveBackTheDofs) {
       }
     }
   }
-  // The shipped figure's DOF axes are world axes at rest except the thumbs' (their joint frames
-  // are turned 35 degrees): those two joints per thumb are written as Euler angles.
-  EXPECT_GT(single, fig.dof_count() - 6 - 12);
-  EXPECT_EQ(euler, 6) << "thumb joints";
+  // The shipped figure's DOF axes are BVH axes of their parent's BVH frame except the first thumb
+  // joints' (turned 35 degrees in the hand): those two joints are written as Euler angles, every
+  // other rotation DOF (all but the root's 3 sliding ones and the 2 x 2 of the first thumb joints)
+  // has its own channel.
+  EXPECT_EQ(single, fig.dof_count() - 3 - 4);
+  EXPECT_EQ(euler, 2) << "the first thumb joints";
+  for (const auto& b : layout) {
+    if (b.euler) {
+      EXPECT_NE(b.name.find("thumb_1"), std::string::npos) << b.name;
+    }
+  }
   // Root position channels carry the root's world position (Y up).
   const int root = bvh.find(fig.segments[0].name);
   KinematicsData kd(fig);
@@ -346,17 +393,27 @@ TEST(TrajectoryBvh, ObliqueAxesAreExactThroughEulerChannels) {
     for (int k = 0; k < fig.dof_count(); ++k) fr.q[k] = u(rng);
     tr.frames.push_back(fr);
   }
-  const test::BvhFile bvh = test::read_bvh_text(trajectory_bvh(tr, fig));
+  const std::string text = trajectory_bvh(tr, fig);
+  const test::BvhFile bvh = test::read_bvh_text(text);
   const Eigen::Matrix3d M = zup_to_yup();
-  KinematicsData rest(fig), kd(fig);
-  forward_kinematics(fig, rest, Eigen::VectorXd::Zero(fig.dof_count()));
+  KinematicsData kd0(fig), kd(fig);
+  forward_kinematics(fig, kd0, tr.frames[0].q);
+  const auto w0 = bvh.world(0);
   for (int f = 0; f < 40; ++f) {
     forward_kinematics(fig, kd, tr.frames[f].q);
     const auto w = bvh.world(f);
     for (int j = 0; j < 2; ++j) {
       EXPECT_LT((w[j].translation() - M * kd.world[j].translation()).norm(), 1e-6);
-      EXPECT_LT((w[j].linear() - M * kd.world[j].linear() * rest.world[j].linear().transpose() * M.transpose()).norm(),
+      EXPECT_LT((w[j].linear() * w0[j].linear().transpose() -
+                 M * kd.world[j].linear() * kd0.world[j].linear().transpose() * M.transpose())
+                    .norm(),
                 1e-6);
     }
   }
+  // Read back: the oblique, non-orthogonal pair of axes is solved exactly for both DOFs.
+  const Trajectory back = trajectory_from_bvh(text, fig, "arm.bvh");
+  ASSERT_EQ(back.frames.size(), tr.frames.size());
+  for (int f = 0; f < 40; ++f)
+    for (int k = 0; k < fig.dof_count(); ++k)
+      EXPECT_NEAR(back.frames[f].q[k], tr.frames[f].q[k], 1e-8) << "frame " << f << " " << fig.dof_names()[k];
 }

@@ -57,11 +57,40 @@ struct Fixture {
   int frames = 0, hand = -1;
 };
 
-Fixture make_fixture(const std::string& name, int frames) {
+// The closest pair of segments that may not touch (brute force over every shape pair: the oracle
+// for the page's self pairs).
+struct SelfContact {
+  double d = std::numeric_limits<double>::infinity();
+  Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
+};
+SelfContact closest_self_pair(const Eigen::VectorXd& q) {
+  const Figure& fig = human();
+  KinematicsData kd(fig);
+  forward_kinematics(fig, kd, q);
+  const WorldShapes ws = world_shapes(fig, kd);
+  SelfContact best;
+  for (std::size_t i = 0; i < ws.shapes.size(); ++i)
+    for (std::size_t k = i + 1; k < ws.shapes.size(); ++k) {
+      if (ws.segment[i] == ws.segment[k] || fig.contact_allowed(ws.segment[i], ws.segment[k])) continue;
+      const DistanceResult r = distance(ws.shapes[i], ws.shapes[k]);
+      if (r.distance < best.d) best = {r.distance, r.point_a, r.point_b};
+    }
+  return best;
+}
+
+// Legs crossed at the thighs: both hips adducted to their limit.
+Eigen::VectorXd crossed_legs() {
+  Eigen::VectorXd q = human().neutral();
+  for (const char* dof : {"left_hip_abduct", "right_hip_abduct"}) q[human().dof_index(dof)] = human().q_min()[human().dof_index(dof)];
+  return q;
+}
+
+Fixture make_fixture(const std::string& name, int frames, int self_contact_frame = -1) {
   Fixture fx;
   fx.dir = temp_dir(name);
   fx.frames = frames;
   Trajectory tr = test::make_test_trajectory(human(), frames);
+  if (self_contact_frame >= 0) tr.frames[self_contact_frame].q = crossed_legs();
   tr.figure = test::data_file("figures/human.json");
   fx.motion = fx.dir / "motion.json";
   write_trajectory(tr, human(), fx.motion.string());
@@ -95,9 +124,11 @@ TEST(BvhInThree, BvhLoaderReadsEveryJointAndFrame) {
       names.push_back(n.name);
     }
   ASSERT_EQ(static_cast<int>(order.size()), fig.segment_count());
+  // A joint's BVH world rotation is M R_j(q) F_j, F_j the joint's frame (trajectory_io.hpp; checked
+  // independently of F_j in test_trajectory_io).
   const Eigen::Matrix3d M = zup_to_yup();
-  KinematicsData rest(fig), kd(fig);
-  forward_kinematics(fig, rest, Eigen::VectorXd::Zero(fig.dof_count()));
+  const auto layout = bvh_layout(fig);
+  KinematicsData kd(fig);
   json positions = json::array(), rotations = json::array();
   for (const auto& f : tr.frames) {
     forward_kinematics(fig, kd, f.q);
@@ -105,7 +136,7 @@ TEST(BvhInThree, BvhLoaderReadsEveryJointAndFrame) {
     for (int j : order) {
       const Eigen::Vector3d x = M * kd.world[j].translation();
       p.push_back({x.x(), x.y(), x.z()});
-      r.push_back(quaternion_json(M * kd.world[j].linear() * rest.world[j].linear().transpose() * M.transpose()));
+      r.push_back(quaternion_json(M * kd.world[j].linear() * layout[j].frame));
     }
     positions.push_back(p);
     rotations.push_back(r);
@@ -202,10 +233,56 @@ TEST(ViewerPage, ReachCellsArePlacedByForwardKinematics) {
   }
 }
 
+// The page's self pairs are the closest pairs of segments that may not touch, as an exact
+// brute-force oracle finds them; a frame with the legs crossed lists a penetrating pair first.
+TEST(ViewerPage, SelfPairsAreTheClosestSegmentsThatMayNotTouch) {
+  if (!have_bundle()) GTEST_SKIP() << "viewer bundle not built (needs node/npm)";
+  const int crossed = 3;
+  const Fixture fx = make_fixture("self", 8, crossed);
+  const fs::path page = fx.dir / "page.html";
+  const auto r = test::posture_cli("--quiet view " + test::quote(fx.motion.string()) + " --out " + test::quote(page.string()));
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream in(page);
+  const std::string html((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto a = html.find("id=\"posture-data\">") + 18;
+  const json doc = json::parse(html.substr(a, html.find("</script>", a) - a));
+  const Trajectory tr = read_trajectory(fx.motion.string());
+  int with_pairs = 0;
+  for (int f = 0; f < fx.frames; ++f) {
+    const SelfContact oracle = closest_self_pair(tr.frames[f].q);
+    const json& self = doc.at("frames")[f].at("self_witness");
+    if (oracle.d > 0.05) {
+      EXPECT_TRUE(self.empty()) << "frame " << f << ": nothing within 5 cm, yet " << self.dump();
+      continue;
+    }
+    ++with_pairs;
+    ASSERT_FALSE(self.empty()) << "frame " << f << ": the oracle finds a pair " << oracle.d << " m apart";
+    EXPECT_NEAR(self[0][6].get<double>(), oracle.d, 2e-6) << "frame " << f;
+    for (std::size_t k = 1; k < self.size(); ++k) EXPECT_GE(self[k][6].get<double>(), self[k - 1][6].get<double>());
+    const int sa = self[0][7].get<int>(), sb = self[0][8].get<int>();
+    EXPECT_FALSE(human().contact_allowed(sa, sb)) << human().segments[sa].name << " " << human().segments[sb].name;
+  }
+  const SelfContact legs = closest_self_pair(crossed_legs());
+  ASSERT_LT(legs.d, 0.0) << "crossed legs interpenetrate";
+  const json& first = doc.at("frames")[crossed].at("self_witness")[0];
+  EXPECT_LT(first[6].get<double>(), 0.0);
+  EXPECT_NE(human().segments[first[7].get<int>()].name.find("thigh"), std::string::npos);
+  EXPECT_GE(with_pairs, 1);
+}
+
 TEST(ViewerPage, WorksInHeadlessChromium) {
   if (!have_bundle() || !have_node() || !have_modules() || !have_chromium())
     GTEST_SKIP() << "needs node, the viewer bundle and /usr/bin/chromium";
-  const Fixture fx = make_fixture("chromium", 12);
+  const int crossed = 5;
+  const Fixture fx = make_fixture("chromium", 12, crossed);
+  const SelfContact legs = closest_self_pair(crossed_legs());
+  ASSERT_LT(legs.d, 0.0) << "crossed legs interpenetrate";
+  int clear_frame = -1;
+  {
+    const Trajectory tr = read_trajectory(fx.motion.string());
+    for (int f = 0; f < fx.frames && clear_frame < 0; ++f)
+      if (closest_self_pair(tr.frames[f].q).d > 0.0) clear_frame = f;
+  }
   const fs::path page = fx.dir / "page.html";
   auto r = test::posture_cli("view " + test::quote(fx.motion.string()) + " --scene " + test::quote(fx.scene.string()) +
                              " --out " + test::quote(page.string()));
@@ -214,8 +291,15 @@ TEST(ViewerPage, WorksInHeadlessChromium) {
   for (const auto& s : human().segments) shapes += static_cast<int>(s.shapes.size());
   std::ofstream(fx.dir / "expect.json") << json{{"segments", human().segment_count()}, {"figure_meshes", shapes},
                                                 {"obstacles", 1}, {"frames", fx.frames},
-                                                {"red_segment", fx.hand}, {"red_frame", fx.frames - 1}}
-                                               .dump();
+                                                {"red_segment", fx.hand}, {"red_frame", fx.frames - 1},
+                                                {"self_frame", crossed},
+                                                {"self_points", {{legs.a.x(), legs.a.y(), legs.a.z()},
+                                                                 {legs.b.x(), legs.b.y(), legs.b.z()}}}};
+  if (clear_frame >= 0) {
+    json e = json::parse(std::ifstream(fx.dir / "expect.json"));
+    e["clear_frame"] = clear_frame;
+    std::ofstream(fx.dir / "expect.json") << e.dump();
+  }
   r = test::run(node_script("viewer_check.mjs") + " " + test::quote(page.string()) + " " +
                 test::quote((fx.dir / "expect.json").string()) + " " + test::quote((fx.dir / "shots").string()));
   EXPECT_EQ(r.code, 0) << r.out << r.err;

@@ -49,10 +49,12 @@ export function buildUi(data, handlers) {
   const available = {
     sensors: (data.sensors || []).length > 0,
     witness: data.frames.some((f) => (f.witness || []).length > 0),
-    clearance: data.frames.some((f) => Array.isArray(f.segment_clearance)),
+    self: data.frames.some((f) => (f.self_witness || []).length > 0),
+    clearance: data.frames.some((f) => Array.isArray(f.segment_clearance) || Array.isArray(f.segment_self_clearance)),
     cells: !!(data.cells && data.cells.points && data.cells.points.length),
   };
-  const labels = { sensors: 'sensors', witness: 'closest pairs', clearance: 'clearance colours', cells: 'C-space cells' };
+  const labels = { sensors: 'sensors', witness: 'closest pairs', self: 'self pairs', clearance: 'clearance colours',
+    cells: 'C-space cells' };
   for (const name of Object.keys(labels)) {
     if (!available[name]) continue;
     const box = el('input', { type: 'checkbox', id: 'pv-toggle-' + name });

@@ -88,6 +88,7 @@ function main() {
   figureGroup.name = 'figure';
   scene.add(figureGroup);
   const baseColor = new THREE.Color(0x6f9fd8);
+  const selfColor = 0x8e24aa;  // self-pair witness lines (red when the segments interpenetrate)
   const segments = data.segments.map((s, i) => {
     const group = new THREE.Group();
     group.name = 'segment:' + s.name;
@@ -136,6 +137,30 @@ function main() {
     witnessLines.push({ line, ends });
   }
 
+  // Witness lines of the closest self pairs (segments that may not touch), updated per frame.
+  const selfGroup = new THREE.Group();
+  selfGroup.name = 'self';
+  selfGroup.visible = false;
+  scene.add(selfGroup);
+  const maxSelf = Math.max(0, ...data.frames.map((f) => (f.self_witness || []).length));
+  const selfLines = [];
+  for (let k = 0; k < maxSelf; ++k) {
+    const geometry = new THREE.BufferGeometry();
+    geometry.setAttribute('position', new THREE.Float32BufferAttribute(new Float32Array(6), 3));
+    const line = new THREE.Line(geometry, new THREE.LineBasicMaterial({ color: selfColor, depthTest: false }));
+    line.name = 'self-pair';
+    line.renderOrder = 2;
+    const ends = [0, 1].map(() => {
+      const e = new THREE.Mesh(new THREE.SphereGeometry(0.008, 8, 6),
+        new THREE.MeshBasicMaterial({ color: selfColor, depthTest: false }));
+      e.renderOrder = 2;
+      selfGroup.add(e);
+      return e;
+    });
+    selfGroup.add(line);
+    selfLines.push({ line, ends });
+  }
+
   // C-space cells of a reach: points coloured by promising-index.
   let cellPoints = null;
   const collidingColor = new THREE.Color(0xd32f2f);
@@ -173,8 +198,10 @@ function main() {
         new THREE.Quaternion(poses[o + 3], poses[o + 4], poses[o + 5], poses[o + 6]), new THREE.Vector3(1, 1, 1));
       s.group.matrix.copy(segmentMatrix);
       s.group.matrixWorldNeedsUpdate = true;
-      if (state.clearanceColors && f.segment_clearance) {
-        s.material.color.copy(clearanceColor(f.segment_clearance[j]));
+      if (state.clearanceColors) {
+        // The nearer of the obstacles and the figure's other segments; null: nothing within reach.
+        const ds = [f.segment_clearance, f.segment_self_clearance].map((a) => (a ? a[j] : null)).filter((d) => d !== null);
+        s.material.color.copy(clearanceColor(ds.length ? Math.min(...ds) : Infinity));
       } else {
         s.material.color.copy(baseColor);
       }
@@ -197,6 +224,24 @@ function main() {
       wl.ends[1].position.set(bx, by, bz);
       wl.ends.forEach((e) => e.material.color.setHex(color));
     });
+    const sw = f.self_witness || [];
+    selfLines.forEach((wl, k) => {
+      const visible = k < sw.length;
+      wl.line.visible = visible;
+      wl.ends.forEach((e) => { e.visible = visible; });
+      if (!visible) return;
+      const [ax, ay, az, bx, by, bz, d] = sw[k];
+      const attr = wl.line.geometry.getAttribute('position');
+      attr.setXYZ(0, ax, ay, az);
+      attr.setXYZ(1, bx, by, bz);
+      attr.needsUpdate = true;
+      wl.line.geometry.computeBoundingSphere();
+      const color = d < 0 ? 0xd32f2f : selfColor;
+      wl.line.material.color.setHex(color);
+      wl.ends[0].position.set(ax, ay, az);
+      wl.ends[1].position.set(bx, by, bz);
+      wl.ends.forEach((e) => e.material.color.setHex(color));
+    });
     ui.update(state.frame, f);
   }
 
@@ -213,6 +258,7 @@ function main() {
     onToggle: (name, on) => {
       if (name === 'sensors') sensorMeshes.forEach((m) => { m.visible = on; });
       if (name === 'witness') witnessGroup.visible = on;
+      if (name === 'self') selfGroup.visible = on;
       if (name === 'clearance') state.clearanceColors = on;
       if (name === 'cells' && cellPoints) cellPoints.visible = on;
       applyFrame(state.frame);
@@ -288,6 +334,14 @@ function main() {
       return v.setFromMatrixPosition(segments[j].group.matrixWorld).toArray();
     },
     segmentColor(j) { return segments[j].material.color.toArray(); },
+    // The self-pair witness lines as drawn: [{visible, color: [r, g, b], from: [x, y, z], to: [x, y, z]}].
+    selfPairLines() {
+      return selfLines.map(({ line }) => {
+        const a = line.geometry.getAttribute('position');
+        return { visible: line.visible && selfGroup.visible, color: line.material.color.toArray(),
+          from: [a.getX(0), a.getY(0), a.getZ(0)], to: [a.getX(1), a.getY(1), a.getZ(1)] };
+      });
+    },
     ready: true,
   };
   document.title = (data.title || 'posture') + ' — ready';

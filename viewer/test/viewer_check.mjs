@@ -2,7 +2,8 @@
 // checks what a person would: no console errors, the figure and obstacles are drawn, the timeline
 // moves the figure, toggles work, and the first and last frames look different.
 // Usage: node viewer_check.mjs PAGE.html EXPECT.json [OUTDIR]
-//   EXPECT: {"segments": n, "figure_meshes": n, "obstacles": n, "frames": n}
+//   EXPECT: {"segments": n, "figure_meshes": n, "obstacles": n, "frames": n, optional "red_segment",
+//            "red_frame", "self_frame", "self_points": [[x,y,z],[x,y,z]], "clear_frame"}
 // Prints "viewer_check: ok ..." and exits 0, or exits 1 with what failed.
 import fs from 'node:fs';
 import path from 'node:path';
@@ -66,6 +67,32 @@ try {
     const c = await page.evaluate((j) => window.posture.segmentColor(j), expect.red_segment);
     check(c[0] > 0.5 && c[1] < 0.15 && c[2] < 0.15,  // linear RGB of #e53935
        `segment ${expect.red_segment} is not red when penetrating: ${c}`);
+  }
+  // Self pairs: at a frame where two segments that may not touch interpenetrate, the self-pair
+  // toggle shows a red witness line between the expected points.
+  if (expect.self_frame !== undefined) {
+    await page.evaluate((f) => { window.posture.setToggle('clearance', false); window.posture.setFrame(f); }, expect.self_frame);
+    const hidden = await page.evaluate(() => window.posture.selfPairLines().filter((l) => l.visible).length);
+    check(hidden === 0, `self-pair lines visible before the toggle: ${hidden}`);
+    const ok = await page.evaluate(() => window.posture.setToggle('self', true));
+    check(ok, 'no self pairs toggle');
+    const lines = await page.evaluate(() => window.posture.selfPairLines().filter((l) => l.visible));
+    const red = lines.filter((l) => l.color[0] > 0.5 && l.color[1] < 0.15 && l.color[2] < 0.15);
+    check(red.length > 0, `no red self-pair line at frame ${expect.self_frame}: ${JSON.stringify(lines)}`);
+    if (red.length && expect.self_points) {
+      const near = (a, b) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]) < 1e-4;
+      const [pa, pb] = expect.self_points;
+      check(near(red[0].from, pa) && near(red[0].to, pb) || near(red[0].from, pb) && near(red[0].to, pa),
+        `red self-pair line ${JSON.stringify(red[0])} is not between ${JSON.stringify(expect.self_points)}`);
+    }
+    // And a frame without self contact draws no red self line.
+    if (expect.clear_frame !== undefined) {
+      await page.evaluate((f) => window.posture.setFrame(f), expect.clear_frame);
+      const redThere = await page.evaluate(() => window.posture.selfPairLines()
+        .filter((l) => l.visible && l.color[0] > 0.5 && l.color[1] < 0.15).length);
+      check(redThere === 0, `red self-pair lines at frame ${expect.clear_frame}, which has no self contact`);
+    }
+    await page.evaluate(() => window.posture.setToggle('self', false));
   }
   for (const name of ['sensors', 'witness']) {
     const ok = await page.evaluate((n) => window.posture.setToggle(n, true) !== false, name);
