@@ -6,6 +6,7 @@
 
 #include "convex_solver.hpp"
 #include "mesh_bvh.hpp"
+#include "mesh_depth.hpp"
 #include "posture/support.hpp"
 
 namespace posture {
@@ -161,10 +162,23 @@ DistanceResult mesh_vs(const Shape& m, const Shape& other, const DistanceRequest
     const Shape local{other.geometry, inv * other.pose};
     const WorldSupport s(local.geometry, local.pose);
     r = bvh.distance_to_convex(s, world_aabb(local), local.pose.translation(), req.tolerance, req.max_iterations);
-    if (!r.intersecting && bvh.closed()) other_inside = bvh.inside(local.pose.translation());
+    if (!r.intersecting && bvh.closed()) other_inside = bvh.inside(support_world(local, Eigen::Vector3d::UnitX()));
     if (!r.intersecting && !other_inside) {  // the mesh wholly inside the convex shape?
       Eigen::Vector3d dummy;
       other_inside = point_distance(local, mesh.mesh->vertices[0], &dummy) < 0;
+    }
+  }
+  const bool convex_other = !std::holds_alternative<Mesh>(other.geometry);
+  if ((r.intersecting || other_inside) && convex_other && bvh.closed() && req.signed_distance) {
+    const detail::MeshDepth d = detail::mesh_penetration_depth(bvh, Shape{other.geometry, inv * other.pose},
+                                                               req.mesh_depth_tolerance, req.mesh_depth_max_evaluations);
+    if (d.depth > 0) {
+      out.distance = -d.depth;
+      out.point_a = m.pose * d.surface;
+      out.point_b = m.pose * d.deepest;
+      out.normal = m.pose.linear() * (d.surface - d.deepest) / d.depth;
+      out.iterations = d.evaluations;
+      return out;
     }
   }
   if (r.intersecting) {

@@ -189,8 +189,9 @@ TEST(DistanceClosedForm, MeshCube) {
   EXPECT_NEAR(r.distance, 0.4, 1e-9);
   expect_consistent(m, s, r);
   EXPECT_NEAR(point_distance(m, {0.2, 0.1, 0.0}), -0.3, 1e-12);  // inside the closed mesh
-  s.pose.translation() = Eigen::Vector3d(0.1, 0, 0);  // wholly inside: negative
-  EXPECT_LT(distance(m, s).distance, 0.0);
-  s.pose.translation() = Eigen::Vector3d(0.5, 0, 0);  // surfaces cross
-  EXPECT_NEAR(distance(m, s).distance, 0.0, 1e-12);
+  // Penetration is the depth of the sphere's deepest point under the surface (see test_mesh_depth).
+  s.pose.translation() = Eigen::Vector3d(0.1, 0, 0);  // wholly inside: its deepest point is the centre
+  EXPECT_NEAR(distance(m, s).distance, -0.5, DistanceRequest{}.mesh_depth_tolerance);
+  s.pose.translation() = Eigen::Vector3d(0.5, 0, 0);  // surfaces cross: the point at x = 0.4 is deepest
+  EXPECT_NEAR(distance(m, s).distance, -0.1, DistanceRequest{}.mesh_depth_tolerance);
 }

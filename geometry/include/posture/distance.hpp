@@ -22,6 +22,10 @@ struct DistanceRequest {
   double tolerance = 1e-9;
   /// Iteration caps of GJK and EPA.
   int max_iterations = 128;
+  /// Penetration depth in closed meshes (branch and bound, see distance() below): certified
+  /// absolute accuracy in metres, and the cap on distance-field evaluations.
+  double mesh_depth_tolerance = 1e-4;
+  int mesh_depth_max_evaluations = 20000;
 };
 
 struct DistanceResult {
@@ -37,9 +41,15 @@ struct DistanceResult {
 };
 
 /// Signed distance between two shapes. Convex pairs: exact up to request.tolerance, penetration
-/// by EPA. Pairs with a Mesh: distance between the surfaces; when they intersect the result is
-/// 0, and when the other shape lies wholly inside a closed mesh it is minus the distance to the
-/// mesh surface (a lower bound on the depth).
+/// by EPA. Pairs with a Mesh, separated: distance between the surfaces (exact up to tolerance).
+/// A shape overlapping the inside of a CLOSED mesh: minus the depth of the shape's deepest point
+/// below the mesh surface, max over x in shape ∩ mesh of dist(x, surface), certified within
+/// request.mesh_depth_tolerance (branch and bound on the distance field, then a local ascent);
+/// the witness on the other shape is that deepest point (it may be inside the shape, not on its
+/// surface), the one on the mesh its nearest surface point, and moving the shape by |distance|
+/// along the normal brings the deepest point to the surface. Mesh-mesh pairs and OPEN meshes
+/// (no inside): crossing surfaces give 0; one wholly inside the other (closed or convex) gives
+/// minus the distance between the surfaces (a lower bound on the depth).
 DistanceResult distance(const Shape& a, const Shape& b, const DistanceRequest& request = {});
 
 /// Signed distance from a world point to a shape (negative inside; for a mesh, inside means

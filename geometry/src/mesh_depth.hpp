@@ -1,0 +1,26 @@
+#pragma once
+// Penetration depth of a shape in a closed triangle mesh: the depth, below the mesh surface, of
+// the shape's deepest point. Internal to geometry (distance() uses it).
+#include <Eigen/Core>
+
+#include "mesh_bvh.hpp"
+#include "posture/shapes.hpp"
+
+namespace posture::detail {
+
+struct MeshDepth {
+  double depth = 0.0;  // max over x in shape ∩ mesh interior of dist(x, mesh surface); 0 if none
+  double bound = 0.0;  // certified upper bound on the exact depth (bound - depth <= tolerance unless capped)
+  Eigen::Vector3d deepest = Eigen::Vector3d::Zero();  // the deepest point found (in the shape), mesh frame
+  Eigen::Vector3d surface = Eigen::Vector3d::Zero();  // its nearest point on the mesh surface, mesh frame
+  int evaluations = 0;
+};
+
+/// Branch and bound on the 1-Lipschitz function f(x) = signed distance below the surface of the
+/// closed mesh `bvh` (positive inside), maximised over the shape `s` (given in the mesh's frame;
+/// any type, membership by its signed point distance), then a local projected ascent from the
+/// best point. Stops when the best upper bound is within `tolerance` of the best value, or after
+/// `max_evaluations` evaluations of f.
+MeshDepth mesh_penetration_depth(const MeshBvh& bvh, const Shape& s, double tolerance, int max_evaluations);
+
+}  // namespace posture::detail
