@@ -50,12 +50,7 @@ const std::vector<PairDistance>& CollisionSet::self_within(double margin, const 
 
 const std::vector<PairDistance>& CollisionSet::scene_within(const Scene& scene, double margin, bool include_floor,
                                                             const DistanceRequest& req) {
-  if (boxed_scene_ != &scene || boxed_scene_size_ != scene.obstacles.size()) {
-    scene_boxes_.clear();
-    for (const auto& o : scene.obstacles) scene_boxes_.push_back(world_aabb(o.shape));
-    boxed_scene_ = &scene;
-    boxed_scene_size_ = scene.obstacles.size();
-  }
+  box_scene(scene);
   out_.clear();
   narrow_calls_ = 0;
   for (auto [i, j] : sap_.cross_pairs(boxes_, scene_boxes_, margin)) {
@@ -73,14 +68,43 @@ const std::vector<PairDistance>& CollisionSet::scene_within(const Scene& scene, 
   return out_;
 }
 
+void CollisionSet::box_scene(const Scene& scene) {
+  if (boxed_scene_ != &scene || boxed_scene_size_ != scene.obstacles.size()) {
+    scene_boxes_.clear();
+    for (const auto& o : scene.obstacles) scene_boxes_.push_back(world_aabb(o.shape));
+    boxed_scene_ = &scene;
+    boxed_scene_size_ = scene.obstacles.size();
+  }
+}
+
 double CollisionSet::min_clearance(const Scene* scene, double horizon, bool include_floor) {
   double best = horizon;
-  std::size_t calls = 0;
-  for (const auto& p : self_within(horizon)) best = std::min(best, p.result.distance);
-  calls += narrow_calls_;
+  // Candidate pairs with their boxes' distance, a lower bound on the signed distance when it is
+  // positive (overlapping boxes, bound 0, may hide a penetration: those are always measured).
+  struct Candidate {
+    double lower;
+    int a, b;  // b >= 0: shape; b < 0: obstacle -(b + 1)
+  };
+  std::vector<Candidate> cand;
+  for (auto [i, j] : sap_.self_pairs(boxes_, horizon))
+    if (!excluded(groups_[std::size_t(i)], groups_[std::size_t(j)]))
+      cand.push_back({boxes_[std::size_t(i)].distance(boxes_[std::size_t(j)]), i, j});
   if (scene) {
-    for (const auto& p : scene_within(*scene, horizon, include_floor)) best = std::min(best, p.result.distance);
-    calls += narrow_calls_;
+    box_scene(*scene);
+    for (auto [i, j] : sap_.cross_pairs(boxes_, scene_boxes_, horizon))
+      cand.push_back({boxes_[std::size_t(i)].distance(scene_boxes_[std::size_t(j)]), i, -(j + 1)});
+    if (include_floor && scene->floor_height)
+      for (std::size_t i = 0; i < shapes_.size(); ++i)
+        if (boxes_[i].min.z() - *scene->floor_height <= horizon)
+          best = std::min(best, floor_distance(shapes_[i], *scene->floor_height).distance);
+  }
+  std::sort(cand.begin(), cand.end(), [](const Candidate& x, const Candidate& y) { return x.lower < y.lower; });
+  std::size_t calls = 0;
+  for (const Candidate& c : cand) {
+    if (c.lower > 0 && c.lower >= best) break;
+    ++calls;
+    const Shape& other = c.b >= 0 ? shapes_[std::size_t(c.b)] : scene->obstacles[std::size_t(-(c.b + 1))].shape;
+    best = std::min(best, distance(shapes_[std::size_t(c.a)], other).distance);
   }
   narrow_calls_ = calls;
   return best;

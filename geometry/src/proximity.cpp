@@ -168,8 +168,9 @@ std::size_t SensorProximity::sensor_count() const {
 }
 
 void SensorProximity::prepare(const std::vector<Shape>& world) {
+  // The kd-trees are over each shape's sensors in its own frame: built once, queried with points
+  // moved into that frame, so nothing is rebuilt per frame.
   for (std::size_t i = 0; i < world.size(); ++i) transform_points(sensors_[i], world[i].pose, world_points_[i]);
-  std::fill(tree_built_.begin(), tree_built_.end(), 0);
 }
 
 void SensorProximity::obstacle_term(int s, const Shape&, const Shape& obstacle, ProximityTerm& term,
@@ -222,19 +223,22 @@ void SensorProximity::part_term(int s, const Shape& ws, int t, const Shape& wt, 
   const bool swap = world_points_[std::size_t(s)].size() > world_points_[std::size_t(t)].size();
   const int q = swap ? t : s, tr = swap ? s : t;
   // Query points farther from the other shape's box than the best so far cannot improve it.
-  const Aabb box = world_aabb(tr == t ? wt : ws);
+  const Shape& tree_shape = tr == t ? wt : ws;
+  const Aabb box = world_aabb(tree_shape);
+  const Eigen::Matrix3d Rt = tree_shape.pose.linear().transpose();
+  const Eigen::Vector3d origin = tree_shape.pose.translation();
   int iq = -1, it = -1;
   double best = std::numeric_limits<double>::infinity();
   const auto& qp = world_points_[std::size_t(q)];
   for (std::size_t k = 0; k < qp.size(); ++k) {
     const double lb = (box.min - qp[k]).cwiseMax(qp[k] - box.max).cwiseMax(0.0).norm();
     if (lb >= best) continue;
-    if (!tree_built_[std::size_t(tr)]) {  // built at most once per frame, only when needed
-      trees_[std::size_t(tr)].build(world_points_[std::size_t(tr)]);
+    if (!tree_built_[std::size_t(tr)]) {  // built once, the first time it is needed
+      trees_[std::size_t(tr)].build(sensors_[std::size_t(tr)].points);
       tree_built_[std::size_t(tr)] = 1;
     }
     double d;
-    const int j = trees_[std::size_t(tr)].nearest(qp[k], &d);
+    const int j = trees_[std::size_t(tr)].nearest(Rt * (qp[k] - origin), &d);
     if (j >= 0 && d < best) {
       best = d;
       iq = int(k);

@@ -46,7 +46,9 @@ class CollisionSet {
   const std::vector<PairDistance>& scene_within(const Scene& scene, double margin, bool include_floor = true,
                                                 const DistanceRequest& req = {});
   /// Minimum signed distance over self pairs and scene pairs, looking no further than `horizon`
-  /// (returns horizon if nothing is closer). `scene` may be null.
+  /// (returns horizon if nothing is closer). `scene` may be null. Exact, with early outs: pairs
+  /// are measured in order of their boxes' distance, stopping at the first box farther than the
+  /// best distance found.
   double min_clearance(const Scene* scene, double horizon = 1.0, bool include_floor = true);
   /// True if any tested pair (self or scene) touches or penetrates (distance <= 0); for the floor,
   /// only going below it counts (standing on it is not a collision).
@@ -57,6 +59,7 @@ class CollisionSet {
 
  private:
   void refresh_boxes();
+  void box_scene(const Scene& scene);
   std::vector<Shape> shapes_;
   std::vector<int> groups_;
   std::vector<std::pair<int, int>> excluded_;  // sorted (min, max)
