@@ -1,7 +1,16 @@
 // OMPL's RRTConnect, PRM and KPIECE1 on a benchmark problem, seeded and deterministic under a
 // collision-check budget.
+//
+// Seeding. Every ompl::RNG made without a seed takes the next seed of OMPL's process-wide seed
+// generator, and some are out of reach (KPIECE1's discretization keeps a private one). OMPL 1.5's
+// RNG::setSeed re-seeds that generator even after seeds were handed out (it logs an error, which
+// is silenced here, and re-seeds all the same). So each run, under one process-wide lock, re-seeds
+// the generator from the run's seed and then builds everything that draws a seed: the space, its
+// samplers, the planner and its samplers (allocated up front, so that solve() draws none). The
+// seeds a run's RNGs get then depend on the run's seed only, whatever other threads do.
 #include <atomic>
 #include <chrono>
+#include <mutex>
 
 #include "posture/bench_planning.hpp"
 
@@ -18,6 +27,7 @@
 #include <ompl/geometric/planners/prm/PRM.h>
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
 #include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
 #endif
 
 namespace posture::bench {
@@ -42,12 +52,16 @@ class SeededRRTConnect : public og::RRTConnect {
   SeededRRTConnect(const ob::SpaceInformationPtr& si, std::uint64_t seed) : og::RRTConnect(si) {
     rng_.setLocalSeed(seed32(seed));
     setNearestNeighbors<ompl::NearestNeighborsLinear>();
+    sampler_ = si_->allocStateSampler();
   }
 };
 
 class SeededKPIECE : public og::KPIECE1 {
  public:
-  SeededKPIECE(const ob::SpaceInformationPtr& si, std::uint64_t seed) : og::KPIECE1(si) { rng_.setLocalSeed(seed32(seed)); }
+  SeededKPIECE(const ob::SpaceInformationPtr& si, std::uint64_t seed) : og::KPIECE1(si) {
+    rng_.setLocalSeed(seed32(seed));
+    sampler_ = si_->allocStateSampler();
+  }
 };
 
 /// PRM with the roadmap grown and checked in one thread: grow, expand, then look for a start–goal
@@ -61,6 +75,8 @@ class SeededPRM : public og::PRM {
     setNearestNeighbors<ompl::NearestNeighborsLinear>();
     // PRM::setup sets the distance only on a structure it allocates itself.
     nn_->setDistanceFunction([this](const Vertex a, const Vertex b) { return distanceFunction(a, b); });
+    sampler_ = si_->allocValidStateSampler();
+    simpleSampler_ = si_->allocStateSampler();
   }
   ob::PlannerStatus solve(const ob::PlannerTerminationCondition& ptc) override {
     checkValidity();
@@ -115,6 +131,9 @@ OmplOutcome run_ompl(const std::string& planner, const Eigen::VectorXd& lower, c
   OmplOutcome out;
 #ifdef POSTURE_WITH_OMPL
   ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
+  static std::mutex seeding;
+  std::unique_lock<std::mutex> seeded(seeding);
+  ompl::RNG::setSeed(seed32(seed ^ 0x6f6d706cULL));
   const unsigned d = unsigned(lower.size());
   auto space = std::make_shared<ob::RealVectorStateSpace>(d);
   ob::RealVectorBounds bounds(d);
@@ -163,6 +182,7 @@ OmplOutcome run_ompl(const std::string& planner, const Eigen::VectorXd& lower, c
     throw std::invalid_argument("unknown OMPL planner '" + planner + "'");
   p->setProblemDefinition(pdef);
   p->setup();
+  seeded.unlock();
   const auto t0 = std::chrono::steady_clock::now();
   auto elapsed = [t0] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   ob::PlannerTerminationCondition ptc(

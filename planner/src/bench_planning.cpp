@@ -50,9 +50,11 @@ struct Checker {
   BodyProximity body;
 };
 
-bool segment_free(Checker& c, const Eigen::VectorXd& a, const Eigen::VectorXd& b, double resolution) {
+/// The straight motion a -> b sampled every `resolution` (max-norm); ends: also check a and b.
+bool segment_free(Checker& c, const Eigen::VectorXd& a, const Eigen::VectorXd& b, double resolution,
+                  bool ends = true) {
   const int n = std::max(1, int(std::ceil((b - a).lpNorm<Eigen::Infinity>() / resolution)));
-  for (int i = 0; i <= n; ++i)
+  for (int i = ends ? 0 : 1; i <= n; ++i)
     if (!c.valid(a + (b - a) * (double(i) / n))) return false;
   return true;
 }
@@ -182,12 +184,16 @@ PlanningProblem make_escape_problem(const Figure& figure, int index, std::uint64
 
 PlanningProblem make_reach_problem(const Figure& figure, int index, std::uint64_t seed) {
   PlanningProblem p;
-  p.family = index % 2 == 0 ? "reach7" : "reach8";
+  // 7, 8, 9 or 10 DOFs in turn: the right arm (shoulder 3, elbow, pronation, wrist flex) and the
+  // lumbar flexion, then + thorax twist, + wrist deviation, + lumbar lateral bend.
+  const int extra = index % 4;
+  p.family = "reach" + std::to_string(7 + extra);
   std::vector<std::string> names = {"right_shoulder_flex", "right_shoulder_abduct", "right_shoulder_rotate",
                                     "right_elbow_flex",    "right_forearm_pronate", "right_wrist_flex",
                                     "lumbar_lower_flex"};
-  if (index % 2 == 1) names.push_back("thorax_lower_twist");
-  p.difficulty = (index / 2) % 4;
+  const char* const more[] = {"thorax_lower_twist", "right_wrist_deviate", "lumbar_lower_lateral"};
+  for (int k = 0; k < extra; ++k) names.push_back(more[k]);
+  p.difficulty = (index / 4) % 4;
   p.dofs = dof_list(figure, names);
   p.q_base = figure.neutral();
   p.lower = sub(figure.q_min(), p.dofs);
@@ -262,17 +268,32 @@ void run_planning_method(const Figure& figure, const PlanningProblem& problem, c
     auto out_of_budget = [&] {
       return checker.body.evaluations() >= budget.checks || elapsed() > budget.seconds;
     };
+    // Descends towards the goal in chunks of 8 iterations, following every iterate as a motion
+    // checked at 0.05 rad: stuck (a local minimum) when the descent stalls, stops moving, or its
+    // next step would collide. The path grows by the free iterates only.
+    std::vector<Eigen::VectorXd> trace;
     auto descend_until_stuck = [&]() {
       for (;;) {
         if (out_of_budget()) return false;
-        const DescentResult r = descend(checker.body, problem.full(x), q_goal, &mask, dopt);
-        const Eigen::VectorXd y = sub(r.q, problem.dofs);
-        const bool moved = (y - x).lpNorm<Eigen::Infinity>() > 1e-4;
-        if (moved) path.push_back(y);
-        x = y;
-        if (r.free) x_free = y;
-        if (arrived(x) && r.free) return true;
-        if (r.stalled || !moved) return false;
+        trace.clear();
+        DescentOptions o = dopt;
+        o.trace = &trace;
+        const DescentResult r = descend(checker.body, problem.full(x), q_goal, &mask, o);
+        const Eigen::VectorXd before = x;
+        bool blocked = false;
+        for (const Eigen::VectorXd& q : trace) {
+          const Eigen::VectorXd y = sub(q, problem.dofs);
+          if (!segment_free(checker, x, y, 0.05, /*ends=*/false)) {
+            blocked = true;
+            break;
+          }
+          path.push_back(y);
+          x = y;
+        }
+        x_free = x;
+        const bool moved = (x - before).lpNorm<Eigen::Infinity>() > 1e-4;
+        if (arrived(x)) return true;
+        if (blocked || r.stalled || !moved) return false;
       }
     };
     if (descent) solved = descend_until_stuck();
@@ -280,22 +301,25 @@ void run_planning_method(const Figure& figure, const PlanningProblem& problem, c
       RandomWalkOptions wopt;
       wopt.seed = seed;
       wopt.descent = dopt;
+      // The walk's own path is the motion: every perturbation and descent step is checked at
+      // the suite's 0.05 rad resolution as it is made.
+      wopt.motion_valid = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+        return segment_free(checker, sub(a, problem.dofs), sub(b, problem.dofs), 0.05, /*ends=*/false);
+      };
       for (int round = 0; round < 6 && !solved && !out_of_budget(); ++round) {
         while (path.size() > 1 && (path.back() - x_free).lpNorm<Eigen::Infinity>() > 1e-12) path.pop_back();
         x = x_free;  // walk from the last free pose
         const double before = (x - problem.goal).norm();
         const RandomWalkResult w = random_walk(
-            checker.body, problem.full(x), q_goal, &mask, wopt,
-            [&](const DescentResult& r) {
-              // Escaped: free, closer to the goal, and reachable from here by a free straight motion.
-              const Eigen::VectorXd y = sub(r.q, problem.dofs);
-              return r.free && (y - problem.goal).norm() < before - 0.05 && segment_free(checker, x, y, 0.05);
+            checker.body, problem.full(x), q_goal, &mask, wopt, [&](const DescentResult& r) {
+              // Escaped: free and closer to the goal (the path there is checked by the walk).
+              return r.free && (sub(r.q, problem.dofs) - problem.goal).norm() < before - 0.05;
             });
         wopt.seed = wopt.seed * 6364136223846793005ULL + 1442695040888963407ULL;
         if (!w.success) break;
+        for (std::size_t i = 1; i < w.path.size(); ++i) path.push_back(sub(w.path[i], problem.dofs));
         x = sub(w.best.q, problem.dofs);
         x_free = x;
-        path.push_back(x);
         solved = (arrived(x) && w.best.free) || descend_until_stuck();
       }
     }
@@ -307,7 +331,8 @@ void run_planning_method(const Figure& figure, const PlanningProblem& problem, c
       while (path.size() > 1 && (path.back() - x_free).lpNorm<Eigen::Infinity>() > 1e-12) path.pop_back();
       cp.start = x_free;
       // Past the budget every state is refused without a check, so the search stops within it.
-      auto in_budget = [&] { return checker.body.evaluations() < budget.checks; };
+      long level_limit = budget.checks;  // the current resolution's share of the budget
+      auto in_budget = [&] { return checker.body.evaluations() < std::min(level_limit, budget.checks); };
       cp.valid = [&](const Eigen::VectorXd& y) { return in_budget() && checker.valid(y); };
       cp.goal_distance = [&](const Eigen::VectorXd& y) { return (y - problem.goal).norm(); };
       cp.goal_tolerance = 0.0;
@@ -318,19 +343,31 @@ void run_planning_method(const Figure& figure, const PlanningProblem& problem, c
         return true;
       };
       cp.goal_state = problem.goal;
-      GridSearchOptions gopt;
-      gopt.cells = 10;
-      gopt.order = method == "astar" ? SearchOrder::AStar : SearchOrder::BestFirst;
-      gopt.termination.max_checks = std::max<long>(1, budget.checks - checker.body.evaluations());
-      gopt.termination.max_expansions = 0;
-      gopt.termination.max_seconds = std::max(1e-3, budget.seconds - elapsed());
-      const GridSearchResult g = grid_search(cp, gopt);
-      cells = g.cells_visited;
-      cells_checked = g.cells_checked;
-      grid_cells = g.grid_cells;
-      for (std::size_t i = 1; i < g.path.size(); ++i) path.push_back(g.path[i]);
-      solved = g.status == GridSearchResult::Status::Solved && !g.path.empty() &&
-               (g.path.back() - problem.goal).lpNorm<Eigen::Infinity>() <= 1e-9;
+      // Multi-resolution: a coarse grid first (10 cells per DOF), then finer ones (20, 40) while
+      // the budget lasts, each anchored at the search's start (so its first steps leave it by
+      // one cell along one DOF) and trying the straight way to the goal from every cell that
+      // comes closer to it than any before (within 0.6 rad).
+      cells = grid_cells = cells_checked = 0;
+      for (const auto& [resolution, share] : {std::pair{10, 0.3}, std::pair{20, 0.5}, std::pair{40, 1.0}}) {
+        if (solved || checker.body.evaluations() >= budget.checks || elapsed() > budget.seconds) break;
+        GridSearchOptions gopt;
+        gopt.cells = resolution;
+        gopt.anchor_at_start = true;
+        gopt.connect_radius = 0.6;
+        gopt.order = method == "astar" ? SearchOrder::AStar : SearchOrder::BestFirst;
+        level_limit = checker.body.evaluations() + std::max<long>(1, long(share * double(budget.checks - checker.body.evaluations())));
+        gopt.termination.max_checks = level_limit - checker.body.evaluations();
+        gopt.termination.max_expansions = 0;
+        gopt.termination.max_seconds = std::max(1e-3, budget.seconds - elapsed());
+        const GridSearchResult g = grid_search(cp, gopt);
+        cells += g.cells_visited;
+        cells_checked += g.cells_checked;
+        grid_cells = std::max(grid_cells, g.grid_cells);
+        solved = g.status == GridSearchResult::Status::Solved && !g.path.empty() &&
+                 (g.path.back() - problem.goal).lpNorm<Eigen::Infinity>() <= 1e-9;
+        if (solved)
+          for (std::size_t i = 1; i < g.path.size(); ++i) path.push_back(g.path[i]);
+      }
     }
     checks = checker.body.evaluations();
   }

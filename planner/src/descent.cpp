@@ -88,6 +88,7 @@ DescentResult descend(BodyProximity& body, const Eigen::VectorXd& q_start, const
       break;
     }
     std::swap(cur, trial);
+    if (options.trace) options.trace->push_back(cur.q);
     step = std::min(step * 1.6, options.max_step);
   }
   // Leave the body's kinematic state at the returned pose.

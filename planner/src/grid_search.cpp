@@ -51,7 +51,7 @@ struct OpenEntry {
 
 GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
   const int d = p.dimension();
-  if (d < 1 || d > 8) throw std::invalid_argument("grid search needs 1..8 DOFs");
+  if (d < 1 || d > 16) throw std::invalid_argument("grid search needs 1..16 DOFs");
   if (p.upper.size() != d || p.start.size() != d) throw std::invalid_argument("grid search: bounds/start sizes differ");
   if (!p.valid || !p.goal_distance) throw std::invalid_argument("grid search: validity checker and goal needed");
   if (opt.cells < 2) throw std::invalid_argument("grid search: --grid must be at least 2 cells per DOF");
@@ -61,26 +61,49 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
 
   GridSearchResult r;
   r.grid_cells = 1;
-  for (int i = 0; i < d; ++i) r.grid_cells *= opt.cells;
+  for (int i = 0; i < d; ++i)
+    r.grid_cells = r.grid_cells > std::numeric_limits<long>::max() / opt.cells ? std::numeric_limits<long>::max()
+                                                                                : r.grid_cells * opt.cells;
   Termination term = opt.termination;
   term.start();
 
   const Eigen::VectorXd width = (p.upper - p.lower) / opt.cells;
+  // Cell i spans [origin + i·width, origin + (i+1)·width); indices 0 .. last. Anchored at the
+  // start, the grid is shifted so the start is a centre, and one more cell fits at the top end
+  // (cells whose centre leaves the bounds are not used).
+  Eigen::VectorXd origin = p.lower;
+  std::vector<int> last(std::size_t(d), opt.cells - 1);
+  if (opt.anchor_at_start)
+    for (int i = 0; i < d; ++i) {
+      const double k = std::floor((p.start[i] - p.lower[i]) / width[i]);
+      origin[i] = p.start[i] - (k + 0.5) * width[i];
+      last[std::size_t(i)] = int(std::floor((p.upper[i] - origin[i]) / width[i] - 0.5));
+    }
   auto cell_of = [&](const Eigen::VectorXd& q) {
     std::vector<int> idx(static_cast<std::size_t>(d));
     for (int i = 0; i < d; ++i)
-      idx[std::size_t(i)] = std::clamp(int(std::floor((q[i] - p.lower[i]) / width[i])), 0, opt.cells - 1);
+      idx[std::size_t(i)] = std::clamp(int(std::floor((q[i] - origin[i]) / width[i])), 0, last[std::size_t(i)]);
     return idx;
   };
   auto centre = [&](const std::vector<int>& idx) {
     Eigen::VectorXd q(d);
-    for (int i = 0; i < d; ++i) q[i] = p.lower[i] + (idx[std::size_t(i)] + 0.5) * width[i];
+    for (int i = 0; i < d; ++i) q[i] = origin[i] + (idx[std::size_t(i)] + 0.5) * width[i];
     return q;
   };
-  auto key_of = [&](const std::vector<int>& idx) {
-    long k = 0;
-    for (int i = d - 1; i >= 0; --i) k = k * opt.cells + idx[std::size_t(i)];
-    return k;
+  auto in_grid = [&](const std::vector<int>& idx) {
+    for (int i = 0; i < d; ++i) {
+      if (idx[std::size_t(i)] < 0 || idx[std::size_t(i)] > last[std::size_t(i)]) return false;
+      const double c = origin[i] + (idx[std::size_t(i)] + 0.5) * width[i];
+      if (c < p.lower[i] - 1e-12 || c > p.upper[i] + 1e-12) return false;
+    }
+    return true;
+  };
+  struct KeyHash {
+    std::size_t operator()(const std::vector<int>& v) const {
+      std::size_t h = 0x9e3779b97f4a7c15ULL;
+      for (int x : v) h = (h ^ std::size_t(std::uint32_t(x))) * 0x100000001b3ULL;
+      return h;
+    }
   };
 
   const double start_goal = p.goal_distance(p.start);
@@ -103,7 +126,7 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
   };
 
   std::vector<Node> nodes;
-  std::unordered_map<long, int> index;
+  std::unordered_map<std::vector<int>, int, KeyHash> index;  // sparse: only the cells reached
   std::priority_queue<OpenEntry> open;
   long order = 0;
   bool budget_hit = false;
@@ -126,7 +149,7 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
       for (int s : {-1, 1}) {
         std::vector<int> n = idx;
         n[std::size_t(i)] += s;
-        if (n[std::size_t(i)] < 0 || n[std::size_t(i)] >= opt.cells) continue;
+        if (!in_grid(n)) continue;
         out.push_back(std::move(n));
       }
     return out;
@@ -137,7 +160,7 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
     n.free = free;
     nodes.push_back(n);
     const int id = int(nodes.size()) - 1;
-    index.emplace(key_of(idx), id);
+    index.emplace(idx, id);
     SearchedCell c;
     c.q = centre(idx);
     c.free = free;
@@ -150,7 +173,7 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
     if (nb.empty()) return 0.0;
     int free = 0;
     for (const auto& n : nb) {
-      auto it = index.find(key_of(n));
+      auto it = index.find(n);
       if (it != index.end()) {
         free += nodes[std::size_t(it->second)].free;
       } else {
@@ -174,7 +197,10 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
   open.push({opt.order == SearchOrder::AStar ? -heuristic(nodes[0]) : 1.0, order++, start_id});
 
   int found = -1;
+  bool connected = false;  // found is linked to goal_state by a checked straight motion
+  int goal_free = -1;      // goal_state checked: -1 not yet, 0 colliding, 1 free
   int best = start_id;  // closest to the goal among expanded
+  double best_connect = std::numeric_limits<double>::infinity();
   while (!open.empty()) {
     if (!budget_left()) {
       budget_hit = true;
@@ -187,11 +213,47 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
     r.cells[std::size_t(nodes[std::size_t(cur)].record)].expanded = true;
     ++r.cells_visited;
     if (nodes[std::size_t(cur)].goal_distance < nodes[std::size_t(best)].goal_distance) best = cur;
-    if (cur != start_id && is_goal(nodes[std::size_t(cur)])) {
-      found = cur;
-      break;
-    }
     const Eigen::VectorXd qc = cur == start_id ? p.start : centre(nodes[std::size_t(cur)].idx);
+    if (cur != start_id && is_goal(nodes[std::size_t(cur)])) {
+      if (nodes[std::size_t(cur)].goal_distance <= p.goal_tolerance || !p.goal_state ||
+          (*p.goal_state - qc).norm() == 0) {
+        found = cur;
+        break;
+      }
+      // The goal cell: done if the goal state is free and reachable from its centre; else the
+      // search goes on (another way into the goal may be free).
+      if (goal_free < 0) {
+        ++r.cells_checked;
+        goal_free = p.valid(*p.goal_state) ? 1 : 0;
+      }
+      bool ok = goal_free == 1;
+      if (ok && p.motion_valid) {
+        ++r.edge_checks;
+        ok = p.motion_valid(qc, *p.goal_state);
+      }
+      if (ok) {
+        found = cur;
+        connected = true;
+        break;
+      }
+    }
+    if (opt.connect_radius > 0 && p.goal_state && p.motion_valid && nodes[std::size_t(cur)].free) {
+      const double gd = (*p.goal_state - qc).lpNorm<Eigen::Infinity>();
+      if (gd < best_connect && gd <= opt.connect_radius) {
+        best_connect = gd;
+        if (goal_free < 0) {
+          ++r.cells_checked;
+          goal_free = p.valid(*p.goal_state) ? 1 : 0;
+        }
+        ++r.goal_connections;
+        ++r.edge_checks;
+        if (goal_free == 1 && p.motion_valid(qc, *p.goal_state)) {
+          found = cur;
+          connected = true;
+          break;
+        }
+      }
+    }
     for (const auto& nidx : neighbours(nodes[std::size_t(cur)].idx)) {
       if (!budget_left()) {
         budget_hit = true;
@@ -199,7 +261,7 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
       }
       const Eigen::VectorXd qn = centre(nidx);
       int id;
-      auto it = index.find(key_of(nidx));
+      auto it = index.find(nidx);
       if (it == index.end()) {
         id = add_node(nidx, check(qn));
       } else {
@@ -252,15 +314,7 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
   if (found >= 0) {
     r.status = GridSearchResult::Status::Solved;
     r.message = "reached the goal cell";
-    if (p.goal_state && (*p.goal_state - r.path.back()).norm() > 0) {
-      ++r.cells_checked;
-      bool ok = p.valid(*p.goal_state);
-      if (ok && p.motion_valid) {
-        ++r.edge_checks;
-        ok = p.motion_valid(r.path.back(), *p.goal_state);
-      }
-      if (ok) r.path.push_back(*p.goal_state);
-    }
+    if (connected) r.path.push_back(*p.goal_state);
   } else if (budget_hit) {
     r.status = GridSearchResult::Status::Budget;
     r.message = "search budget exhausted (checks " + std::to_string(r.cells_checked) + ", expansions " +

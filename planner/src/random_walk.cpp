@@ -3,6 +3,34 @@
 #include <random>
 
 namespace posture {
+namespace {
+
+/// The descent's result re-evaluated at pose q (where a truncated walk ends).
+DescentResult result_at(BodyProximity& body, const Eigen::VectorXd& q, const Eigen::VectorXd& q_ref,
+                        const std::vector<bool>* mask, const DescentOptions& o, const DescentTerm& extra,
+                        const DescentResult& walked) {
+  const int n = body.figure().dof_count();
+  DescentResult r = walked;
+  const BodyEvaluation e = body.evaluate(q);
+  r.q = q;
+  r.potential = e.potential;
+  r.clearance = e.clearance;
+  r.free = e.free;
+  r.closest_pair = e.closest_pair;
+  r.objective = e.potential;
+  const Eigen::VectorXd c = o.dof_weights.size() == n ? o.dof_weights : Eigen::VectorXd::Ones(n);
+  for (int i = 0; i < n; ++i) {
+    const bool involved = mask ? bool((*mask)[std::size_t(i)]) : i >= 6;
+    if (involved) r.objective += o.pose_weight * c[i] * (q[i] - q_ref[i]) * (q[i] - q_ref[i]);
+  }
+  if (extra) {
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
+    r.objective += extra(body.kinematics(), g);
+  }
+  return r;
+}
+
+}  // namespace
 
 RandomWalkResult random_walk(BodyProximity& body, const Eigen::VectorXd& q_stuck, const Eigen::VectorXd& q_ref,
                              const std::vector<bool>* mask, const RandomWalkOptions& options,
@@ -20,6 +48,10 @@ RandomWalkResult random_walk(BodyProximity& body, const Eigen::VectorXd& q_stuck
   RandomWalkResult out;
   bool have_best = false;
   Eigen::VectorXd from = q_stuck;
+  std::vector<Eigen::VectorXd> from_path{q_stuck};  // path from q_stuck to `from`
+  std::vector<Eigen::VectorXd> trace;
+  DescentOptions dopt = options.descent;
+  dopt.trace = &trace;
   for (int w = 0; w < options.max_walks; ++w) {
     Eigen::VectorXd q = from;
     for (int i = 0; i < n; ++i) {
@@ -27,22 +59,48 @@ RandomWalkResult random_walk(BodyProximity& body, const Eigen::VectorXd& q_stuck
       if (involved) q[i] += options.amplitude * uniform();
     }
     q = fig.clamp(q);
-    DescentResult r = descend(body, q, q_ref, mask, options.descent, extra);
+    trace.clear();
+    DescentResult r = descend(body, q, q_ref, mask, dopt, extra);
     ++out.walks;
     out.iterations += r.iterations;
+    // The walk's path: the perturbation, then the descent's iterates; with a motion validator it
+    // ends at the last pose reached by free segments.
+    std::vector<Eigen::VectorXd> walked = from_path;
+    bool cut = false;
+    auto step_to = [&](const Eigen::VectorXd& y) {
+      if (cut) return;
+      if (options.motion_valid && !options.motion_valid(walked.back(), y)) {
+        cut = true;
+        return;
+      }
+      walked.push_back(y);
+    };
+    step_to(q);
+    for (const Eigen::VectorXd& y : trace) step_to(y);
+    if (cut) {
+      ++out.truncated_walks;
+      if (walked.size() == from_path.size()) continue;  // the perturbation itself collides
+      r = result_at(body, walked.back(), q_ref, mask, options.descent, extra, r);
+    }
     if (ok(r)) {
       out.success = true;
       out.best = std::move(r);
+      out.path = std::move(walked);
       return out;
     }
     if (!have_best || rank(r) < rank(out.best)) {
       out.best = r;
+      out.path = walked;
       have_best = true;
-      if (options.restart_from_best) from = r.q;
+      if (options.restart_from_best) {
+        from = r.q;
+        from_path = std::move(walked);
+      }
     }
   }
   if (!have_best) {
     out.best.q = q_stuck;
+    out.path = {q_stuck};
   }
   return out;
 }

@@ -83,7 +83,7 @@ ReachTask load_reach_task(const std::string& path) {
     if (e.has("preference")) d.preference = e["preference"].non_negative();
     t.dofs.push_back(d);
   }
-  if (t.dofs.size() > 8) dofs.fail("at most 8 DOFs can be searched (the paper uses up to 5)");
+  if (t.dofs.size() > 16) dofs.fail("at most 16 DOFs can be searched (the paper uses up to 5; the grid is sparse, so more are feasible while the search stays lazy)");
   if (j.has("grid")) {
     t.grid = j["grid"].integer();
     if (t.grid < 2 || t.grid > 1000) j["grid"].fail("must be between 2 and 1000 cells per DOF");
@@ -207,8 +207,8 @@ ReachResult plan_reach(const Figure& figure, const Scene& scene, const ReachTask
   const std::string file = task.source;
   const int site = figure.site_index(task.site);
   if (site < 0) throw InputError(file, task.source.empty() ? "--site" : "site", "unknown site '" + task.site + "'");
-  if (task.dofs.empty() || task.dofs.size() > 8)
-    throw InputError(file, task.source.empty() ? "--dofs" : "dofs", "give 1 to 8 DOFs to search");
+  if (task.dofs.empty() || task.dofs.size() > 16)
+    throw InputError(file, task.source.empty() ? "--dofs" : "dofs", "give 1 to 16 DOFs to search");
   ReachResult out;
   const int d = static_cast<int>(task.dofs.size());
   Eigen::VectorXd lower(d), upper(d);

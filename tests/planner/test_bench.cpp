@@ -37,14 +37,10 @@ fs::path temp_dir(const std::string& name) {
   return d;
 }
 
-/// results.csv with the wall-clock columns blanked, without KPIECE1's rows: OMPL's KPIECE1 keeps
-/// a private RNG in its discretization, seeded from OMPL's process-wide seed sequence, which the
-/// suite cannot seed per run (docs/bench.md).
+/// results.csv with the wall-clock columns blanked (every method's rows, OMPL's included: each
+/// OMPL run re-seeds OMPL's seed generator from the run's seed, see bench_ompl.cpp).
 std::string deterministic_csv(const fs::path& dir) {
-  auto rows = read_csv_file((dir / "results.csv").string());
-  rows.erase(std::remove_if(rows.begin(), rows.end(), [](const BenchRow& r) { return r.method == "KPIECE1"; }),
-             rows.end());
-  return to_csv(rows, /*with_timing=*/false);
+  return to_csv(read_csv_file((dir / "results.csv").string()), /*with_timing=*/false);
 }
 
 /// A minimal XML well-formedness check: balanced tags, quoted attributes, known entities.

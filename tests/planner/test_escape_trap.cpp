@@ -3,6 +3,7 @@
 // random walk and then the lazy grid search are tried, as in the paper's section 4.4.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <iostream>
 
 #include "posture/kinematics.hpp"
@@ -144,3 +145,42 @@ TEST(EscapeTrap, SameSeedSameWalk) {
   EXPECT_GT((a.best.q - c.best.q).cwiseAbs().maxCoeff(), 0.0);
 }
 
+
+TEST(EscapeTrap, WalkReturnsTheCheckedPathItTook) {
+  Trap t;
+  BodyProximity body(t.figure, &t.scene, t.options(), &t.moving, &t.q0);
+  const DescentResult stuck = descend(body, t.q0, t.q0, &t.mask, reach_descent(), t.goal_term());
+  ASSERT_TRUE(stuck.free);
+  // Segments checked every 0.05 rad while walking; verified here every 0.01 rad.
+  auto segment_free = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b, double resolution) {
+    const int n = std::max(1, int(std::ceil((b - a).cwiseAbs().maxCoeff() / resolution)));
+    for (int k = 1; k <= n; ++k)
+      if (!body.evaluate(a + (b - a) * (double(k) / n)).free) return false;
+    return true;
+  };
+  RandomWalkOptions wo;
+  wo.max_walks = 6;
+  wo.amplitude = 0.3;
+  wo.seed = 7;
+  wo.descent = reach_descent();
+  wo.motion_valid = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) { return segment_free(a, b, 0.05); };
+  const double tol = 0.05;
+  auto escaped = [&](const DescentResult& r) { return r.free && t.goal_distance(r.q) <= tol; };
+  auto score = [&](const DescentResult& r) { return t.goal_distance(r.q) + (r.free ? 0.0 : 1.0); };
+  const RandomWalkResult w = random_walk(body, stuck.q, stuck.q, &t.mask, wo, escaped, score, t.goal_term());
+  ASSERT_GE(w.path.size(), 2u);
+  EXPECT_EQ((w.path.front() - stuck.q).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ((w.path.back() - w.best.q).cwiseAbs().maxCoeff(), 0.0);
+  int bad = 0;
+  for (std::size_t i = 1; i < w.path.size(); ++i) {
+    // Only the walked DOFs move.
+    for (int k = 0; k < t.figure.dof_count(); ++k)
+      if (!t.mask[std::size_t(k)]) EXPECT_EQ(w.path[i][k], stuck.q[k]);
+    EXPECT_TRUE(segment_free(w.path[i - 1], w.path[i], 0.05)) << "segment " << i;
+    bad += segment_free(w.path[i - 1], w.path[i], 0.01) ? 0 : 1;
+  }
+  if (w.success) EXPECT_LE(t.goal_distance(w.best.q), tol);
+  std::cout << "[trap] walk path: " << w.path.size() << " poses, " << w.walks << " walks, " << w.truncated_walks
+            << " cut at a colliding segment, escaped: " << (w.success ? "yes" : "no") << "; segments grazing at 0.01 rad: "
+            << bad << "\n";
+}

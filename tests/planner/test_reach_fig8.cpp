@@ -118,7 +118,7 @@ TEST(ReachFig8, BadTaskFieldsNameTheFileAndField) {
   const std::string path = ::testing::TempDir() + "/bad_reach_task.json";
   {
     std::ofstream o(path);
-    o << R"({"format": "posture-reach-task", "version": 1, "scene": "tasks/fig8_table_scene.json",
+    o << R"({"format": "posture-reach-task", "version": 1, "scene": "scenes/table_reach.json",
              "site": "right_palm", "goal": [0, 0, 1], "dofs": [{"name": "right_elbow_flex"}],
              "weights": [0.5, 0.7, 0]})";
   }

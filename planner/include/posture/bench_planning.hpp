@@ -12,8 +12,9 @@
 // (two bars, the straight way through one of them), "back" (goal hand behind the back).
 // Difficulty 0..4 grows obstacle size / narrows the passage. Full suite: 5 families × 5
 // difficulties × 4 = 100 problems; quick: 5 × 2 = 10.
-// reach: right arm (shoulder 3, elbow, pronation, wrist flex) + spine (lumbar flex, thorax twist
-// at 8 DOFs) = 7 or 8 DOFs into seeded clutter of 6–24 obstacles. Full: 40 problems; quick: 4.
+// reach: right arm (shoulder 3, elbow, pronation, wrist flex) + spine (lumbar flex; + thorax
+// twist at 8 DOFs, + wrist deviation at 9, + lumbar lateral bend at 10) = 7 to 10 DOFs in turn,
+// into seeded clutter of 6–24 obstacles. Full: 40 problems (10 per DOF count); quick: 4.
 #include <Eigen/Core>
 #include <cstdint>
 #include <string>

@@ -29,6 +29,8 @@ struct DescentOptions {
   double min_step = 1e-5;           // rad: below this the descent has stalled
   double potential_tolerance = 1e-9;  // m²: "no potential left"
   bool stop_when_free = true;       // stop as soon as the pose is free (no penetration)
+  /// If set, every accepted iterate (after the start) is appended: the path the descent took.
+  std::vector<Eigen::VectorXd>* trace = nullptr;
 };
 
 /// Optional extra objective term: value and gradient (size dof_count) at the kinematic state of

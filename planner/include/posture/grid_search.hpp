@@ -2,7 +2,15 @@
 // Incremental (lazy) search over a discretised C-space (paper section 4.4). The box of a
 // CSpaceProblem is cut into `cells` intervals per DOF; a cell's pose is its centre. A cell is
 // checked for collision only when the search first reaches it (as a neighbour of an expanded
-// cell), never the whole grid up front. Neighbours are the 2·d cells one step along one DOF.
+// cell), never the whole grid up front: cells live in a hash table keyed by their indices, so
+// memory grows with the cells reached, not with cells^d, and any number of DOFs (up to 16) works.
+// Neighbours are the 2·d cells one step along one DOF.
+//
+// anchor_at_start shifts the grid so that the start state is a cell centre (the first steps then
+// leave the start along the DOFs, by exactly one cell width). With a known goal state and
+// connect_radius > 0, every expanded cell that comes closer to the goal than any before, and lies
+// within connect_radius (max-norm, in the problem's units) of it, tries the straight motion to the
+// goal state (motion_valid); when it is free the search ends there.
 //
 // Orderings:
 //   BestFirst  expand the open cell with the highest promising-index (promising_index.hpp);
@@ -33,6 +41,8 @@ struct GridSearchOptions {
   SearchOrder order = SearchOrder::BestFirst;
   PromiseWeights weights;
   Termination termination;
+  bool anchor_at_start = false;   // the start state is a cell centre
+  double connect_radius = 0.0;    // try the straight motion to goal_state from closer cells (0: off)
 };
 
 struct SearchedCell {
@@ -50,7 +60,8 @@ struct GridSearchResult {
   std::vector<double> path_clearance;  // per path pose (problem.clearance), m
   long cells_visited = 0;              // cells expanded
   long cells_checked = 0;              // validity checks (grid cells plus an off-grid goal state)
-  long grid_cells = 0;                 // cells^d
+  long grid_cells = 0;                 // cells^d (saturated at LONG_MAX)
+  long goal_connections = 0;           // straight motions to the goal state tried
   long edge_checks = 0;                // motion_valid calls (steps between neighbouring cells)
   double best_goal_distance = 0.0;     // of the last path pose
   double seconds = 0.0;
@@ -59,7 +70,7 @@ struct GridSearchResult {
 std::string to_string(GridSearchResult::Status s);
 
 /// Runs the search. Throws std::invalid_argument on an ill-formed problem (sizes, bounds, no
-/// checker, cells < 2, more than 8 DOFs).
+/// checker, cells < 2, more than 16 DOFs).
 GridSearchResult grid_search(const CSpaceProblem& problem, GridSearchOptions options);
 
 }  // namespace posture

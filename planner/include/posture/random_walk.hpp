@@ -3,6 +3,12 @@
 // uniform random offset in [-amplitude, amplitude] (rad), descend again, at most `max_walks`
 // times. Seeded (std::mt19937_64, own uniform mapping): the same seed gives the same walks on
 // every platform.
+//
+// The walk returns the path it took, not only where it ended: from the stuck pose, each
+// perturbation (a straight joint-space move) and every accepted iterate of the descent that
+// follows it. With `motion_valid` set, every segment of that path is checked (e.g. sampled at a
+// fixed joint resolution) as it is made; a walk stops at its first colliding segment and ends at
+// the last pose reached collision-free, so the returned path is a valid motion end to end.
 #include <cstdint>
 #include <functional>
 #include <vector>
@@ -16,14 +22,21 @@ struct RandomWalkOptions {
   double amplitude = 0.2;          // rad
   std::uint64_t seed = 1;
   bool restart_from_best = true;   // each walk starts from the best pose so far (else the stuck pose)
-  DescentOptions descent;
+  DescentOptions descent;          // its `trace` is ignored (the walk records its own)
+  /// Optional motion validator on full poses: true if the straight motion from -> to is free.
+  /// Empty: the path's segments are not checked.
+  std::function<bool(const Eigen::VectorXd& from, const Eigen::VectorXd& to)> motion_valid;
 };
 
 struct RandomWalkResult {
   bool success = false;
   int walks = 0;                   // walks run
   int iterations = 0;              // descent iterations over all walks
-  DescentResult best;              // the successful (or best) descent
+  int truncated_walks = 0;         // walks stopped at a colliding segment (motion_valid set)
+  DescentResult best;              // the successful (or best) walk's end (its pose is path.back())
+  /// Full poses from q_stuck to best.q: the walks that led there (with restart_from_best, the
+  /// chain of improving walks), each perturbation and descent step a segment.
+  std::vector<Eigen::VectorXd> path;
 };
 
 /// success(r) decides when a walk has escaped (default: r.free). `score` ranks failed walks

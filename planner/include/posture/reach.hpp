@@ -70,7 +70,7 @@ struct ReachResult {
 };
 
 /// Plans the reach from q_start (full pose). Throws InputError(task.source, field, ...) for
-/// unknown DOF or site names, more than 8 DOFs, empty ranges.
+/// unknown DOF or site names, more than 16 DOFs, empty ranges.
 ReachResult plan_reach(const Figure& figure, const Scene& scene, const ReachTask& task, const Eigen::VectorXd& q_start,
                        BodyProximityOptions proximity = {});
 
