@@ -42,7 +42,8 @@ struct CommandRegistrar {
 
 /// Path of the shipped data directory (data/ in the source tree, or $POSTURE_DATA).
 std::string data_dir();
-/// Resolve "figures/human.json"-style paths: as given if it exists, else relative to data_dir().
+/// Resolve "figures/human.json"-style paths: as given if it exists, else relative to data_dir(); a
+/// bare name ("low_beam", "human") is the shipped file of that name (see main.cpp; InputError if ambiguous).
 std::string data_path(const std::string& path);
 
 }  // namespace posture::cli

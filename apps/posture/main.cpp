@@ -3,6 +3,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <vector>
 
 #include "command.hpp"
 #include "posture/error.hpp"
@@ -32,6 +33,33 @@ std::string data_path(const std::string& path) {
   if (p.is_relative()) {
     fs::path in_data = fs::path(data_dir()) / p;
     if (fs::exists(in_data)) return in_data.string();
+    // A bare name ("low_beam", "human", "fig8_reach"): the shipped .json file of that name in any
+    // data directory, or else the one whose name contains it as whole words (low_beam ->
+    // scenes/chair_low_beam.json). Two or more candidates: say which, rather than guess.
+    if (p.parent_path().empty()) {
+      const std::string name = p.extension() == ".json" ? p.stem().string() : p.filename().string();
+      std::vector<std::string> exact, words;
+      std::error_code ec;
+      for (const auto& dir : fs::directory_iterator(data_dir(), ec)) {
+        if (!dir.is_directory()) continue;
+        for (const auto& f : fs::directory_iterator(dir.path(), ec)) {
+          if (!f.is_regular_file() || f.path().extension() != ".json") continue;
+          const std::string stem = f.path().stem().string();
+          const std::string rel = (dir.path().filename() / f.path().filename()).string();
+          if (stem == name) exact.push_back(rel);
+          else if (("_" + stem + "_").find("_" + name + "_") != std::string::npos) words.push_back(rel);
+        }
+      }
+      const auto& found = exact.empty() ? words : exact;
+      if (found.size() == 1) return (fs::path(data_dir()) / found.front()).string();
+      if (found.size() > 1) {
+        std::vector<std::string> sorted = found;
+        std::sort(sorted.begin(), sorted.end());
+        std::string list;
+        for (const auto& f : sorted) list += (list.empty() ? "" : ", ") + f;
+        throw posture::InputError(path, "", "names several shipped files (" + list + "); give one of them");
+      }
+    }
   }
   return path;  // let the loader report the missing file by the name the user gave
 }

@@ -165,13 +165,12 @@ json cells_json(const Trajectory& tr, const Figure& figure, KinematicsData& kd) 
 
 std::string resolve_named_file(const std::string& name, const std::string& kind) {
   if (name.empty() || fs::exists(name)) return name;
-  const std::string direct = data_path(name);
-  if (fs::exists(direct)) return direct;
+  // The data directory of this kind first (so "squat" as a figure is not ambiguous with poses).
   for (const std::string& candidate : {kind + "/" + name, kind + "/" + name + ".json"}) {
-    const std::string p = data_path(candidate);
-    if (fs::exists(p)) return p;
+    const fs::path p = fs::path(data_dir()) / candidate;
+    if (fs::exists(p)) return p.string();
   }
-  return name;
+  return data_path(name);
 }
 
 Figure figure_for(const Trajectory& tr, const std::string& trajectory_file, const std::string& override_path) {

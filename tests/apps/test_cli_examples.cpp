@@ -7,6 +7,8 @@
 #include <regex>
 #include <set>
 
+#include <nlohmann/json.hpp>
+
 #include "support/cli_run.hpp"
 
 #ifndef POSTURE_VIEWER_JS
@@ -108,3 +110,33 @@ TEST_P(CliExample, RunsAsWrittenOnShippedData) {
 
 INSTANTIATE_TEST_SUITE_P(EveryCommand, CliExample, ::testing::ValuesIn(kCommands),
                          [](const auto& info) { return info.param; });
+
+// Shipped data by name: `--scene low_beam` is scenes/chair_low_beam.json (its name contains the
+// words), `--figure human` is figures/human.json; a name two shipped files share is a one-line error
+// listing them.
+TEST(CliNames, ShippedFilesByName) {
+  const auto by_path = test::posture_cli("distance --scene scenes/chair_low_beam.json --figure figures/human.json --json");
+  ASSERT_EQ(by_path.code, 0) << by_path.err;
+  const auto by_name = test::posture_cli("distance --scene low_beam --figure human --json");
+  EXPECT_EQ(by_name.code, 0) << by_name.err;
+  // The same pairs at the same distances (witness points of tied pairs, e.g. a flat face on the
+  // floor, may differ).
+  const auto pairs_by_path = nlohmann::json::parse(by_path.out), pairs_by_name = nlohmann::json::parse(by_name.out, nullptr, false);
+  ASSERT_FALSE(pairs_by_name.is_discarded()) << by_name.out;
+  ASSERT_EQ(pairs_by_name.size(), pairs_by_path.size());
+  for (std::size_t i = 0; i < pairs_by_path.size(); ++i) {
+    EXPECT_EQ(pairs_by_name[i]["a"], pairs_by_path[i]["a"]);
+    EXPECT_EQ(pairs_by_name[i]["b"], pairs_by_path[i]["b"]);
+    EXPECT_EQ(pairs_by_name[i]["distance"], pairs_by_path[i]["distance"]);
+  }
+  const auto task = test::posture_cli("--quiet reach --task fig8_reach --out " +
+                                      test::quote((fs::temp_directory_path() / "posture-test-names-reach.json").string()));
+  EXPECT_NE(task.code, 2) << task.err;
+  const auto ambiguous = test::posture_cli("figure --pose squat");
+  EXPECT_EQ(ambiguous.code, 2);
+  EXPECT_EQ(ambiguous.err,
+            "posture: error: squat: names several shipped files (poses/squat.json, postures/squat.json); give one of them\n");
+  const auto missing = test::posture_cli("distance --scene no_such_scene");
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_NE(missing.err.find("no_such_scene"), std::string::npos) << missing.err;
+}

@@ -5,6 +5,8 @@
 #include <Eigen/Geometry>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
+#include <set>
 
 #include "apps/bvh_reader.hpp"
 #include "support/cli_run.hpp"
@@ -78,10 +80,14 @@ SelfContact closest_self_pair(const Eigen::VectorXd& q) {
   return best;
 }
 
-// Legs crossed at the thighs: both hips adducted to their limit.
-Eigen::VectorXd crossed_legs() {
+// The right arm turned in and folded into the chest: the forearm deep in the lower thorax (two
+// segments that may not touch).
+Eigen::VectorXd arm_into_chest() {
   Eigen::VectorXd q = human().neutral();
-  for (const char* dof : {"left_hip_abduct", "right_hip_abduct"}) q[human().dof_index(dof)] = human().q_min()[human().dof_index(dof)];
+  const double deg = std::numbers::pi / 180.0;
+  q[human().dof_id("right_shoulder_abduct")] = -30 * deg;
+  q[human().dof_id("right_shoulder_rotate")] = 90 * deg;
+  q[human().dof_id("right_elbow_flex")] = 100 * deg;
   return q;
 }
 
@@ -90,7 +96,7 @@ Fixture make_fixture(const std::string& name, int frames, int self_contact_frame
   fx.dir = temp_dir(name);
   fx.frames = frames;
   Trajectory tr = test::make_test_trajectory(human(), frames);
-  if (self_contact_frame >= 0) tr.frames[self_contact_frame].q = crossed_legs();
+  if (self_contact_frame >= 0) tr.frames[self_contact_frame].q = arm_into_chest();
   tr.figure = test::data_file("figures/human.json");
   fx.motion = fx.dir / "motion.json";
   write_trajectory(tr, human(), fx.motion.string());
@@ -234,7 +240,7 @@ TEST(ViewerPage, ReachCellsArePlacedByForwardKinematics) {
 }
 
 // The page's self pairs are the closest pairs of segments that may not touch, as an exact
-// brute-force oracle finds them; a frame with the legs crossed lists a penetrating pair first.
+// brute-force oracle finds them; a frame with the right forearm folded into the chest lists a penetrating pair first.
 TEST(ViewerPage, SelfPairsAreTheClosestSegmentsThatMayNotTouch) {
   if (!have_bundle()) GTEST_SKIP() << "viewer bundle not built (needs node/npm)";
   const int crossed = 3;
@@ -262,11 +268,12 @@ TEST(ViewerPage, SelfPairsAreTheClosestSegmentsThatMayNotTouch) {
     const int sa = self[0][7].get<int>(), sb = self[0][8].get<int>();
     EXPECT_FALSE(human().contact_allowed(sa, sb)) << human().segments[sa].name << " " << human().segments[sb].name;
   }
-  const SelfContact legs = closest_self_pair(crossed_legs());
-  ASSERT_LT(legs.d, 0.0) << "crossed legs interpenetrate";
+  const SelfContact legs = closest_self_pair(arm_into_chest());
+  ASSERT_LT(legs.d, -0.05) << "the forearm is deep in the chest";
   const json& first = doc.at("frames")[crossed].at("self_witness")[0];
-  EXPECT_LT(first[6].get<double>(), 0.0);
-  EXPECT_NE(human().segments[first[7].get<int>()].name.find("thigh"), std::string::npos);
+  EXPECT_NEAR(first[6].get<double>(), legs.d, 2e-6);
+  const std::set<std::string> pair = {human().segments[first[7].get<int>()].name, human().segments[first[8].get<int>()].name};
+  EXPECT_EQ(pair, (std::set<std::string>{"right_forearm", "thorax_lower"}));
   EXPECT_GE(with_pairs, 1);
 }
 
@@ -275,8 +282,8 @@ TEST(ViewerPage, WorksInHeadlessChromium) {
     GTEST_SKIP() << "needs node, the viewer bundle and /usr/bin/chromium";
   const int crossed = 5;
   const Fixture fx = make_fixture("chromium", 12, crossed);
-  const SelfContact legs = closest_self_pair(crossed_legs());
-  ASSERT_LT(legs.d, 0.0) << "crossed legs interpenetrate";
+  const SelfContact legs = closest_self_pair(arm_into_chest());
+  ASSERT_LT(legs.d, -0.05) << "the forearm is deep in the chest";
   int clear_frame = -1;
   {
     const Trajectory tr = read_trajectory(fx.motion.string());
