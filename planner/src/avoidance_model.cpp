@@ -67,8 +67,17 @@ BodyProximity::BodyProximity(const Figure& figure, const Scene* scene, BodyProxi
       if (moving(a) && moving(b) &&
           (figure.contact_allowed(a, b) || (rigid[std::size_t(a)] >= 0 && rigid[std::size_t(a)] == rigid[std::size_t(b)])))
         excluded.emplace_back(a, b);
-  model_ = make_proximity_model(options_.distance, options_.sensor_spacing, shapes, groups, std::move(excluded),
-                                options_.proximity);
+  if (options_.distance == "sensor" && options_.exact_self_pairs && options_.proximity.self_collision) {
+    ProximityOptions obstacles = options_.proximity;
+    obstacles.self_collision = false;
+    ProximityOptions self = options_.proximity;
+    self.include_floor = false;
+    self_model_ = make_proximity_model("analytic", options_.sensor_spacing, shapes, groups, excluded, self);
+    model_ = make_proximity_model("sensor", options_.sensor_spacing, shapes, groups, std::move(excluded), obstacles);
+  } else {
+    model_ = make_proximity_model(options_.distance, options_.sensor_spacing, shapes, groups, std::move(excluded),
+                                  options_.proximity);
+  }
   model_shapes_ = shapes;
   jac_.resize(3, figure.dof_count());
 }
@@ -94,6 +103,20 @@ BodyEvaluation BodyProximity::run(const Eigen::VectorXd& q) {
   world_shapes(*figure_, data_, world_);
   for (std::size_t i = 0; i < shape_index_.size(); ++i) model_shapes_[i] = world_.shapes[std::size_t(shape_index_[i])];
   report_ = &model_->evaluate(model_shapes_, use_scene_ ? &effective_scene_ : nullptr);
+  if (self_model_) {
+    const ProximityReport& self = self_model_->evaluate(model_shapes_, nullptr);
+    merged_ = *report_;
+    merged_.potential += self.potential;
+    merged_.min_distance = std::min(merged_.min_distance, self.min_distance);
+    for (std::size_t i = 0; i < merged_.shape_potential.size() && i < self.shape_potential.size(); ++i)
+      merged_.shape_potential[i] += self.shape_potential[i];
+    for (std::size_t i = 0; i < merged_.shape_min_distance.size() && i < self.shape_min_distance.size(); ++i)
+      merged_.shape_min_distance[i] = std::min(merged_.shape_min_distance[i], self.shape_min_distance[i]);
+    merged_.forces.insert(merged_.forces.end(), self.forces.begin(), self.forces.end());
+    merged_.terms.insert(merged_.terms.end(), self.terms.begin(), self.terms.end());
+    merged_.narrow_phase_calls += self.narrow_phase_calls;
+    report_ = &merged_;
+  }
   ++evaluations_;
 
   BodyEvaluation e;

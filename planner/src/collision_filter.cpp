@@ -5,6 +5,7 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "posture/behaviour_state.hpp"
 #include "posture/local_minimum.hpp"
 
 namespace posture {
@@ -105,6 +106,24 @@ DescentResult CollisionFilter::escape(const Eigen::VectorXd& stuck, const Eigen:
   return best;
 }
 
+namespace {
+
+// Whether the constraints the behaviours must keep (those weighted like supports) hold: every
+// planted contact within `tolerance` of where it is planted, the COM inside the support polygon
+// (within 1 mm; the balance margin is a preference, not a limit).
+bool supports_kept(const std::vector<IkConstraint>& constraints, const IkResult& ik, std::size_t count,
+                   double tolerance) {
+  for (std::size_t i = 0; i < count && i < ik.residual.size(); ++i) {
+    const IkConstraint& c = constraints[i];
+    if (c.weight < kWeightSupport) continue;
+    const double limit = c.type == IkConstraint::Type::Balance ? c.margin + 1e-3 : tolerance;
+    if (ik.residual[i] > limit) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
 FrameVerdict CollisionFilter::accept(const ProposedFrame& frame) {
   const Eigen::VectorXd& proposed = *frame.proposed;
   FrameVerdict v;
@@ -127,21 +146,47 @@ FrameVerdict CollisionFilter::accept(const ProposedFrame& frame) {
   else
     for (int i = 0; i < std::min(6, n); ++i) mask[std::size_t(i)] = false;
 
+  // The behaviours' constraints, then clearance planes that accumulate over the rounds.
+  const std::size_t behaviour_count = frame.constraints ? frame.constraints->size() : 0;
+  std::vector<IkConstraint> constraints;
+  if (frame.constraints) constraints = *frame.constraints;
+  const bool have_previous = frame.previous && frame.previous->size() == proposed.size();
+  bool previous_free = false;
+  Eigen::VectorXd previous;
+  BodyEvaluation e_prev;
+  if (have_previous) {
+    previous = figure_->clamp(*frame.previous);
+    e_prev = body_.evaluate(previous);
+    ++stats_.evaluations;
+    previous_free = e_prev.free;
+    // What was apart on the last accepted frame stays apart.
+    if (behaviour_count > 0) append_clearance_constraints(body_, options_.clearance, constraints);
+  }
+
   int iterations = 0;
   std::string escape_run;
-  bool have_free = false;
-  DescentResult best_free;
-  DescentResult last;
+  struct Candidate {
+    bool set = false;
+    Eigen::VectorXd q;
+    BodyEvaluation e;
+  };
+  Candidate met;         // free, behaviours kept: the answer
+  Candidate free_only;   // free, but a contact or balance is off
+  Candidate least;       // least penetrating
+  auto offer = [&](Candidate& c, const Eigen::VectorXd& q, const BodyEvaluation& e) {
+    if (!c.set || e.clearance > c.e.clearance) c = {true, q, e};
+  };
   Eigen::VectorXd q = proposed;
-  for (int round = 0; round < std::max(1, options_.rounds); ++round) {
+  for (int round = 0; round < std::max(1, options_.rounds) && !met.set; ++round) {
+    // 1. Avoidance: the pose of least potential near the proposal.
     DescentResult d = descend(body_, q, proposed, &mask, options_.descent);
     iterations += d.iterations;
-    if (!d.free && frame.previous && frame.previous->size() == proposed.size()) {
+    if (!d.free && have_previous) {
       // Approach the proposal from the last accepted pose instead: minimise the same objective
       // starting from that side of the obstacle (it stops where the potential starts).
       DescentOptions from_prev = options_.descent;
       from_prev.stop_when_free = false;
-      DescentResult p = descend(body_, figure_->clamp(*frame.previous), proposed, &mask, from_prev);
+      DescentResult p = descend(body_, previous, proposed, &mask, from_prev);
       iterations += p.iterations;
       if (p.free || p.clearance > d.clearance) d = p;
     }
@@ -151,38 +196,55 @@ FrameVerdict CollisionFilter::accept(const ProposedFrame& frame) {
       if (escape_run.empty() || which == "search") escape_run = which;
       if (esc.free) d = esc;
     }
-    last = d;
-    if (!d.free) break;  // reactive mode stuck: keep the least-colliding pose
-    if (!have_free || (d.q - proposed).squaredNorm() < (best_free.q - proposed).squaredNorm()) {
-      best_free = d;
-      have_free = true;
-    }
-    // Back through the behaviours: re-solve the active constraints from the descended pose.
-    if (!frame.constraints || frame.constraints->empty()) break;
-    const IkResult ik = solve_ik(*figure_, ik_data_, d.q, *frame.constraints, options_.ik, &mask);
-    const BodyEvaluation e = body_.evaluate(ik.q);
+    const BodyEvaluation ed = body_.evaluate(d.q);
     ++stats_.evaluations;
-    if (e.free) {
-      best_free.q = ik.q;
-      best_free.potential = e.potential;
-      best_free.clearance = e.clearance;
-      best_free.closest_pair = e.closest_pair;
-      have_free = true;
+    if (ed.free) offer(free_only, d.q, ed);
+    else offer(least, d.q, ed);
+    if (behaviour_count == 0) {
+      if (ed.free) met = {true, d.q, ed};
       break;
     }
+    // 2. Back through the behaviours, keeping what the avoidance moved apart apart.
+    append_clearance_constraints(body_, options_.clearance, constraints);
+    const IkResult ik = solve_ik(*figure_, ik_data_, d.q, constraints, options_.ik, &mask);
+    const BodyEvaluation e = body_.evaluate(ik.q);
+    ++stats_.evaluations;
+    const bool kept = supports_kept(constraints, ik, behaviour_count, options_.support_tolerance);
+    if (e.free && kept) met = {true, ik.q, e};
+    else if (e.free) offer(free_only, ik.q, e);
+    else offer(least, ik.q, e);
+    // Planes for what came close or penetrates in the re-solved pose, for the next round.
+    append_clearance_constraints(body_, options_.clearance, constraints);
     q = ik.q;
   }
-  const DescentResult& chosen = have_free ? best_free : last;
-  v.q = chosen.q;
-  v.changed = true;
-  v.clearance = chosen.clearance;
-  v.potential = chosen.potential;
-  v.closest_pair = chosen.closest_pair;
+  // A free pose that keeps the behaviours; else the last accepted pose (free, it kept them: the
+  // figure waits a frame rather than let go of a contact or its balance); else a free pose;
+  // else the least penetrating one.
+  Candidate hold;
+  const Candidate* chosen = nullptr;
+  bool settled = false;  // the behaviours need no re-solve from the answer
+  if (met.set) {
+    chosen = &met;
+    settled = true;
+  } else if (previous_free && behaviour_count > 0) {
+    hold = {true, previous, e_prev};
+    chosen = &hold;
+    settled = true;
+  } else if (free_only.set) {
+    chosen = &free_only;
+  } else {
+    chosen = &least;
+  }
+  v.q = chosen->q;
+  v.changed = !settled;
+  v.clearance = chosen->e.clearance;
+  v.potential = chosen->e.potential;
+  v.closest_pair = chosen->e.closest_pair;
   v.iterations = iterations;
   v.escape = escape_run;
   stats_.iterations += iterations;
   if (frame.round == 0) ++stats_.frames_corrected;
-  if (have_free) stats_.min_clearance = std::min(stats_.min_clearance, chosen.clearance);
+  if (chosen->e.free) stats_.min_clearance = std::min(stats_.min_clearance, chosen->e.clearance);
   else ++stats_.frames_colliding;
   return v;
 }

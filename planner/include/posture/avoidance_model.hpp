@@ -41,6 +41,10 @@ struct BodyProximityOptions {
   /// that no listed DOF moves relative to each other (e.g. the fingers of a hand when only the
   /// shoulder and elbow are searched) are then not tested against each other. Empty: all pairs.
   std::vector<int> moving_dofs;
+  /// Sensor method only: measure part–part pairs by exact signed distances (true) or between
+  /// sensor sets (false). Sensor sets give distances that are never negative, so a part that has
+  /// sunk into another (the chest into a thigh) goes unseen; obstacles are still felt by sensors.
+  bool exact_self_pairs = true;
   /// Part–part potential starts 3 mm apart (the figure's fingers sit ~4 mm apart at rest);
   /// pairs are measured up to 5 cm apart.
   ProximityOptions proximity = default_proximity();
@@ -83,6 +87,10 @@ class BodyProximity {
   const ProximityReport& report() const { return *report_; }
   /// Forward kinematics state of the last evaluation.
   const KinematicsData& kinematics() const { return data_; }
+  /// The figure segment of a model shape (a term's `shape`, or `other` of a part–part term).
+  int shape_segment(int shape) const { return shape_segment_[std::size_t(shape)]; }
+  /// A model shape placed where the last evaluation put it (world frame).
+  const Shape& shape(int shape) const { return model_shapes_[std::size_t(shape)]; }
   /// Number of evaluations so far (each is one collision check).
   long evaluations() const { return evaluations_; }
 
@@ -99,6 +107,8 @@ class BodyProximity {
   std::vector<int> shape_segment_;        // per model shape: its segment
   std::vector<int> shape_index_;          // per model shape: index in WorldShapes
   std::unique_ptr<ProximityModel> model_;
+  std::unique_ptr<ProximityModel> self_model_;  // exact part–part pairs beside a sensor model
+  ProximityReport merged_;                      // model_ and self_model_ together
   KinematicsData data_;
   WorldShapes world_;
   std::vector<Shape> model_shapes_;

@@ -3,8 +3,19 @@
 // figure itself and the scene; a free pose is accepted unchanged. A colliding one is replaced by
 // a pose of minimal potential close to it (descent.hpp, over the DOFs the active motions move),
 // which is handed back through the behaviour constraints (solve_ik) and checked again; the two
-// alternate until the pose is free and the constraints hold, or `rounds` runs out (then the
-// best free pose found is returned: the goal is met as nearly as collision allows).
+// alternate until the pose is free and the constraints hold, or `rounds` runs out.
+//
+// The re-solve keeps what the avoidance moved apart apart: every pair the free pose (and the
+// last accepted pose) measured closer than clearance.activation becomes a one-sided plane
+// constraint weighted like the supports (clearance_constraints.hpp), so balance, planted
+// contacts and clearance are all kept and only the motion's goals give way: a goal that cannot
+// be met without collision is met as nearly as collision allows.
+//
+// The answer, in order: a free pose that keeps the planted contacts and balance (within
+// support_tolerance); else the last accepted pose, if it was free (the figure waits a frame
+// rather than let go of a contact or its balance); else a free pose; else the least
+// penetrating one. FrameVerdict::changed is false when the answer already went through the
+// behaviours (the timeline need not re-solve them).
 //
 // Modes: off (accept everything), reactive (descent only), full (descent, then on a local
 // minimum a seeded random walk, then a lazy grid search over the <= search_dofs DOFs with the
@@ -14,6 +25,7 @@
 #include <string>
 
 #include "posture/avoidance_model.hpp"
+#include "posture/clearance_constraints.hpp"
 #include "posture/descent.hpp"
 #include "posture/grid_search.hpp"
 #include "posture/ik.hpp"
@@ -33,11 +45,13 @@ struct AvoidanceOptions {
   BodyProximityOptions body;        // distance method ("analytic"/"sensor"), tolerances, ignored obstacles
   DescentOptions descent;
   RandomWalkOptions walk;           // seed: same seed, same result
-  int rounds = 2;                   // descent <-> behaviours alternations per frame (the timeline adds its own)
+  int rounds = 3;                   // descent <-> behaviours alternations per frame
+  ClearanceConstraintOptions clearance;  // what the behaviour re-solve keeps apart
+  double support_tolerance = 5e-3;  // m: planted contacts count as kept within this of where they are planted
   IkOptions ik = default_ik();      // for re-solving the behaviour constraints
   static IkOptions default_ik() {
     IkOptions o;
-    o.max_iterations = 30;
+    o.max_iterations = 100;
     o.tolerance = 2e-4;
     return o;
   }

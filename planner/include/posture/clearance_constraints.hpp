@@ -1,0 +1,40 @@
+#pragma once
+// Collision avoidance as constraints the behaviours keep (paper Fig. 5: avoidance and behaviours
+// alternate until the pose is collision-free AND the constraints hold).
+//
+// Each pair the body measured closer than `activation` (at a free pose the descent found, or at
+// the last accepted pose) becomes one-sided plane constraints for the behaviour re-solve
+// (solve_ik): the plane is the tangent plane at the other witness, pushed out by `margin`, and
+// the body part must stay on its free side. For a convex obstacle the half-space beyond a tangent
+// plane holds none of it, so a part kept there cannot penetrate it. A part is held by points
+// fixed in its segment that span it towards the plane: a sphere by its centre and a capsule by
+// its axis ends (offset by the radius: exact), a box by its corners, a cylinder or elliptical
+// cylinder by eight points round the rim of each end (its inscribed octagonal prism, within 8 %
+// of a radius of the surface), each by the witness point itself; only points within
+// `span` of the nearest one are used. A part–part pair gives planes for both parts, on either
+// side of the pair's midpoint. The floor gives none (what rests on the floor is a contact).
+//
+// At the weight of the supports and in the same level, balance, planted contacts and clearance
+// all win over the motion's goals, so a goal that collision forbids (the pelvis height of Stand
+// under a low beam) is met as nearly as collision allows.
+#include <vector>
+
+#include "posture/avoidance_model.hpp"
+#include "posture/ik.hpp"
+
+namespace posture {
+
+struct ClearanceConstraintOptions {
+  double activation = 0.01;   // m: pairs closer than this get planes
+  double margin = 0.003;      // m: the plane lies this far outside the other witness
+  double span = 0.02;         // m: points of a part farther than this beyond its nearest are left out
+  double weight = 400.0;      // IK weight (kWeightSupport: as important as balance and contacts)
+  int priority = 0;
+};
+
+/// Appends one-sided plane constraints for the pairs of `body`'s last evaluation (its report and
+/// kinematic state) that are closer than options.activation. Returns how many were appended.
+int append_clearance_constraints(const BodyProximity& body, const ClearanceConstraintOptions& options,
+                                 std::vector<IkConstraint>& out);
+
+}  // namespace posture
