@@ -99,3 +99,51 @@ TEST(CliHelp, ExportCommandsDescribeThemselvesWithAnExample) {
     EXPECT_NE(r.out.find("&& posture " + std::string(cmd) + " "), std::string::npos) << r.out;
   }
 }
+
+// All nine directions: JSON, BVH and CSV each converted to each, read back with the figure, give
+// the motion's DOFs (BVH within its 10 printed digits, 1e-8; JSON and CSV exactly).
+TEST(CliConvert, EveryFormatToEveryFormat) {
+  const fs::path d = temp_dir("convert_nine");
+  const fs::path m = motion_file(d, 7);
+  const Figure fig = load_figure(test::data_file("figures/human.json"));
+  const Trajectory original = read_trajectory(m.string());
+  for (const char* from : {"json", "bvh", "csv"}) {
+    const fs::path source = d / (std::string("src.") + from);
+    auto r = test::posture_cli("--quiet convert " + test::quote(m.string()) + " " + test::quote(source.string()));
+    ASSERT_EQ(r.code, 0) << r.err;
+    for (const char* to : {"json", "bvh", "csv"}) {
+      const fs::path target = d / (std::string(from) + "_to." + to);
+      r = test::posture_cli("--quiet convert " + test::quote(source.string()) + " " + test::quote(target.string()));
+      ASSERT_EQ(r.code, 0) << from << " -> " << to << ": " << r.err;
+      const Trajectory back = read_trajectory(target.string(), fig);
+      ASSERT_EQ(back.frames.size(), original.frames.size()) << from << " -> " << to;
+      const bool lossy = std::string(from) == "bvh" || std::string(to) == "bvh";
+      for (std::size_t f = 0; f < original.frames.size(); ++f)
+        for (int k = 0; k < fig.dof_count(); ++k) {
+          if (lossy) {
+            EXPECT_NEAR(back.frames[f].q[k], original.frames[f].q[k], 1e-8) << from << " -> " << to;
+          } else {
+            EXPECT_EQ(back.frames[f].q[k], original.frames[f].q[k]) << from << " -> " << to;
+          }
+        }
+    }
+  }
+  // A BVH whose always-zero channel was turned (e.g. in another program): one line naming the row.
+  std::ifstream in(d / "src.bvh");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto motion = text.find("Frame Time:");
+  const auto row = text.find('\n', motion) + 1;
+  const auto last = text.find('\n', row);
+  const auto space = text.rfind(' ', last);
+  const std::string value = text.substr(space + 1, last - space - 1);
+  ASSERT_EQ(value, "0") << "the last channel (right_toes, an axis it cannot turn about) is 0";
+  text.replace(space + 1, last - space - 1, "12.5");
+  std::ofstream(d / "turned.bvh") << text;
+  const auto r = test::posture_cli("convert " + test::quote((d / "turned.bvh").string()) + " " +
+                                   test::quote((d / "turned.json").string()));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(one_error_line(r.err)) << r.err;
+  EXPECT_NE(r.err.find("frame 0: joint 'right_toes'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("keep that channel 0"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(d / "turned.json"));
+}
