@@ -21,7 +21,7 @@ std::function<int()> setup_matrix(CLI::App& sub) {
 posture::cli::CommandRegistrar reg{
     "matrix",
     "Print the posture transition matrix (rows: initial posture, columns: final) with the key of names.\n"
-    "Example: posture matrix --graph graphs/with_lie_on_side.json",
+    "Example: posture matrix --graph graphs/with_sit_on_heels.json",
     setup_matrix};
 
 }  // namespace
