@@ -60,6 +60,9 @@ std::function<int()> setup_transit(CLI::App& sub) {
     const std::vector<std::size_t> arcs = transit(matrix, x, y);
     Seat seat = seat_from_scene(o->scene.empty() ? "" : cli::data_path(o->scene));
     MotionLibrary library(figure, std::move(body), graph, seat, cli::data_dir());
+    std::optional<Scene> scene;
+    if (!o->scene.empty()) scene = load_scene(cli::data_path(o->scene));
+    const Eigen::VectorXd q_start = library.reference_pose(x);
     trajectory_format_from_path(o->out);  // reject a bad extension before the work
 
     TimelineOptions options;
@@ -72,24 +75,37 @@ std::function<int()> setup_transit(CLI::App& sub) {
       traj.dof_names = figure.dof_names();
       traj.fps = o->fps;
       TrajectoryFrame f;
-      f.q = library.reference_pose(x);
+      f.q = q_start;
       traj.frames.push_back(f);
     } else {
-      std::optional<Scene> scene;
-      if (!o->scene.empty() && avoid_options.mode != AvoidMode::Off) scene = load_scene(cli::data_path(o->scene));
-      CollisionFilter* avoid = nullptr;
-      std::unique_ptr<PoseFilter> filter;
-      if (avoid_options.mode != AvoidMode::Off) {
-        filter = make_avoidance_filter(figure, scene ? &*scene : nullptr, avoid_options);
-        avoid = dynamic_cast<CollisionFilter*>(filter.get());
+      // With a scene, frames always record their clearance: with --avoid off the filter only
+      // measures (so a viewer can show what penetrates), otherwise it avoids.
+      std::unique_ptr<CollisionFilter> avoid;
+      if (scene || avoid_options.mode != AvoidMode::Off)
+        avoid = std::make_unique<CollisionFilter>(figure, scene ? &*scene : nullptr, avoid_options);
+      traj = run_arcs(library, arcs, q_start, options, avoid.get(), &reports);
+      if (avoid && !traj.frames.empty()) {
+        // The first frame is the start pose, never proposed to the filter: measure it too.
+        TrajectoryFrame& f0 = traj.frames.front();
+        const BodyEvaluation e = avoid->body().evaluate(f0.q);
+        f0.clearance = e.clearance;
+        f0.potential = e.potential;
+        f0.closest_pair = e.closest_pair;
       }
-      traj = run_arcs(library, arcs, library.reference_pose(x), options, filter.get(), &reports);
       if (avoid && !cli::global_options().quiet) {
         const AvoidanceStats& s = avoid->stats();
-        std::cout << "avoidance " << o->avoid << " (" << o->distance << "): " << s.frames << " frames, "
-                  << s.frames_corrected << " corrected, min clearance " << s.min_clearance << " m, "
-                  << s.random_walks << " random walks, " << s.searches << " searches (" << s.cells_searched
-                  << " cells), " << s.frames_colliding << " frames still colliding\n";
+        double min_clearance = s.min_clearance;
+        std::string pair = s.min_clearance_pair;
+        if (!traj.frames.empty() && traj.frames.front().clearance < min_clearance) {
+          min_clearance = traj.frames.front().clearance;
+          pair = traj.frames.front().closest_pair;
+        }
+        const double avoid_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        std::cout << "avoidance " << o->avoid << " (" << o->distance << "): " << traj.frames.size() << " frames, "
+                  << s.frames_corrected << " corrected, min clearance " << min_clearance * 100 << " cm ("
+                  << (pair.empty() ? "nothing within 5 cm" : pair) << "), escapes: " << s.random_walks
+                  << " random walks, " << s.searches << " searches (" << s.cells_searched << " cells searched), "
+                  << s.frames_colliding << " frames still colliding, " << avoid_seconds << " s\n";
       }
     }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

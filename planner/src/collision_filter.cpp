@@ -135,7 +135,10 @@ FrameVerdict CollisionFilter::accept(const ProposedFrame& frame) {
   v.potential = e0.potential;
   v.closest_pair = e0.closest_pair;
   if (options_.mode == AvoidMode::Off || e0.free) {
-    if (frame.round == 0 || e0.free) stats_.min_clearance = std::min(stats_.min_clearance, e0.clearance);
+    if ((frame.round == 0 || e0.free) && e0.clearance < stats_.min_clearance) {
+      stats_.min_clearance = e0.clearance;
+      stats_.min_clearance_pair = e0.closest_pair;
+    }
     if (!e0.free) ++stats_.frames_colliding;
     return v;
   }
@@ -244,8 +247,11 @@ FrameVerdict CollisionFilter::accept(const ProposedFrame& frame) {
   v.escape = escape_run;
   stats_.iterations += iterations;
   if (frame.round == 0) ++stats_.frames_corrected;
-  if (chosen->e.free) stats_.min_clearance = std::min(stats_.min_clearance, chosen->e.clearance);
-  else ++stats_.frames_colliding;
+  if (chosen->e.clearance < stats_.min_clearance) {
+    stats_.min_clearance = chosen->e.clearance;
+    stats_.min_clearance_pair = chosen->e.closest_pair;
+  }
+  if (!chosen->e.free) ++stats_.frames_colliding;
   return v;
 }
 

@@ -1,11 +1,15 @@
 // Paper Figs. 9-11 end to end: `posture transit` from Sit on Chair to Stand under the low beam of
-// data/scenes/chair_low_beam.json, with avoidance off and full. Every frame is re-checked here
-// with an independent BodyProximity (the chair is the seat, a support, not an obstacle).
+// data/scenes/chair_low_beam.json (the beam runs across right above where the figure stands up,
+// its underside at 1.60 m). Every frame is re-checked here, independently of the filter: the
+// head against the beam by an exact signed distance (geometry's distance()), the whole body
+// against the scene and itself with a fresh analytic BodyProximity (the chair is the seat, a
+// support, not an obstacle), the feet against where they were on the first frame.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
 
 #include "posture/avoidance_model.hpp"
+#include "posture/distance.hpp"
 #include "posture/kinematics.hpp"
 #include "posture/trajectory_io.hpp"
 
@@ -13,55 +17,114 @@ using namespace posture;
 
 namespace {
 
+const char* kScene = POSTURE_DATA_DIR "/scenes/chair_low_beam.json";
+
 struct Outcome {
-  int penetrating = 0;
-  double min_clearance = 1e9;
-  double final_head = 0;
-  int unbalanced = 0;
+  int exit_code = -1;
+  bool goal_reached = true;
   std::size_t frames = 0;
+  int penetrating = 0;              // frames with any pair deeper than 1 mm (analytic re-check)
+  double min_clearance = 1e9;       // over every frame and pair (capped at 5 cm)
+  double min_head_beam = 1e9;       // exact signed distance head <-> beam over every frame
+  double final_head_beam = 1e9;
+  int unbalanced = 0;               // frames with the COM outside the support (the timeline's flag)
+  double foot_drift = 0;            // largest move of a sole corner from frame 0, m
+  double final_pelvis_z = 0;        // root height of the last frame
+  double final_head_top = 0;
+  int missing_clearance = 0;        // frames without a recorded clearance
 };
 
-Outcome run(const std::string& mode, const std::string& extra = "") {
-  const std::string out = ::testing::TempDir() + "/fig911_" + mode + ".json";
-  const std::string cmd = std::string(POSTURE_CLI) + " transit --from \"Sit on Chair\" --to Stand --scene " +
-                          POSTURE_DATA_DIR "/scenes/chair_low_beam.json --avoid " + mode + " " + extra + " --out " +
-                          out + " > /dev/null 2>&1";
+Outcome run(const std::string& args, const std::string& tag) {
+  const std::string out = ::testing::TempDir() + "/fig911_" + tag + ".json";
+  const std::string cmd = std::string(POSTURE_CLI) + " --quiet transit --from \"Sit on Chair\" --to Stand --scene " +
+                          kScene + " " + args + " --out " + out;
+  Outcome r;
   const int rc = std::system(cmd.c_str());
-  EXPECT_TRUE(WEXITSTATUS(rc) == 0 || WEXITSTATUS(rc) == 1) << cmd;
+  r.exit_code = WEXITSTATUS(rc);
   const Trajectory t = read_trajectory(out);
   const Figure f = load_figure(POSTURE_DATA_DIR "/figures/human.json");
-  const Scene s = load_scene(POSTURE_DATA_DIR "/scenes/chair_low_beam.json");
+  const Scene s = load_scene(kScene);
   BodyProximityOptions o;
   o.ignore_obstacles = {"chair"};
   BodyProximity body(f, &s, o);
-  Outcome r;
+  const Shape* beam = nullptr;
+  for (const Obstacle& ob : s.obstacles)
+    if (ob.name == "beam") beam = &ob.shape;
+  if (!beam) ADD_FAILURE() << "no beam in " << kScene;
+  const int head = f.segment_index("head");
+  const char* soles[] = {"left_heel_medial",  "left_heel_lateral",  "left_ball_medial",  "left_ball_lateral",
+                         "right_heel_medial", "right_heel_lateral", "right_ball_medial", "right_ball_lateral"};
+  KinematicsData d(f);
+  std::vector<Eigen::Vector3d> sole0;
   r.frames = t.frames.size();
-  for (const auto& fr : t.frames) {
+  r.goal_reached = t.goal_reached;
+  for (std::size_t i = 0; i < t.frames.size(); ++i) {
+    const TrajectoryFrame& fr = t.frames[i];
     const BodyEvaluation e = body.evaluate(fr.q);
     if (!e.free) ++r.penetrating;
     r.min_clearance = std::min(r.min_clearance, e.clearance);
     r.unbalanced += fr.balanced ? 0 : 1;
+    if (!std::isfinite(fr.clearance)) ++r.missing_clearance;
+    forward_kinematics(f, d, fr.q);
+    const WorldShapes ws = world_shapes(f, d);
+    double hb = 1e9;
+    for (std::size_t k = 0; k < ws.shapes.size(); ++k)
+      if (ws.segment[k] == head && beam) hb = std::min(hb, distance(ws.shapes[k], *beam).distance);
+    r.min_head_beam = std::min(r.min_head_beam, hb);
+    r.final_head_beam = hb;
+    for (std::size_t k = 0; k < std::size(soles); ++k) {
+      const Eigen::Vector3d p = site_position(f, d, f.site_index(soles[k]));
+      if (i == 0) sole0.push_back(p);
+      else r.foot_drift = std::max(r.foot_drift, (p - sole0[k]).norm());
+    }
+    r.final_pelvis_z = fr.q[2];
+    r.final_head_top = site_position(f, d, f.site_index("head_top")).z();
   }
-  KinematicsData d(f);
-  forward_kinematics(f, d, t.frames.back().q);
-  r.final_head = site_position(f, d, f.site_index("head_top")).z();
   return r;
+}
+
+void expect_avoided(const Outcome& r, const Outcome& off, const std::string& what) {
+  SCOPED_TRACE(what);
+  EXPECT_EQ(r.frames, off.frames);
+  EXPECT_EQ(r.penetrating, 0) << "no frame penetrates anything (min clearance " << r.min_clearance << " m)";
+  EXPECT_GE(r.min_head_beam, -1e-3) << "the head never enters the beam";
+  EXPECT_EQ(r.unbalanced, 0) << "every frame balanced";
+  EXPECT_LT(r.foot_drift, 5e-3) << "the feet stay planted";
+  // As straight as the beam allows: the head ends just under it (not ducked far below), and the
+  // body lowers by no more than the head must (the head is 11 cm into the beam without avoidance).
+  EXPECT_LT(r.final_head_beam, 0.02) << "the head ends just under the beam";
+  EXPECT_GT(r.final_pelvis_z, off.final_pelvis_z - 0.13) << "not crouched lower than the beam forces";
+  EXPECT_LT(r.final_pelvis_z, off.final_pelvis_z - 0.02) << "the beam keeps it from standing fully";
+  // The Stand goal cannot be met exactly under the beam: exit 1, best result written and marked.
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_FALSE(r.goal_reached);
+  EXPECT_EQ(r.missing_clearance, 0) << "every frame, the first included, records its clearance";
 }
 
 }  // namespace
 
-TEST(AvoidTransit, Figs9to11OffPassesThroughTheBeamFullDoesNot) {
-  const Outcome off = run("off");
-  ASSERT_GT(off.frames, 10u);
-  // Without avoidance the shipped motion penetrates — itself (thorax–thigh, fingers–thigh), not the
-  // beam: the figure rises in front of the chair, 9 cm clear of the beam (see issue 5's note).
-  EXPECT_GT(off.penetrating, 0) << "without avoidance some frame penetrates";
-  const Outcome full = run("full", "--seed 3");
-  EXPECT_EQ(full.frames, off.frames);
-  EXPECT_EQ(full.penetrating, 0);
-  EXPECT_GT(full.min_clearance, -1e-3);
-  EXPECT_GT(full.final_head, 1.30) << "stands as straight as it can";
-  EXPECT_LE(full.unbalanced, 2);
-  const Outcome reactive = run("reactive", "--distance analytic");
-  EXPECT_EQ(reactive.penetrating, 0);
+TEST(AvoidTransit, Figs9to11WithoutAvoidanceTheHeadGoesThroughTheBeam) {
+  const Outcome off = run("--avoid off", "off");
+  ASSERT_GT(off.frames, 60u);
+  EXPECT_EQ(off.exit_code, 0) << "without avoidance the figure stands fully";
+  EXPECT_LT(off.min_head_beam, -0.03) << "the head penetrates the beam by several cm";
+  EXPECT_GT(off.penetrating, 0);
+  EXPECT_EQ(off.missing_clearance, 0) << "with a scene, frames record their clearance even with avoidance off";
+}
+
+TEST(AvoidTransit, Figs9to11FullAnalyticStandsAsStraightAsTheBeamAllows) {
+  const Outcome off = run("--avoid off", "off2");
+  expect_avoided(run("--avoid full --distance analytic --seed 3", "full"), off, "full, analytic");
+}
+
+TEST(AvoidTransit, Figs9to11FullSensorStandsAsStraightAsTheBeamAllows) {
+  const Outcome off = run("--avoid off", "off3");
+  expect_avoided(run("--avoid full --distance sensor --seed 3", "sensor"), off, "full, sensor");
+}
+
+TEST(AvoidTransit, Figs9to11ReactiveDoesNotPenetrate) {
+  const Outcome r = run("--avoid reactive", "reactive");
+  EXPECT_EQ(r.penetrating, 0);
+  EXPECT_GE(r.min_head_beam, -1e-3);
+  EXPECT_EQ(r.unbalanced, 0);
 }

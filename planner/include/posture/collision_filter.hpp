@@ -74,6 +74,7 @@ struct AvoidanceStats {
   int frames_corrected = 0;
   int frames_colliding = 0;         // frames whose accepted pose still penetrates
   double min_clearance = std::numeric_limits<double>::infinity();
+  std::string min_clearance_pair;   // "segment|obstacle-or-segment" of min_clearance
   int random_walks = 0;             // escape runs
   int searches = 0;
   long cells_searched = 0;          // cells checked by all searches
