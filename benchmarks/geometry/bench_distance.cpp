@@ -11,6 +11,8 @@
 #include "posture/mesh_io.hpp"
 #include "posture/proximity.hpp"
 #include "posture/scene.hpp"
+// The same random shapes as the distance tests (one distribution for the oracle and the timing).
+#include "../../tests/geometry/random_shapes.hpp"
 
 #ifdef POSTURE_WITH_FCL
 #include <fcl/fcl.h>
@@ -20,41 +22,18 @@ using namespace posture;
 
 namespace {
 
-enum Kind { kSphere, kCylinder, kEllipse, kCapsule, kBox, kConvex };
+enum Kind { kSphere, kCylinder, kEllipse, kCapsule, kBox, kConvex };  // the order of test::Kind
 const char* kNames[] = {"sphere", "cylinder", "elliptical_cylinder", "capsule", "box", "convex"};
 
-ShapeGeometry geometry(Kind k, std::mt19937& rng) {
-  std::uniform_real_distribution<double> r(0.05, 0.3), l(0.2, 0.6);
-  switch (k) {
-    case kSphere: return Sphere{r(rng)};
-    case kCylinder: return Cylinder{r(rng), l(rng)};
-    case kEllipse: return EllipticalCylinder{0.1, 0.06, l(rng)};
-    case kCapsule: return Capsule{r(rng), l(rng)};
-    case kBox: return Box{Eigen::Vector3d(l(rng), l(rng), l(rng))};
-    case kConvex: {
-      std::normal_distribution<double> n(0, 0.15);
-      std::vector<Eigen::Vector3d> p;
-      for (int i = 0; i < 16; ++i) p.emplace_back(n(rng), n(rng), n(rng));
-      return ConvexPolyhedron{convex_hull(p)};
-    }
-  }
-  return Sphere{0.1};
-}
-
-Pose pose(std::mt19937& rng) {
-  std::uniform_real_distribution<double> u(-0.6, 0.6);
-  Eigen::Quaterniond q(Eigen::Vector4d(u(rng), u(rng), u(rng), u(rng)).normalized());
-  Pose p = Pose::Identity();
-  p.linear() = q.toRotationMatrix();
-  p.translation() = Eigen::Vector3d(u(rng), u(rng), u(rng));
-  return p;
-}
-
-// 256 random pairs of the two kinds (mixed separated / penetrating), fixed seed.
+// 256 random pairs of the two kinds (mixed separated / penetrating), fixed seed, drawn like the tests'.
 std::vector<std::pair<Shape, Shape>> pairs(Kind a, Kind b) {
   std::mt19937 rng(42 + 7 * a + b);
   std::vector<std::pair<Shape, Shape>> out;
-  for (int i = 0; i < 256; ++i) out.push_back({Shape{geometry(a, rng), pose(rng)}, Shape{geometry(b, rng), pose(rng)}});
+  for (int i = 0; i < 256; ++i) {
+    Shape sa = test::random_shape(rng, test::Kind(a), 0.6);
+    Shape sb = test::random_shape(rng, test::Kind(b), 0.6);
+    out.push_back({std::move(sa), std::move(sb)});
+  }
   return out;
 }
 
@@ -125,6 +104,25 @@ void BM_FclPairSeparated(benchmark::State& state) {
 BENCHMARK(BM_FclPairSeparated)->Args({kCapsule, kCapsule})->Args({kCylinder, kCylinder})->Args({kBox, kBox})->Args({kConvex, kConvex});
 #endif
 
+// A thigh-sized capsule (r 6 cm, 30 cm long, lying along X) over the shipped chair's seat (top at
+// 0.45 m, 4 cm thick), its axis at the height given in mm: 530 is 2 cm above the seat, 490 is 2 cm
+// into it (penetration depth by branch and bound), 430 lies through the slab.
+void BM_ChairCapsule(benchmark::State& state) {
+  const Shape chair{Mesh{load_mesh(std::string(POSTURE_DATA_DIR) + "/meshes/chair.obj")}, Pose::Identity()};
+  Pose p = Pose::Identity();
+  p.linear() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  p.translation() = Eigen::Vector3d(0.03, 0.02, state.range(0) / 1000.0);
+  const Shape thigh{Capsule{0.06, 0.3}, p};
+  DistanceResult r;
+  for (auto _ : state) {
+    r = distance(chair, thigh);
+    benchmark::DoNotOptimize(r.distance);
+  }
+  state.counters["distance"] = r.distance;
+  state.counters["evaluations"] = r.iterations;
+}
+BENCHMARK(BM_ChairCapsule)->Arg(530)->Arg(490)->Arg(430)->Unit(benchmark::kMicrosecond);
+
 // The shipped human figure standing (neutral pose) in the 10-obstacle scene: its world shapes,
 // one group per segment, parent-child and allowed contacts excluded.
 struct Body {
@@ -151,13 +149,16 @@ void BM_WholeFigureAnalytic(benchmark::State& state) {
   std::size_t calls = 0;
   for (auto _ : state) {
     set.update(b.shapes);
-    benchmark::DoNotOptimize(set.min_clearance(&scene, 0.05));
+    benchmark::DoNotOptimize(set.min_clearance(&scene, 0.05, state.range(0) != 0));
     calls = set.narrow_phase_calls();
   }
   state.counters["narrow_phase_calls"] = double(calls);
   state.counters["shapes"] = double(b.shapes.size());
+  state.SetLabel(state.range(0) ? "with floor" : "without floor");
 }
-BENCHMARK(BM_WholeFigureAnalytic);
+// With the floor, the feet standing on it give clearance 0 at once; without, the self and
+// obstacle pairs decide.
+BENCHMARK(BM_WholeFigureAnalytic)->Arg(1)->Arg(0);
 
 void BM_WholeFigureInCollision(benchmark::State& state) {
   const Scene scene = load_scene(std::string(POSTURE_DATA_DIR) + "/scenes/bench_10.json");

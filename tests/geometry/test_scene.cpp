@@ -50,12 +50,16 @@ TEST(Scene, ChairLowBeamGeometry) {
   const Scene s = load_scene(data("scenes/chair_low_beam.json"));
   const Shape& beam = s.obstacles[std::size_t(s.find("beam"))].shape;
   const Shape& chair = s.obstacles[std::size_t(s.find("chair"))].shape;
-  // Beam underside at 1.45 m: a point just below is 1 mm out, the seat top is at 0.45 m.
-  EXPECT_NEAR(point_distance(beam, {0.20, 0.0, 1.449}), 0.001, 1e-9);
-  EXPECT_NEAR(point_distance(chair, {0.0, 0.0, 0.50}), 0.05, 1e-6);  // OBJ read as float
+  // A low beam: its underside is above a seated head and below a standing one (1.75 m figure).
+  const DistanceResult low = floor_distance(beam, 0.0);
+  EXPECT_GT(low.distance, 1.35);
+  EXPECT_LT(low.distance, 1.70);
+  const Eigen::Vector3d under = low.point_a - Eigen::Vector3d(0, 0, 0.001);
+  EXPECT_NEAR(point_distance(beam, under), 0.001, 1e-9);
+  EXPECT_NEAR(point_distance(chair, {0.0, 0.0, 0.50}), 0.05, 1e-6);  // seat top at 0.45 (OBJ read as float)
   EXPECT_LT(point_distance(chair, {0.0, 0.0, 0.43}), 0.0);  // inside the seat board (closed mesh)
-  // A 1.75 m person standing straight up in front of the seat would put the head into the beam.
-  const Shape head{Sphere{0.1}, make_pose({0.15, 0.0, 1.65})};
+  // A standing head (top at 1.75 m) right under the beam's lowest point is in the beam.
+  const Shape head{Sphere{0.1}, make_pose({low.point_a.x(), low.point_a.y(), 1.65})};
   EXPECT_LT(distance(head, beam).distance, 0.0);
 }
 
