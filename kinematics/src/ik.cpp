@@ -107,6 +107,17 @@ IkConstraint IkConstraint::hold(const Figure& f, const std::string& site, JointS
   return c;
 }
 
+IkConstraint IkConstraint::toward_joints(Eigen::VectorXd q_target, JointSet joints, int priority, double weight) {
+  IkConstraint c;
+  c.type = Type::JointTarget;
+  c.name = "joint target";
+  c.joint_target = std::move(q_target);
+  c.joints = std::move(joints);
+  c.priority = priority;
+  c.weight = weight;
+  return c;
+}
+
 std::vector<Eigen::Vector2d> convex_hull_2d(std::vector<Eigen::Vector2d> p) {
   std::sort(p.begin(), p.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
     return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
@@ -155,6 +166,8 @@ double polygon_inside_distance(const std::vector<Eigen::Vector2d>& poly, const E
 
 namespace {
 
+constexpr double kLevelSlack = 1e-6;
+
 Eigen::Vector3d rotation_error(const Eigen::Matrix3d& current, const Eigen::Matrix3d& goal) {
   Eigen::AngleAxisd aa(goal * current.transpose());
   return aa.angle() * aa.axis();
@@ -200,6 +213,15 @@ double residual(const Figure& f, const KinematicsData& data, const Prepared& p) 
       Eigen::Vector2d com = center_of_mass(f, data).head<2>();
       return std::max(0.0, p.c.margin - polygon_inside_distance(p.hull, com));
     }
+    case IkConstraint::Type::JointTarget: {
+      double sum = 0.0;
+      for (std::size_t d = 0; d < p.mask.size(); ++d)
+        if (p.mask[d]) {
+          const double e = data.q[static_cast<Eigen::Index>(d)] - c.joint_target[static_cast<Eigen::Index>(d)];
+          sum += e * e;
+        }
+      return std::sqrt(sum);
+    }
   }
   return 0.0;
 }
@@ -215,6 +237,11 @@ double constraint_residual(const Figure& figure, const KinematicsData& data, con
   Prepared p{c, {}, {}, -1, 0.0, {}};
   if (c.type == IkConstraint::Type::Balance) p.hull = convex_hull_2d(c.support);
   if (c.type == IkConstraint::Type::Orientation) p.axis = single_axis(c);
+  if (c.type == IkConstraint::Type::JointTarget) {
+    if (c.joint_target.size() != figure.dof_count())
+      throw std::invalid_argument("joint target '" + c.name + "' needs a joint vector of the figure's size");
+    p.mask = c.joints.resolve(figure, -1);
+  }
   return residual(figure, data, p);
 }
 
@@ -234,7 +261,10 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
   std::vector<bool> any(n, false);
   for (const IkConstraint& c : constraints) {
     Prepared p{c, {}, {}, -1, 0.0, {}};
-    const bool needs_point = c.type != IkConstraint::Type::Balance;
+    const bool needs_point = c.type != IkConstraint::Type::Balance && c.type != IkConstraint::Type::JointTarget;
+    if (c.type == IkConstraint::Type::JointTarget && c.joint_target.size() != n)
+      throw std::invalid_argument("IK joint target '" + c.name + "' needs a joint vector of " + std::to_string(n) +
+                                  " entries");
     if (needs_point && (c.point.segment < 0 || c.point.segment >= figure.segment_count()))
       throw std::invalid_argument("IK constraint '" + c.name + "' names no valid segment");
     if (!(c.weight > 0) || !std::isfinite(c.weight))
@@ -370,6 +400,24 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
         }
         break;
       }
+      case IkConstraint::Type::JointTarget: {
+        // One row per DOF it may move (the identity over the reduced columns).
+        const double w = std::sqrt(c.weight);
+        const Eigen::Index r0 = rcount, m = static_cast<Eigen::Index>(p.columns.size());
+        if (m == 0) break;
+        if (Jl.rows() < r0 + m) {
+          Jl.conservativeResize(std::max<Eigen::Index>(2 * Jl.rows(), r0 + m), k);
+          el.conservativeResize(Jl.rows());
+        }
+        Jl.middleRows(r0, m).setZero();
+        for (Eigen::Index r = 0; r < m; ++r) {
+          const int j = p.columns[static_cast<std::size_t>(r)];
+          Jl(r0 + r, j) = w;
+          el[r0 + r] = w * std::clamp(c.joint_target[cols[j]] - data.q[cols[j]], -options.max_step, options.max_step);
+        }
+        rcount += m;
+        break;
+      }
     }
   };
 
@@ -419,8 +467,12 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
     for (int l = 0; l < level_count; ++l) {
       if (now[l].satisfied && before[l].satisfied) continue;
       if (now[l].satisfied != before[l].satisfied) return now[l].satisfied;
-      if (now[l].value < before[l].value) return true;
-      if (now[l].value > before[l].value) return false;
+      // An unmet level at its least-squares compromise changes only to second order when a lower
+      // level moves in its null space: a relative change below kLevelSlack leaves the decision to
+      // the next level (otherwise a lower level never moves while a higher one cannot be met).
+      const double slack = l + 1 < level_count ? kLevelSlack * std::max(now[l].value, before[l].value) : 0.0;
+      if (now[l].value < before[l].value - slack) return true;
+      if (now[l].value > before[l].value + slack) return false;
     }
     return false;
   };
@@ -566,15 +618,12 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
       break;
     }
     if (moved < options.stall_step) break;
-    // Stalled: the first unmet level has improved by less than a relative 1e-8 three times running.
-    double unmet_before = 0.0, unmet_now = 0.0;
+    // Stalled: no unmet level has improved by more than a relative 1e-8, three times running.
+    bool progress = false;
     for (std::size_t l = 0; l < current.size(); ++l)
-      if (!before_step[l].satisfied || !current[l].satisfied) {
-        unmet_before = before_step[l].value;
-        unmet_now = current[l].value;
-        break;
-      }
-    slow = (unmet_before - unmet_now <= 1e-8 * unmet_before) ? slow + 1 : 0;
+      if (!before_step[l].satisfied || !current[l].satisfied)
+        progress = progress || before_step[l].value - current[l].value > 1e-8 * before_step[l].value;
+    slow = progress ? 0 : slow + 1;
     if (slow >= 3) break;
   }
   result.converged = converged;

@@ -1,6 +1,9 @@
 #include "posture/motion_library.hpp"
 
+#include <cmath>
 #include <filesystem>
+
+#include "posture/kinematics.hpp"
 
 #include "posture/error.hpp"
 
@@ -39,16 +42,39 @@ MotionLibrary::MotionLibrary(const Figure& figure, BodyMap body, const PostureGr
   }
 }
 
+bool MotionLibrary::on_seat(std::size_t posture) const {
+  const PostureGoal& g = goals_.at(posture);
+  bool seat = g.pelvis_on_seat;
+  for (const auto& c : g.contacts) seat = seat || c.surface == "seat";
+  return seat;
+}
+
+Eigen::VectorXd MotionLibrary::start_pose(std::size_t posture, const std::optional<Pose>& root) const {
+  const Eigen::VectorXd& ref = reference_pose(posture);
+  if (!root || on_seat(posture)) return ref;
+  // The floor is the same everywhere: turning the whole figure about the vertical through its
+  // pelvis and sliding it keeps every contact on the floor. The root's yaw is its outermost
+  // rotation (it turns the body about the pelvis origin); its translation DOFs move the pelvis.
+  const Eigen::Matrix3d R = root->linear();
+  const double yaw = std::atan2(R(1, 0), R(0, 0));
+  KinematicsData data(*figure_);
+  forward_kinematics(*figure_, data, ref);
+  const Eigen::Vector2d shift = root->translation().head<2>() - data.world[0].translation().head<2>();
+  Eigen::VectorXd q = ref;
+  q[0] += shift.x();
+  q[1] += shift.y();
+  q[3] = std::remainder(ref[3] + yaw, 2.0 * M_PI);
+  return figure_->clamp(q);
+}
+
 const Eigen::VectorXd& MotionLibrary::reference_pose(std::size_t posture) const {
   auto it = reference_.find(posture);
   if (it != reference_.end()) return it->second;
   const PostureGoal& g = goals_[posture];
-  bool on_seat = g.pelvis_on_seat;
-  for (const auto& c : g.contacts) on_seat = on_seat || c.surface == "seat";
   // A seated posture is solved in front of its seat; all others over the origin.
   Eigen::Vector2d xy = Eigen::Vector2d::Zero();
   double yaw = 0.0;
-  if (on_seat) {
+  if (on_seat(posture)) {
     xy = seat_.top.head<2>() + Eigen::Rotation2Dd(seat_.yaw) * Eigen::Vector2d(0.05, 0.0);
     yaw = seat_.yaw;
   }

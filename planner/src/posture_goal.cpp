@@ -102,6 +102,43 @@ PostureCheck check_posture(const Figure& figure, const KinematicsData& data, con
   return r;
 }
 
+void append_pose_goals(const Figure& figure, const BodyMap& body, const PostureGoal& goal, const Seat& seat,
+                       double heading, double weight, const std::string& prefix, std::vector<IkConstraint>& out) {
+  if (goal.pelvis_height) {
+    IkConstraint k;
+    k.type = IkConstraint::Type::PointToPlane;
+    k.name = prefix + "pelvis height";
+    k.point = {0, Eigen::Vector3d::Zero()};
+    k.target = Eigen::Vector3d(0, 0, *goal.pelvis_height + (goal.pelvis_on_seat ? seat.top.z() : 0.0));
+    k.normal = Eigen::Vector3d::UnitZ();
+    k.priority = kPriorityGoals;
+    k.weight = weight;
+    out.push_back(std::move(k));
+  }
+  if (goal.pelvis_orientation) {
+    IkConstraint k;
+    k.type = IkConstraint::Type::Orientation;
+    k.name = prefix + "pelvis orientation";
+    k.point = {0, Eigen::Vector3d::Zero()};
+    k.rotation = heading_rotation(heading, goal.pelvis_roll, goal.pelvis_pitch);
+    k.joints = JointSet::chain(figure.segments[0].name);
+    k.priority = kPriorityGoals;
+    k.weight = weight;
+    out.push_back(std::move(k));
+  }
+  if (goal.torso_pitch) {
+    IkConstraint k;
+    k.type = IkConstraint::Type::Orientation;
+    k.name = prefix + "torso orientation";
+    k.point = {figure.segment(body.torso.segment), Eigen::Vector3d::Zero()};
+    k.rotation = heading_rotation(heading, 0, *goal.torso_pitch);
+    k.joints = JointSet::chain(body.torso.up_to);
+    k.priority = kPriorityGoals;
+    k.weight = 0.5 * weight;
+    out.push_back(std::move(k));
+  }
+}
+
 namespace {
 // Starting height of the pelvis when the goal does not fix it: lying postures start low.
 double default_pelvis_height(const PostureGoal& goal) {
@@ -164,36 +201,7 @@ Eigen::VectorXd solve_reference_pose(const Figure& figure, const BodyMap& body, 
       auto hull = goal_support(figure, data, body, goal);
       if (hull.size() >= 3) cs.push_back(IkConstraint::balance(hull, 0.02, JointSet::all(), kPriorityBalance));
     }
-    if (goal.pelvis_height) {
-      IkConstraint k;
-      k.type = IkConstraint::Type::PointToPlane;
-      k.name = "pelvis height";
-      k.point = {0, Eigen::Vector3d::Zero()};
-      k.target = Eigen::Vector3d(0, 0, pelvis_z);
-      k.priority = kPriorityGoals;
-      cs.push_back(k);
-    }
-    if (goal.pelvis_orientation) {
-      IkConstraint k;
-      k.type = IkConstraint::Type::Orientation;
-      k.name = "pelvis orientation";
-      k.point = {0, Eigen::Vector3d::Zero()};
-      k.rotation = heading_rotation(yaw, goal.pelvis_roll, goal.pelvis_pitch);
-      k.joints = JointSet::chain(figure.segments[0].name);
-      k.priority = kPriorityGoals;
-      cs.push_back(k);
-    }
-    if (goal.torso_pitch) {
-      IkConstraint k;
-      k.type = IkConstraint::Type::Orientation;
-      k.name = "torso orientation";
-      k.point = {figure.segment(body.torso.segment), Eigen::Vector3d::Zero()};
-      k.rotation = heading_rotation(yaw, 0, *goal.torso_pitch);
-      k.joints = JointSet::chain(body.torso.up_to);
-      k.priority = kPriorityGoals;
-      k.weight = 0.5;
-      cs.push_back(k);
-    }
+    append_pose_goals(figure, body, goal, seat, yaw, 1.0, "", cs);
   };
   // Contacts and pelvis first, then again with balance over the support the contacts now form.
   add_goals(false);

@@ -36,45 +36,25 @@ void init_behaviours(const MotionLibrary& lib, const PostureGoal& from, const Ki
 // Over the last kSettle of an arc the target posture's own goals (pelvis height and orientation,
 // torso) join in with a weight rising from 0 to kWeightGoal: the arc ends in its posture even when
 // it started from a perturbed pose (the posture is a goal, not the end of an interpolation).
+// With TimelineOptions::rest_pull, over the same interval the joints no behaviour decides are
+// drawn toward the target posture's reference pose (a "natural pose" pull at the lowest priority,
+// in the null space of every behaviour; its target moves from where settling began to the
+// reference pose with the same easing): each arc then leaves fewer redundant joints (hip
+// abduction, spine, pelvis roll, arms) wherever the solver put them.
 constexpr double kSettle = 0.3;
+constexpr int kPriorityRest = kPriorityGoals + 1;
+
+double settle_share(double progress) {
+  if (progress <= 1.0 - kSettle) return 0.0;
+  const double u = std::min(1.0, (progress - (1.0 - kSettle)) / kSettle);
+  return u * u * (3.0 - 2.0 * u);
+}
 
 void add_settling_goals(const Figure& figure, const BodyMap& body, const PostureGoal& goal, const Seat& seat,
                         double heading, double progress, std::vector<IkConstraint>& out) {
   if (progress <= 1.0 - kSettle) return;
-  const double u = (progress - (1.0 - kSettle)) / kSettle;
-  const double w = std::max(0.05, kWeightGoal * u * u * (3.0 - 2.0 * u));
-  if (goal.pelvis_height) {
-    IkConstraint k;
-    k.type = IkConstraint::Type::PointToPlane;
-    k.name = "settle: pelvis height";
-    k.point = {0, Eigen::Vector3d::Zero()};
-    k.target = Eigen::Vector3d(0, 0, *goal.pelvis_height + (goal.pelvis_on_seat ? seat.top.z() : 0.0));
-    k.priority = kPriorityGoals;
-    k.weight = w;
-    out.push_back(std::move(k));
-  }
-  if (goal.pelvis_orientation) {
-    IkConstraint k;
-    k.type = IkConstraint::Type::Orientation;
-    k.name = "settle: pelvis orientation";
-    k.point = {0, Eigen::Vector3d::Zero()};
-    k.rotation = heading_rotation(heading, goal.pelvis_roll, goal.pelvis_pitch);
-    k.joints = JointSet::chain(figure.segments[0].name);
-    k.priority = kPriorityGoals;
-    k.weight = w;
-    out.push_back(std::move(k));
-  }
-  if (goal.torso_pitch) {
-    IkConstraint k;
-    k.type = IkConstraint::Type::Orientation;
-    k.name = "settle: torso";
-    k.point = {figure.segment(body.torso.segment), Eigen::Vector3d::Zero()};
-    k.rotation = heading_rotation(heading, 0, *goal.torso_pitch);
-    k.joints = JointSet::chain(body.torso.up_to);
-    k.priority = kPriorityGoals;
-    k.weight = 0.5 * w;
-    out.push_back(std::move(k));
-  }
+  append_pose_goals(figure, body, goal, seat, heading, std::max(0.05, kWeightGoal * settle_share(progress)),
+                    "settle: ", out);
 }
 
 struct RunningMotion {
@@ -116,6 +96,12 @@ Trajectory run_arcs(const MotionLibrary& lib, const std::vector<std::size_t>& ar
         for (int k = 0; k < figure.segments[s].dof_count(); ++k) still[figure.segments[s].first_dof + k] = true;
     }
   std::vector<bool> free_dofs(figure.dof_count(), true);
+  // The rest-pose pull moves every joint but the root's position and heading.
+  std::vector<std::string> rest_dofs;
+  for (int d = 0; d < figure.dof_count(); ++d)
+    if (d >= 6 || d == 4 || d == 5) rest_dofs.push_back(figure.dof_names()[static_cast<std::size_t>(d)]);
+  IkConstraint rest = IkConstraint::toward_joints(Eigen::VectorXd(), JointSet::list(rest_dofs), kPriorityRest);
+  rest.name = "settle: rest pose";
   double t0 = 0.0;
   std::ostringstream notes;
 
@@ -152,6 +138,8 @@ Trajectory run_arcs(const MotionLibrary& lib, const std::vector<std::size_t>& ar
     const double dt = seq.duration / steps;
     ArcReport report;
     report.arc = arc.letter;
+    const Eigen::VectorXd* rest_pose = options.rest_pull ? &lib.reference_pose(arc.to) : nullptr;
+    Eigen::VectorXd settle_from;  // the pose where settling began
     for (int step = 1; step <= steps; ++step) {
       const double t = step * dt;
       state.reset_frame(figure.dof_count());
@@ -176,7 +164,16 @@ Trajectory run_arcs(const MotionLibrary& lib, const std::vector<std::size_t>& ar
       for (std::size_t i = 0; i < free_dofs.size(); ++i) free_dofs[i] = !state.locked[i] && !still[i];
       build_constraints(figure, data, body, state, constraints);
       add_settling_goals(figure, body, lib.goal(arc.to), lib.seat(), state.heading, t / seq.duration, constraints);
+      // The rest pull (not shown to the filter: it is not a behaviour the filter must keep).
+      const double share = settle_share(t / seq.duration);
+      const bool settling = options.rest_pull && share > 0.0;
+      if (settling) {
+        if (settle_from.size() == 0) settle_from = q;
+        rest.joint_target = settle_from + share * (*rest_pose - settle_from);
+        constraints.push_back(rest);
+      }
       IkResult ik = solve_ik(figure, data, q_frame, constraints, options.ik, &free_dofs);
+      if (settling) constraints.pop_back();
       Eigen::VectorXd proposed = ik.q;
       FrameVerdict verdict;
       for (int round = 0; round < std::max(1, options.filter_rounds); ++round) {
@@ -191,7 +188,9 @@ Trajectory run_arcs(const MotionLibrary& lib, const std::vector<std::size_t>& ar
         pf.free_dofs = &free_dofs;
         verdict = hook.accept(pf);
         if (!verdict.changed || round + 1 == options.filter_rounds) break;
+        if (settling) constraints.push_back(rest);
         proposed = solve_ik(figure, data, verdict.q, constraints, options.ik, &free_dofs).q;  // behaviours again
+        if (settling) constraints.pop_back();
       }
       q = figure.clamp(verdict.q);
       forward_kinematics(figure, data, q);

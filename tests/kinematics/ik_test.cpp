@@ -209,6 +209,54 @@ TEST_F(IkTest, HigherPriorityWinsAConflict) {
   EXPECT_GT(res.residual[0], 0.1);
 }
 
+TEST_F(IkTest, JointTargetActsOnlyInWhatHigherLevelsLeaveFree) {
+  // The right palm is held at level 0 by the right arm chain; a rest pose at level 1 asks for
+  // other values of every arm joint. The palm must stay put; the left arm (free) reaches its rest
+  // values exactly; the right arm moves only within the palm's null space.
+  const Eigen::VectorXd q0 = f.neutral();
+  forward_kinematics(f, d, q0);
+  const Eigen::Vector3d palm = site_position(f, d, f.site_index("right_palm"));
+  Eigen::VectorXd rest = q0;
+  std::vector<std::string> dofs;
+  for (const char* side : {"left_", "right_"})
+    for (const char* j : {"shoulder_flex", "shoulder_abduct", "elbow_flex"}) {
+      const std::string name = std::string(side) + j;
+      dofs.push_back(name);
+      rest[f.dof_index(name)] = 0.6;
+    }
+  std::vector<IkConstraint> cs = {
+      IkConstraint::point_to_point(f, "right_palm", palm, JointSet::chain("right_clavicle"), 0),
+      IkConstraint::toward_joints(rest, JointSet::list(dofs), 1)};
+  IkResult res = solve_ik(f, d, q0, cs);
+  forward_kinematics(f, d, res.q);
+  // A met level may absorb drift up to 10x its tolerance while lower levels move (ik.hpp).
+  EXPECT_LT((site_position(f, d, f.site_index("right_palm")) - palm).norm(), 10 * IkOptions{}.tolerance);
+  for (const char* j : {"left_shoulder_flex", "left_shoulder_abduct", "left_elbow_flex"})
+    EXPECT_NEAR(res.q[f.dof_index(j)], 0.6, 1e-3) << j;
+  EXPECT_GT(res.residual[1], 0.05);  // the right arm cannot reach its rest values with the palm held
+  // Its residual is the 2-norm over the DOFs, in radians.
+  EXPECT_NEAR(constraint_residual(f, d, cs[1]), res.residual[1], 1e-12);
+  Eigen::VectorXd wrong(3);
+  cs[1].joint_target = wrong;
+  EXPECT_THROW(solve_ik(f, d, q0, cs), std::invalid_argument);
+}
+
+TEST_F(IkTest, JointTargetMovesEvenWhileAHigherLevelIsAnUnmetCompromise) {
+  // Level 0 asks the right palm for two points 20 cm apart (a least-squares compromise that is
+  // never met); the rest pose at level 1 must still bring the left elbow to its value.
+  forward_kinematics(f, d, f.neutral());
+  const Eigen::Vector3d p = site_position(f, d, f.site_index("right_palm"));
+  const JointSet arm = JointSet::chain("right_clavicle");
+  Eigen::VectorXd rest = f.neutral();
+  rest[f.dof_index("left_elbow_flex")] = 1.0;
+  IkResult res = solve_ik(f, d, f.neutral(),
+                          {IkConstraint::point_to_point(f, "right_palm", p + Eigen::Vector3d(0.1, 0, 0), arm, 0),
+                           IkConstraint::point_to_point(f, "right_palm", p - Eigen::Vector3d(0.1, 0, 0), arm, 0),
+                           IkConstraint::toward_joints(rest, JointSet::list({"left_elbow_flex"}), 1)});
+  EXPECT_GT(res.residual[0], 0.05);
+  EXPECT_NEAR(res.q[f.dof_index("left_elbow_flex")], 1.0, 1e-3);
+}
+
 TEST_F(IkTest, BalanceMovesTheComIntoTheSupport) {
   // Support under the right foot only: the COM must shift right by ~9 cm with the feet free to
   // move (whole body), landing inside the polygon shrunk by the margin.

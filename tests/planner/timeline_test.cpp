@@ -35,7 +35,9 @@ TEST(Timeline, StandToProneEndToEnd) {
 // KNOWN FAILURE, disabled until fixed (issue 4): chained arcs drift — each arc leaves the joints
 // its posture does not constrain where the solver put them, and after a e k m the pelvis ends
 // 1.75 cm off the Crawl height, so arc o ends 1.66 cm / 0.18 rad off Prone. Every arc alone
-// passes (ArcTest). Needs a "natural pose" attraction inside the IK solve. Run with
+// passes (ArcTest). The rest-pose pull (TimelineOptions::rest_pull, a lowest-priority IK level)
+// does not fix it: the drift is in where the contacts land (arc e's right knee and toes), not
+// only in the free joints. See all_paths_test.cpp for all 90 pairs. Run with
 // --gtest_also_run_disabled_tests.
 TEST(Timeline, DISABLED_StandToProneEndsInProne) {
   auto& s = shipped();
@@ -142,4 +144,45 @@ TEST(Timeline, SameInputSameFrames) {
   const Trajectory t2 = run_arcs(*s.library, {a}, s.library->reference_pose(0));
   ASSERT_EQ(t1.frames.size(), t2.frames.size());
   for (std::size_t i = 0; i < t1.frames.size(); ++i) EXPECT_EQ(t1.frames[i].q, t2.frames[i].q);
+}
+
+TEST(Timeline, StartsWhereTheSceneRootPlacesTheFigure) {
+  // A scene that puts the figure 1.5 m forward, 0.5 m to the right, turned 90 degrees left: the
+  // run starts there and is the run from the origin moved rigidly (the floor is the same
+  // everywhere), ending in its posture at the new heading.
+  auto& s = shipped();
+  const double yaw = M_PI / 2;
+  Pose root = Pose::Identity();
+  root.translation() = Eigen::Vector3d(1.5, -0.5, 0.0);
+  root.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::VectorXd q0 = s.library->start_pose(0, root);
+  const std::size_t a = *s.graph.arc_by_letter("a");
+  const Trajectory moved = run_arcs(*s.library, {a}, q0);
+  const Trajectory here = run_arcs(*s.library, {a}, s.library->reference_pose(0));
+  ASSERT_EQ(moved.frames.size(), here.frames.size());
+  KinematicsData dm(s.figure), dh(s.figure);
+  forward_kinematics(s.figure, dm, moved.frames.front().q);
+  EXPECT_NEAR(dm.world[0].translation().x(), 1.5, 1e-9);
+  EXPECT_NEAR(dm.world[0].translation().y(), -0.5, 1e-9);
+  // The rigid move: turn about the vertical through the start pelvis, then slide it to the root.
+  forward_kinematics(s.figure, dh, here.frames.front().q);
+  Eigen::Vector3d pelvis0 = dh.world[0].translation();
+  pelvis0.z() = 0.0;
+  const Pose move = root * Eigen::Translation3d(-pelvis0);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < moved.frames.size(); i += 5) {
+    forward_kinematics(s.figure, dm, moved.frames[i].q);
+    forward_kinematics(s.figure, dh, here.frames[i].q);
+    for (const char* site : {"left_heel", "right_heel", "right_palm", "head_top"}) {
+      const int k = s.figure.site_index(site);
+      worst = std::max(worst, (site_position(s.figure, dm, k) - move * site_position(s.figure, dh, k)).norm());
+    }
+  }
+  // Not bit-identical (the iterative solves round differently once turned), but within millimetres.
+  EXPECT_LT(worst, 0.01);
+  forward_kinematics(s.figure, dm, moved.frames.back().q);
+  const PostureCheck c = check_posture(s.figure, dm, s.body, s.library->goal(1), s.library->seat(), yaw);
+  EXPECT_TRUE(c.ok()) << c.worst;
+  // A posture on the seat is placed by the seat, not by the scene's root.
+  EXPECT_EQ(s.library->start_pose(2, root), s.library->reference_pose(2));
 }

@@ -53,6 +53,8 @@ struct IkConstraint {
     PointToPlane,  // point onto the plane (target, normal); one_sided: only keep it on the + side
     Balance,       // COM (x, y) inside the convex polygon `support` shrunk by `margin`
     Hold,          // point stays at target; with hold_start, target = where it is at solve start
+    JointTarget,   // the DOFs of `joints` toward joint_target (a rest pose): a "natural pose" pull,
+                   // meant as the lowest priority level (it acts in what the others leave free)
   };
   Type type = Type::PointToPoint;
   std::string name;                                // for reports ("left_hand reach")
@@ -68,6 +70,7 @@ struct IkConstraint {
   std::vector<Eigen::Vector2d> support;            // Balance: polygon vertices on the floor (x, y)
   double margin = 0.0;                             // Balance: m inside the polygon edges
   bool hold_start = true;                          // Hold: take the target from q_start
+  Eigen::VectorXd joint_target;                    // JointTarget: a full joint vector (dof_count)
   double weight = 1.0;
   int priority = 0;
   JointSet joints;
@@ -85,6 +88,9 @@ struct IkConstraint {
                               int priority = 0, double weight = 1.0);
   static IkConstraint hold(const Figure& f, const std::string& site, JointSet joints = {}, int priority = 0,
                            double weight = 1.0);
+  /// Pulls the DOFs of `joints` (all or a DOF list; not a chain) toward q_target's values.
+  static IkConstraint toward_joints(Eigen::VectorXd q_target, JointSet joints = {}, int priority = 1,
+                                   double weight = 1.0);
 };
 
 struct IkOptions {
@@ -102,7 +108,8 @@ struct IkResult {
   int iterations = 0;
   Eigen::VectorXd q;                // final joint vector (within limits)
   std::vector<double> residual;     // per constraint, in input order: m (or rad for Orientation);
-                                    // Balance: distance of the COM outside the shrunk polygon
+                                    // Balance: distance of the COM outside the shrunk polygon;
+                                    // JointTarget: |q - target| (2-norm over its DOFs), rad
 };
 
 /// Solves from q_start. free_dofs (optional, size dof_count) further restricts every constraint

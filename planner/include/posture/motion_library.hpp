@@ -4,6 +4,7 @@
 // each posture (cached: solved once, on first use).
 #include <Eigen/Core>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,13 @@ class MotionLibrary {
   const MotionSequence& sequence(std::size_t arc) const { return sequences_[arc]; }
   /// The posture's solved pose (pelvis over the origin, heading +X; Sit on Chair over the seat).
   const Eigen::VectorXd& reference_pose(std::size_t posture) const;
+  /// Where a run starting in `posture` begins when a scene places the figure (scene "figure":
+  /// the root's floor position x, y and heading yaw; its height, roll and pitch are the
+  /// posture's): the reference pose moved over `root` and turned to its heading. A posture on the
+  /// seat stays on the seat (the seat places it). Without a root: reference_pose(posture).
+  Eigen::VectorXd start_pose(std::size_t posture, const std::optional<Pose>& root) const;
+  /// True if the posture rests on the seat (a seat contact or the pelvis height above the seat).
+  bool on_seat(std::size_t posture) const;
 
  private:
   const Figure* figure_;

@@ -21,6 +21,7 @@
 
 #include "posture/body_map.hpp"
 #include "posture/figure.hpp"
+#include "posture/ik.hpp"
 #include "posture/kinematics.hpp"
 #include "posture/seat.hpp"
 
@@ -63,6 +64,13 @@ struct PostureCheck {
 };
 PostureCheck check_posture(const Figure& figure, const KinematicsData& data, const BodyMap& body,
                            const PostureGoal& goal, const Seat& seat, double heading);
+
+/// The goal's own pose goals as IK constraints (priority kPriorityGoals): pelvis height (above the
+/// floor or the seat), pelvis orientation and torso orientation relative to `heading`, whichever
+/// the goal gives. `weight` scales them (the torso weighs half); names start with `prefix`.
+/// Used by solve_reference_pose and by the timeline's settle phase.
+void append_pose_goals(const Figure& figure, const BodyMap& body, const PostureGoal& goal, const Seat& seat,
+                       double heading, double weight, const std::string& prefix, std::vector<IkConstraint>& out);
 
 /// Solves the goal into a pose for this figure: heading `yaw`, pelvis over floor point `xy`
 /// (the seat is used for seat contacts). Deterministic. Throws std::runtime_error if the solve

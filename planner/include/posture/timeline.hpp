@@ -15,7 +15,8 @@
 // At the start of every arc the behaviours are set from the arc's initial posture: its contacts
 // planted where they are, balance on. Over the last 30% of an arc the target posture's own goals
 // (pelvis height and orientation, torso) join in with a rising weight, so the arc settles into its
-// posture even from a perturbed start.
+// posture even from a perturbed start (optionally with a pull of the free joints toward the target
+// posture's reference pose, TimelineOptions::rest_pull).
 #include <Eigen/Core>
 #include <vector>
 
@@ -30,6 +31,11 @@ struct TimelineOptions {
   double fps = 30.0;        // frames per second (each arc gets round(duration * fps) frames)
   IkOptions ik = default_ik();
   int filter_rounds = 3;    // filter / behaviour alternations per frame
+  /// Over the last 30% of each arc, pull the joints no behaviour decides toward the target
+  /// posture's reference pose (lowest IK priority; see timeline.cpp). Off by default: on the
+  /// shipped graph it changes which chained paths end in their posture rather than fixing them
+  /// all, and costs about 1.7x the IK time (docs/motion.md).
+  bool rest_pull = false;
   static IkOptions default_ik() {
     IkOptions o;
     o.max_iterations = 30;

@@ -1,0 +1,157 @@
+// Every path of the shipped graph (the paper's nine postures plus Sit on Heels: all 90 ordered
+// pairs of different postures), executed from the initial posture's reference pose: it must end
+// within 1 cm / 0.05 rad of the goal posture's constraints with the COM over the goal's support,
+// keep the COM over the support on every frame and never leave the joint limits (except the
+// known drifting paths listed below, which are run and reported).
+//
+// Paths that share a prefix of arcs share its frames: run_arcs over a path is the same as running
+// its arcs one after another, each from where the previous one ended (checked below for
+// Stand -> Prone), so each distinct prefix is run once. One test per initial posture.
+#include <gtest/gtest.h>
+
+#include <iostream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "motion_fixture.hpp"
+#include "posture/timeline.hpp"
+#include "posture/transition_matrix.hpp"
+
+using namespace posture;
+using posture::testing_motion::shipped;
+
+namespace {
+
+std::string letters(const PostureGraph& g, const std::vector<std::size_t>& arcs) {
+  std::string s;
+  for (std::size_t a : arcs) s += g.arcs()[a].letter;
+  return s;
+}
+
+// KNOWN DRIFT (issue 4, measured 2026-12-13 with the default TimelineOptions): these paths end
+// more than 1 cm / 0.05 rad off their goal posture, or have a frame with the COM outside the
+// support, although each of their arcs passes alone (ArcTest). Chained arcs start from where the
+// previous arc left the body, not from the reference pose they were written for: contacts land
+// elsewhere (e.g. after a e the right knee and toes land where arc m can no longer lift the
+// pelvis to the Crawl height, 2 cm short). They are run and reported, not asserted; every other
+// pair is. A path that starts passing is reported too, so the list can only shrink.
+const std::set<std::string> kKnownDrift = {
+    "Stand>Crawl", "Stand>Prone", "Stand>Sit on Heels", "Squat>Crawl", "Squat>Prone", "Squat>Sit on Heels",
+    "Sit on Chair>Sit on Ground", "Sit on Chair>Supine", "Sit on Chair>Kneel on One Knee", "Sit on Chair>Crawl",
+    "Sit on Chair>Prone", "Sit on Chair>Sit on Heels", "Sit on Ground>Crawl", "Sit on Ground>Prone",
+    "Sit on Ground>Sit on Heels", "Supine>Kneel on One Knee", "Supine>Crawl", "Supine>Prone", "Supine>Sit on Heels",
+    "Kneel on One Knee>Crawl", "Kneel on One Knee>Prone", "Kneel on One Knee>Sit on Heels",
+    "Kneel on Both Knees>Sit on Ground", "Kneel on Both Knees>Supine",
+    "Crawl>Sit on Chair", "Crawl>Supine", "Crawl>Kneel on One Knee", "Prone>Stand", "Prone>Squat",
+    "Prone>Sit on Chair", "Prone>Sit on Ground", "Prone>Supine", "Prone>Kneel on One Knee",
+    "Prone>Kneel on Both Knees", "Prone>Sit on Heels", "Sit on Heels>Sit on Ground",
+    "Sit on Heels>Supine"};
+
+struct PrefixEnd {
+  Eigen::VectorXd q;
+  std::string frame_problems;  // over every arc of the prefix; empty: balanced and within limits
+};
+
+// Runs one arc from the end of a prefix and checks its frames (balance, limits).
+PrefixEnd run_arc(const MotionLibrary& lib, std::size_t arc, const PrefixEnd& from) {
+  const Figure& f = lib.figure();
+  const Trajectory t = run_arcs(lib, {arc}, from.q);
+  int unbalanced = 0, outside = 0;
+  for (const TrajectoryFrame& fr : t.frames) {
+    if (!fr.balanced) ++unbalanced;
+    if (!(((fr.q - f.q_min()).array() >= -1e-9).all() && ((f.q_max() - fr.q).array() >= -1e-9).all())) ++outside;
+  }
+  PrefixEnd end{t.frames.back().q, from.frame_problems};
+  const std::string& letter = lib.graph().arcs()[arc].letter;
+  if (unbalanced) end.frame_problems += "arc " + letter + ": " + std::to_string(unbalanced) + " frames off balance; ";
+  if (outside) end.frame_problems += "arc " + letter + ": " + std::to_string(outside) + " frames outside the limits; ";
+  return end;
+}
+
+}  // namespace
+
+class AllPaths : public ::testing::TestWithParam<int> {};
+
+TEST_P(AllPaths, EveryPathEndsInItsGoalPostureBalancedWithinLimits) {
+  auto& s = shipped();
+  const TransitionMatrix m(s.graph);
+  const std::size_t x = static_cast<std::size_t>(GetParam());
+  ASSERT_LT(x, s.graph.size());
+  std::map<std::vector<std::size_t>, PrefixEnd> end_of;  // arc prefix -> where it ends
+  end_of[{}] = PrefixEnd{s.library->reference_pose(x), ""};
+  KinematicsData d(s.figure);
+  int checked = 0;
+  for (std::size_t y = 0; y < s.graph.size(); ++y) {
+    if (y == x) continue;
+    const std::vector<std::size_t> path = transit(m, x, y);
+    ASSERT_FALSE(path.empty());
+    const std::string key = s.graph.postures()[x].name + ">" + s.graph.postures()[y].name;
+    const std::string where = key + " (" + letters(s.graph, path) + ")";
+    std::vector<std::size_t> prefix;
+    for (std::size_t a : path) {
+      const PrefixEnd from = end_of.at(prefix);
+      prefix.push_back(a);
+      if (!end_of.count(prefix)) end_of[prefix] = run_arc(*s.library, a, from);
+    }
+    const PrefixEnd& end = end_of.at(path);
+    forward_kinematics(s.figure, d, end.q);
+    const PostureCheck c = check_posture(s.figure, d, s.body, s.library->goal(y), s.library->seat(), d.q[3]);
+    std::ostringstream what;
+    what << where << ": ends " << c.contact_error << " m from the contacts (" << c.worst << "), " << c.pelvis_error
+         << " m from the pelvis height, " << c.angle_error << " rad from the orientation, COM margin "
+         << c.com_margin << " m; " << end.frame_problems;
+    const bool ok = c.ok() && end.frame_problems.empty();
+    if (kKnownDrift.count(key)) {
+      std::cout << (ok ? "[known drift, now PASSES: remove from kKnownDrift] " : "[known drift] ") << what.str() << "\n";
+      continue;
+    }
+    ++checked;
+    EXPECT_TRUE(ok) << what.str();
+  }
+  RecordProperty("paths_checked", checked);
+}
+
+INSTANTIATE_TEST_SUITE_P(FromEveryPosture, AllPaths, ::testing::Range(0, 10), [](const auto& info) {
+  std::string name = shipped().graph.postures()[static_cast<std::size_t>(info.param)].name;
+  for (char& ch : name)
+    if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+  return name;
+});
+
+TEST(AllPaths, ArcByArcIsTheSameAsTheWholePath) {
+  auto& s = shipped();
+  const TransitionMatrix m(s.graph);
+  const auto path = transit(m, 0, 8);  // Stand -> Prone
+  const Trajectory whole = run_arcs(*s.library, path, s.library->reference_pose(0));
+  Eigen::VectorXd q = s.library->reference_pose(0);
+  std::size_t frames = 1;
+  for (std::size_t a : path) {
+    const Trajectory one = run_arcs(*s.library, {a}, q);
+    q = one.frames.back().q;
+    frames += one.frames.size() - 1;
+  }
+  EXPECT_EQ(whole.frames.size(), frames);
+  EXPECT_EQ(whole.frames.back().q, q);
+}
+
+TEST(AllPaths, RestPullBringsKneelOnBothKneesToSitOnGround) {
+  // Kneel on Both Knees -> Sit on Ground (l j d) drifts with the default options (kKnownDrift);
+  // with the rest-pose pull each arc settles nearer its posture's reference pose and the path
+  // ends in Sit on Ground, balanced on every frame.
+  auto& s = shipped();
+  const TransitionMatrix m(s.graph);
+  const std::size_t x = *s.graph.find("Kneel on Both Knees"), y = *s.graph.find("Sit on Ground");
+  const auto path = transit(m, x, y);
+  ASSERT_EQ(letters(s.graph, path), "ljd");
+  TimelineOptions options;
+  options.rest_pull = true;
+  std::vector<ArcReport> reports;
+  const Trajectory t = run_arcs(*s.library, path, s.library->reference_pose(x), options, nullptr, &reports);
+  EXPECT_TRUE(t.goal_reached) << t.note;
+  for (const TrajectoryFrame& f : t.frames) EXPECT_TRUE(f.balanced) << "t = " << f.t;
+  KinematicsData d(s.figure);
+  forward_kinematics(s.figure, d, t.frames.back().q);
+  const PostureCheck c = check_posture(s.figure, d, s.body, s.library->goal(y), s.library->seat(), d.q[3]);
+  EXPECT_TRUE(c.ok()) << c.worst << " " << c.contact_error << " " << c.pelvis_error;
+}
