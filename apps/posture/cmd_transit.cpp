@@ -62,7 +62,7 @@ std::function<int()> setup_transit(CLI::App& sub) {
     MotionLibrary library(figure, std::move(body), graph, seat, cli::data_dir());
     std::optional<Scene> scene;
     if (!o->scene.empty()) scene = load_scene(cli::data_path(o->scene));
-    const Eigen::VectorXd q_start = library.reference_pose(x);
+    const Eigen::VectorXd q_start = library.start_pose(x, scene ? scene->figure_root : std::nullopt);  // scene "figure"
     trajectory_format_from_path(o->out);  // reject a bad extension before the work
 
     TimelineOptions options;
