@@ -304,9 +304,13 @@ void run_planning_method(const Figure& figure, const PlanningProblem& problem, c
       // The walk's own path is the motion: every perturbation and descent step is checked at
       // the suite's 0.05 rad resolution as it is made.
       wopt.motion_valid = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
-        return segment_free(checker, sub(a, problem.dofs), sub(b, problem.dofs), 0.05, /*ends=*/false);
+        return !out_of_budget() && segment_free(checker, sub(a, problem.dofs), sub(b, problem.dofs), 0.05, /*ends=*/false);
       };
       for (int round = 0; round < 6 && !solved && !out_of_budget(); ++round) {
+        // A walk (perturbation, 8 descent iterations, their motion checks) costs some 30-50
+        // checks: no more walks than the budget left pays for.
+        wopt.max_walks = int(std::min<long>(8, (budget.checks - checker.body.evaluations()) / 50));
+        if (wopt.max_walks < 1) break;
         while (path.size() > 1 && (path.back() - x_free).lpNorm<Eigen::Infinity>() > 1e-12) path.pop_back();
         x = x_free;  // walk from the last free pose
         const double before = (x - problem.goal).norm();

@@ -218,6 +218,19 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
       if (nodes[std::size_t(cur)].goal_distance <= p.goal_tolerance || !p.goal_state ||
           (*p.goal_state - qc).norm() == 0) {
         found = cur;
+        // Within the tolerance: the goal state is appended too when it is free and reachable.
+        if (p.goal_state && (*p.goal_state - qc).norm() > 0) {
+          if (goal_free < 0) {
+            ++r.cells_checked;
+            goal_free = p.valid(*p.goal_state) ? 1 : 0;
+          }
+          bool ok = goal_free == 1;
+          if (ok && p.motion_valid) {
+            ++r.edge_checks;
+            ok = p.motion_valid(qc, *p.goal_state);
+          }
+          connected = ok;
+        }
         break;
       }
       // The goal cell: done if the goal state is free and reachable from its centre; else the

@@ -149,9 +149,12 @@ TEST(EscapeTrap, SameSeedSameWalk) {
 TEST(EscapeTrap, WalkReturnsTheCheckedPathItTook) {
   Trap t;
   BodyProximity body(t.figure, &t.scene, t.options(), &t.moving, &t.q0);
-  const DescentResult stuck = descend(body, t.q0, t.q0, &t.mask, reach_descent(), t.goal_term());
-  ASSERT_TRUE(stuck.free);
-  // Segments checked every 0.05 rad while walking; verified here every 0.01 rad.
+  // The walk starts from the free start pose inside the box (the descent's stuck pose grazes the
+  // lid, and every move from a colliding pose would be refused). Segments are checked every
+  // 0.05 rad while walking; verified here again, and every 0.01 rad.
+  DescentResult stuck;
+  stuck.q = t.q0;
+  ASSERT_TRUE(body.evaluate(t.q0).free);
   auto segment_free = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b, double resolution) {
     const int n = std::max(1, int(std::ceil((b - a).cwiseAbs().maxCoeff() / resolution)));
     for (int k = 1; k <= n; ++k)
@@ -175,11 +178,15 @@ TEST(EscapeTrap, WalkReturnsTheCheckedPathItTook) {
   for (std::size_t i = 1; i < w.path.size(); ++i) {
     // Only the walked DOFs move.
     for (int k = 0; k < t.figure.dof_count(); ++k)
-      if (!t.mask[std::size_t(k)]) EXPECT_EQ(w.path[i][k], stuck.q[k]);
+      if (!t.mask[std::size_t(k)]) {
+        EXPECT_EQ(w.path[i][k], stuck.q[k]);
+      }
     EXPECT_TRUE(segment_free(w.path[i - 1], w.path[i], 0.05)) << "segment " << i;
     bad += segment_free(w.path[i - 1], w.path[i], 0.01) ? 0 : 1;
   }
-  if (w.success) EXPECT_LE(t.goal_distance(w.best.q), tol);
+  if (w.success) {
+    EXPECT_LE(t.goal_distance(w.best.q), tol);
+  }
   std::cout << "[trap] walk path: " << w.path.size() << " poses, " << w.walks << " walks, " << w.truncated_walks
             << " cut at a colliding segment, escaped: " << (w.success ? "yes" : "no") << "; segments grazing at 0.01 rad: "
             << bad << "\n";
