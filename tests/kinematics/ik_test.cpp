@@ -236,8 +236,7 @@ TEST_F(IkTest, JointTargetActsOnlyInWhatHigherLevelsLeaveFree) {
   EXPECT_GT(res.residual[1], 0.05);  // the right arm cannot reach its rest values with the palm held
   // Its residual is the 2-norm over the DOFs, in radians.
   EXPECT_NEAR(constraint_residual(f, d, cs[1]), res.residual[1], 1e-12);
-  Eigen::VectorXd wrong(3);
-  cs[1].joint_target = wrong;
+  cs[1].joint_target = Eigen::VectorXd::Zero(3);  // not the figure's size
   EXPECT_THROW(solve_ik(f, d, q0, cs), std::invalid_argument);
 }
 
