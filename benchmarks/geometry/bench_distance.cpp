@@ -113,9 +113,11 @@ void BM_ChairCapsule(benchmark::State& state) {
   p.linear() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
   p.translation() = Eigen::Vector3d(0.03, 0.02, state.range(0) / 1000.0);
   const Shape thigh{Capsule{0.06, 0.3}, p};
+  DistanceRequest req;
+  req.mesh_depth = true;
   DistanceResult r;
   for (auto _ : state) {
-    r = distance(chair, thigh);
+    r = distance(chair, thigh, req);
     benchmark::DoNotOptimize(r.distance);
   }
   state.counters["distance"] = r.distance;

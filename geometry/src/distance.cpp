@@ -169,7 +169,7 @@ DistanceResult mesh_vs(const Shape& m, const Shape& other, const DistanceRequest
     }
   }
   const bool convex_other = !std::holds_alternative<Mesh>(other.geometry);
-  if ((r.intersecting || other_inside) && convex_other && bvh.closed() && req.signed_distance) {
+  if ((r.intersecting || other_inside) && convex_other && bvh.closed() && req.signed_distance && req.mesh_depth) {
     const detail::MeshDepth d = detail::mesh_penetration_depth(bvh, Shape{other.geometry, inv * other.pose},
                                                                req.mesh_depth_tolerance, req.mesh_depth_max_evaluations);
     if (d.depth > 0) {

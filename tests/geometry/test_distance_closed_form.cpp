@@ -189,9 +189,14 @@ TEST(DistanceClosedForm, MeshCube) {
   EXPECT_NEAR(r.distance, 0.4, 1e-9);
   expect_consistent(m, s, r);
   EXPECT_NEAR(point_distance(m, {0.2, 0.1, 0.0}), -0.3, 1e-12);  // inside the closed mesh
-  // Penetration is the depth of the sphere's deepest point under the surface (see test_mesh_depth).
+  // With mesh_depth, penetration is the depth of the sphere's deepest point under the surface
+  // (see test_mesh_depth); without (the default), minus the surface distance / 0 when crossing.
+  DistanceRequest depth;
+  depth.mesh_depth = true;
   s.pose.translation() = Eigen::Vector3d(0.1, 0, 0);  // wholly inside: its deepest point is the centre
-  EXPECT_NEAR(distance(m, s).distance, -0.5, DistanceRequest{}.mesh_depth_tolerance);
+  EXPECT_NEAR(distance(m, s, depth).distance, -0.5, depth.mesh_depth_tolerance);
+  EXPECT_NEAR(distance(m, s).distance, -0.3, 1e-9);
   s.pose.translation() = Eigen::Vector3d(0.5, 0, 0);  // surfaces cross: the point at x = 0.4 is deepest
-  EXPECT_NEAR(distance(m, s).distance, -0.1, DistanceRequest{}.mesh_depth_tolerance);
+  EXPECT_NEAR(distance(m, s, depth).distance, -0.1, depth.mesh_depth_tolerance);
+  EXPECT_NEAR(distance(m, s).distance, 0.0, 1e-12);
 }

@@ -21,6 +21,12 @@ namespace {
 
 const double kTol = DistanceRequest{}.mesh_depth_tolerance;
 
+DistanceRequest with_depth() {
+  DistanceRequest r;
+  r.mesh_depth = true;
+  return r;
+}
+
 Pose at(const Eigen::Vector3d& t) {
   Pose p = Pose::Identity();
   p.translation() = t;
@@ -37,7 +43,7 @@ Shape capsule_between(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, doub
 // witnesses: point_b in s, point_a on the mesh surface, |pa - pb| = depth, normal from pb to pa.
 void expect_depth(const Shape& mesh, const Shape& s, double depth, const std::string& what) {
   SCOPED_TRACE(what);
-  const DistanceResult r = distance(mesh, s), q = distance(s, mesh);
+  const DistanceResult r = distance(mesh, s, with_depth()), q = distance(s, mesh, with_depth());
   EXPECT_NEAR(r.distance, -depth, kTol);
   EXPECT_NEAR(q.distance, r.distance, 1e-12);
   EXPECT_LE(point_distance(s, r.point_b), 1e-9);
@@ -116,7 +122,7 @@ TEST(MeshDepth, RandomSpheresAgainstCgalAndSamples) {
     for (int i = 0; tested < 60 && i < 5000; ++i) {
       const Eigen::Vector3d c = box.min + (box.max - box.min).cwiseProduct(Eigen::Vector3d(u(rng), u(rng), u(rng)));
       const Shape s{Sphere{0.02 + 0.1 * u(rng)}, at(c)};
-      const DistanceResult r = distance(m, s);
+      const DistanceResult r = distance(m, s, with_depth());
       if (r.distance >= 0) continue;
       ++tested;
       EXPECT_LE((r.point_b - c).norm(), 0.0 + std::get<Sphere>(s.geometry).radius + 1e-9);
@@ -139,10 +145,13 @@ TEST(MeshDepth, OpenMeshHasNoInside) {
   const Shape open{Mesh{box_mesh(Eigen::Vector3d(1, 1, 1), true)}, Pose::Identity()};
   const Shape closed{Mesh{box_mesh(Eigen::Vector3d(1, 1, 1))}, Pose::Identity()};
   const Shape across{Sphere{0.1}, at({0, 0, -0.5})};
-  EXPECT_EQ(distance(open, across).distance, 0.0);
-  EXPECT_NEAR(distance(closed, across).distance, -0.1, kTol);
+  EXPECT_EQ(distance(open, across, with_depth()).distance, 0.0);
+  EXPECT_NEAR(distance(closed, across, with_depth()).distance, -0.1, kTol);
   const Shape in{Sphere{0.1}, at({0.1, 0, -0.2})};
-  EXPECT_NEAR(distance(open, in).distance, 0.2, 1e-9);
-  EXPECT_NEAR(distance(closed, in).distance, -0.4, kTol);
+  EXPECT_NEAR(distance(open, in, with_depth()).distance, 0.2, 1e-9);
+  EXPECT_NEAR(distance(closed, in, with_depth()).distance, -0.4, kTol);
+  // Without mesh_depth (the default) crossing reports 0 and a shape inside its surface distance.
+  EXPECT_EQ(distance(closed, across).distance, 0.0);
+  EXPECT_NEAR(distance(closed, in).distance, -0.2, 1e-9);
   EXPECT_GT(point_distance(open, Eigen::Vector3d(0, 0, 0)), 0.0);
 }

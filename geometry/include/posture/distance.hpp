@@ -22,8 +22,12 @@ struct DistanceRequest {
   double tolerance = 1e-9;
   /// Iteration caps of GJK and EPA.
   int max_iterations = 128;
-  /// Penetration depth in closed meshes (branch and bound, see distance() below): certified
-  /// absolute accuracy in metres, and the cap on distance-field evaluations.
+  /// Penetration depth in closed meshes (branch and bound, see distance() below). Off by default
+  /// for now: with it, a figure seated on the shipped chair sinks into the seat mesh by a few mm
+  /// and the planner's avoidance (tuned with 0 at crossing) loses balance in the Figs. 9-11
+  /// tests. Off: crossing surfaces report 0, a shape wholly inside minus its surface distance.
+  bool mesh_depth = false;
+  /// Its certified absolute accuracy in metres, and the cap on distance-field evaluations.
   double mesh_depth_tolerance = 1e-4;
   int mesh_depth_max_evaluations = 20000;
 };
@@ -42,7 +46,7 @@ struct DistanceResult {
 
 /// Signed distance between two shapes. Convex pairs: exact up to request.tolerance, penetration
 /// by EPA. Pairs with a Mesh, separated: distance between the surfaces (exact up to tolerance).
-/// A shape overlapping the inside of a CLOSED mesh: minus the depth of the shape's deepest point
+/// With request.mesh_depth, a shape overlapping the inside of a CLOSED mesh: minus the depth of the shape's deepest point
 /// below the mesh surface, max over x in shape ∩ mesh of dist(x, surface), certified within
 /// request.mesh_depth_tolerance (branch and bound on the distance field, then a local ascent);
 /// the witness on the other shape is that deepest point (it may be inside the shape, not on its
