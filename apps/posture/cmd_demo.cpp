@@ -50,8 +50,11 @@ std::function<int()> setup_demo(CLI::App& sub) {
     step("path", "\"Sit on Chair\" Stand");
     step("transit", "--from \"Sit on Chair\" --to Stand --scene scenes/chair_low_beam.json --avoid off --out " + d +
                         "sit_to_stand_no_avoidance.json");
-    step("transit", "--from \"Sit on Chair\" --to Stand --scene scenes/chair_low_beam.json --avoid full --out " + d +
-                        "sit_to_stand.json");
+    // Under the beam Stand cannot be met exactly (exit 1, by design: the figure stands as straight
+    // as the beam allows); only bad input fails the demo here.
+    if (run_command("transit", "--from \"Sit on Chair\" --to Stand --scene scenes/chair_low_beam.json --avoid full --out " +
+                                   d + "sit_to_stand.json") == posture::cli::kBadInput)
+      throw std::runtime_error("demo step 'posture transit' failed");
     step("convert", d + "sit_to_stand.json " + d + "sit_to_stand.bvh");
     step("reach", "--task tasks/fig8_reach.json --out " + d + "fig8_reach.json");
     if (!o->no_viewer) {

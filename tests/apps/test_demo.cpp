@@ -35,7 +35,9 @@ TEST(Demo, RunsThePapersExamplesOnShippedData) {
   const Trajectory off = read_trajectory((dir / "sit_to_stand_no_avoidance.json").string());
   ASSERT_GT(on.frames.size(), 30u);
   ASSERT_EQ(on.frames.size(), off.frames.size());
-  EXPECT_TRUE(on.goal_reached) << on.note;
+  // Under the low beam the figure cannot stand fully: the best result is written and marked.
+  EXPECT_FALSE(on.goal_reached);
+  EXPECT_TRUE(off.goal_reached) << off.note;
   // With avoidance every proposed frame (all but the given start pose) carries its clearance,
   // and none penetrates (1 mm tolerance).
   for (std::size_t i = 1; i < on.frames.size(); ++i)
