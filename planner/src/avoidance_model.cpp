@@ -171,4 +171,13 @@ BodyEvaluation BodyProximity::evaluate(const Eigen::VectorXd& q, Eigen::VectorXd
   return e;
 }
 
+std::vector<bool> moving_segments(const Figure& figure, const std::vector<int>& dofs) {
+  std::vector<bool> moving(std::size_t(figure.segment_count()), false);
+  for (int d : dofs) moving[std::size_t(figure.dof_segment(d))] = true;
+  for (int s = 0; s < figure.segment_count(); ++s)  // parents come first: descendants inherit
+    if (figure.segments[std::size_t(s)].parent >= 0 && moving[std::size_t(figure.segments[std::size_t(s)].parent)])
+      moving[std::size_t(s)] = true;
+  return moving;
+}
+
 }  // namespace posture

@@ -21,15 +21,6 @@ using Clock = std::chrono::steady_clock;
 
 const char* const kFamilies[] = {"box", "pillar", "shelf", "bars", "back"};
 
-std::vector<bool> moving_segments(const Figure& f, const std::vector<int>& dofs) {
-  std::vector<bool> moving(std::size_t(f.segment_count()), false);
-  for (int d : dofs) moving[std::size_t(f.dof_segment(d))] = true;
-  for (int s = 0; s < f.segment_count(); ++s)  // parents come first: descendants inherit
-    if (f.segments[std::size_t(s)].parent >= 0 && moving[std::size_t(f.segments[std::size_t(s)].parent)])
-      moving[std::size_t(s)] = true;
-  return moving;
-}
-
 BodyProximityOptions checker_options(const std::vector<int>& dofs) {
   BodyProximityOptions o;
   o.moving_dofs = dofs;
@@ -42,7 +33,7 @@ BodyProximityOptions checker_options(const std::vector<int>& dofs) {
 /// The shared checker of a problem: BodyProximity over the moving segments, the rest frozen.
 struct Checker {
   Checker(const Figure& f, const PlanningProblem& p)
-      : problem(&p), moving(moving_segments(f, p.dofs)), body(f, &p.scene, checker_options(p.dofs), &moving, &p.q_base) {}
+      : problem(&p), moving(posture::moving_segments(f, p.dofs)), body(f, &p.scene, checker_options(p.dofs), &moving, &p.q_base) {}
   bool valid(const Eigen::VectorXd& x) { return body.evaluate(problem->full(x)).free; }
   double clearance(const Eigen::VectorXd& x) { return body.evaluate(problem->full(x)).clearance; }
   const PlanningProblem* problem;

@@ -199,6 +199,19 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
   int found = -1;
   bool connected = false;  // found is linked to goal_state by a checked straight motion
   int goal_free = -1;      // goal_state checked: -1 not yet, 0 colliding, 1 free
+  auto goal_state_free = [&]() {  // checked once, when first needed
+    if (goal_free < 0) {
+      ++r.cells_checked;
+      goal_free = p.valid(*p.goal_state) ? 1 : 0;
+    }
+    return goal_free == 1;
+  };
+  auto reaches_goal_state = [&](const Eigen::VectorXd& from) {  // free, and a checked straight motion
+    if (!goal_state_free()) return false;
+    if (!p.motion_valid) return true;
+    ++r.edge_checks;
+    return p.motion_valid(from, *p.goal_state);
+  };
   int best = start_id;  // closest to the goal among expanded
   double best_connect = std::numeric_limits<double>::infinity();
   while (!open.empty()) {
@@ -220,31 +233,13 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
         found = cur;
         // Within the tolerance: the goal state is appended too when it is free and reachable.
         if (p.goal_state && (*p.goal_state - qc).norm() > 0) {
-          if (goal_free < 0) {
-            ++r.cells_checked;
-            goal_free = p.valid(*p.goal_state) ? 1 : 0;
-          }
-          bool ok = goal_free == 1;
-          if (ok && p.motion_valid) {
-            ++r.edge_checks;
-            ok = p.motion_valid(qc, *p.goal_state);
-          }
-          connected = ok;
+          connected = reaches_goal_state(qc);
         }
         break;
       }
       // The goal cell: done if the goal state is free and reachable from its centre; else the
       // search goes on (another way into the goal may be free).
-      if (goal_free < 0) {
-        ++r.cells_checked;
-        goal_free = p.valid(*p.goal_state) ? 1 : 0;
-      }
-      bool ok = goal_free == 1;
-      if (ok && p.motion_valid) {
-        ++r.edge_checks;
-        ok = p.motion_valid(qc, *p.goal_state);
-      }
-      if (ok) {
+      if (reaches_goal_state(qc)) {
         found = cur;
         connected = true;
         break;
@@ -254,13 +249,10 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
       const double gd = (*p.goal_state - qc).lpNorm<Eigen::Infinity>();
       if (gd < best_connect && gd <= opt.connect_radius) {
         best_connect = gd;
-        if (goal_free < 0) {
-          ++r.cells_checked;
-          goal_free = p.valid(*p.goal_state) ? 1 : 0;
-        }
+        const bool goal_free_now = goal_state_free();
         ++r.goal_connections;
         ++r.edge_checks;
-        if (goal_free == 1 && p.motion_valid(qc, *p.goal_state)) {
+        if (goal_free_now && p.motion_valid(qc, *p.goal_state)) {
           found = cur;
           connected = true;
           break;

@@ -229,10 +229,7 @@ ReachResult plan_reach(const Figure& figure, const Scene& scene, const ReachTask
       throw InputError(file, field, "the start pose's value lies outside the searched range; widen min/max");
     pref.push_back(rd.preference);
   }
-  std::vector<bool> moving(std::size_t(figure.segment_count()), false);
-  for (int s = 0; s < figure.segment_count(); ++s)
-    for (int k : out.dofs)
-      if (figure.is_ancestor(figure.dof_segment(k), s)) moving[std::size_t(s)] = true;
+  const std::vector<bool> moving = moving_segments(figure, out.dofs);
 
   proximity.distance = task.distance;
   proximity.moving_dofs = out.dofs;

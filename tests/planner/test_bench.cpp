@@ -280,11 +280,7 @@ TEST(BenchEscape, GeneratesAHundredFreeGradedTrapProblems) {
       EXPECT_LE(p.goal[k], p.upper[k]);
     }
     // Start and goal are free under the shared checker.
-    std::vector<bool> moving(std::size_t(figure.segment_count()), false);
-    for (int d : p.dofs) moving[std::size_t(figure.dof_segment(d))] = true;
-    for (int s = 0; s < figure.segment_count(); ++s)
-      if (figure.segments[std::size_t(s)].parent >= 0 && moving[std::size_t(figure.segments[std::size_t(s)].parent)])
-        moving[std::size_t(s)] = true;
+    const std::vector<bool> moving = moving_segments(figure, p.dofs);
     BodyProximityOptions o;
     BodyProximity body(figure, &p.scene, o, &moving, &p.q_base);
     EXPECT_TRUE(body.evaluate(p.full(p.start)).free) << "problem " << i;

@@ -29,11 +29,7 @@ struct Problem {
   PlanningProblem p;
   explicit Problem(int index) : p(make_escape_problem(figure, index, derive_seed(1, std::uint64_t(index), 0xe5c))) {}
   OmplOutcome run(const std::string& planner, std::uint64_t seed, long checks = 1500) const {
-    std::vector<bool> moving(std::size_t(figure.segment_count()), false);
-    for (int d : p.dofs) moving[std::size_t(figure.dof_segment(d))] = true;
-    for (int s = 0; s < figure.segment_count(); ++s)
-      if (figure.segments[std::size_t(s)].parent >= 0 && moving[std::size_t(figure.segments[std::size_t(s)].parent)])
-        moving[std::size_t(s)] = true;
+    const std::vector<bool> moving = moving_segments(figure, p.dofs);
     BodyProximityOptions o;
     o.moving_dofs = p.dofs;
     o.penetration_tolerance = 1e-3;

@@ -64,6 +64,11 @@ struct BodyEvaluation {
   std::string closest_pair;    // "segment|obstacle-or-segment" of the minimum clearance
 };
 
+/// The segments that move when only `dofs` (figure DOF indices) change: the segments those DOFs
+/// turn and all their descendants (size segment_count). Feed it to BodyProximity's
+/// `moving_segments` so the frozen rest of the body becomes obstacles.
+std::vector<bool> moving_segments(const Figure& figure, const std::vector<int>& dofs);
+
 class BodyProximity {
  public:
   /// `scene` may be null (self-collision only); it must outlive this object. With
