@@ -15,7 +15,7 @@
 #include "../../tests/geometry/random_shapes.hpp"
 
 #ifdef POSTURE_WITH_FCL
-#include <fcl/fcl.h>
+#include "posture/fcl_geometry.hpp"
 #endif
 
 using namespace posture;
@@ -67,19 +67,6 @@ BENCHMARK(BM_PairSeparated)->Args({kCapsule, kCapsule})->Args({kCylinder, kCylin
     ->Args({kEllipse, kBox})->Args({kBox, kBox})->Args({kConvex, kConvex});
 
 #ifdef POSTURE_WITH_FCL
-std::shared_ptr<fcl::CollisionGeometryd> to_fcl(const ShapeGeometry& g) {
-  if (auto* s = std::get_if<Sphere>(&g)) return std::make_shared<fcl::Sphered>(s->radius);
-  if (auto* c = std::get_if<Cylinder>(&g)) return std::make_shared<fcl::Cylinderd>(c->radius, c->length);
-  if (auto* c = std::get_if<Capsule>(&g)) return std::make_shared<fcl::Capsuled>(c->radius, c->length);
-  if (auto* b = std::get_if<Box>(&g)) return std::make_shared<fcl::Boxd>(b->size);
-  if (auto* c = std::get_if<ConvexPolyhedron>(&g)) {
-    auto v = std::make_shared<std::vector<Eigen::Vector3d>>(c->hull->vertices);
-    auto f = std::make_shared<std::vector<int>>();
-    for (const auto& t : c->hull->triangles) f->insert(f->end(), {3, t[0], t[1], t[2]});
-    return std::make_shared<fcl::Convexd>(v, int(c->hull->triangles.size()), f);
-  }
-  return nullptr;
-}
 void BM_FclPairSeparated(benchmark::State& state) {
   auto all = pairs(Kind(state.range(0)), Kind(state.range(1)));
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> oa, ob;

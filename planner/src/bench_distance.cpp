@@ -17,7 +17,7 @@
 #include "posture/proximity.hpp"
 
 #ifdef POSTURE_WITH_FCL
-#include <fcl/fcl.h>
+#include "posture/fcl_geometry.hpp"
 #endif
 
 namespace posture::bench {
@@ -39,21 +39,6 @@ struct DistanceProblem {
   int obstacles = 0;
 };
 
-#ifdef POSTURE_WITH_FCL
-std::shared_ptr<fcl::CollisionGeometryd> fcl_geometry(const ShapeGeometry& g) {
-  if (auto* s = std::get_if<Sphere>(&g)) return std::make_shared<fcl::Sphered>(s->radius);
-  if (auto* c = std::get_if<Capsule>(&g)) return std::make_shared<fcl::Capsuled>(c->radius, c->length);
-  if (auto* c = std::get_if<Cylinder>(&g)) return std::make_shared<fcl::Cylinderd>(c->radius, c->length);
-  if (auto* b = std::get_if<Box>(&g)) return std::make_shared<fcl::Boxd>(b->size.x(), b->size.y(), b->size.z());
-  if (auto* c = std::get_if<ConvexPolyhedron>(&g)) {
-    auto verts = std::make_shared<std::vector<fcl::Vector3d>>(c->hull->vertices.begin(), c->hull->vertices.end());
-    auto faces = std::make_shared<std::vector<int>>();
-    for (const auto& t : c->hull->triangles) faces->insert(faces->end(), {3, t[0], t[1], t[2]});
-    return std::make_shared<fcl::Convexd>(verts, int(c->hull->triangles.size()), faces);
-  }
-  return nullptr;
-}
-#endif
 
 class DistanceSuite final : public Suite {
  public:
@@ -161,7 +146,7 @@ class DistanceSuite final : public Suite {
       if (t.kind != ProximityTerm::Kind::Obstacle) continue;
       const Shape& a = ws.shapes[std::size_t(t.shape)];
       const Shape& b = scene.obstacles[std::size_t(t.other)].shape;
-      auto ga = fcl_geometry(a.geometry), gb = fcl_geometry(b.geometry);
+      auto ga = to_fcl(a.geometry), gb = to_fcl(b.geometry);
       if (ga && gb) pairs.push_back({&a, &b, ga, gb});
     }
     row.pairs = double(pairs.size());

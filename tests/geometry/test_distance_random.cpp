@@ -9,7 +9,7 @@
 #include "random_shapes.hpp"
 
 #ifdef POSTURE_WITH_FCL
-#include <fcl/fcl.h>
+#include "posture/fcl_geometry.hpp"
 #endif
 
 using namespace posture;
@@ -134,19 +134,6 @@ TEST(DistanceRandom, PenetrationDepthIsTheShortestSeparatingTranslation) {
 
 #ifdef POSTURE_WITH_FCL
 namespace {
-std::shared_ptr<fcl::CollisionGeometryd> to_fcl(const ShapeGeometry& g) {
-  if (auto* s = std::get_if<Sphere>(&g)) return std::make_shared<fcl::Sphered>(s->radius);
-  if (auto* c = std::get_if<Cylinder>(&g)) return std::make_shared<fcl::Cylinderd>(c->radius, c->length);
-  if (auto* c = std::get_if<Capsule>(&g)) return std::make_shared<fcl::Capsuled>(c->radius, c->length);
-  if (auto* b = std::get_if<Box>(&g)) return std::make_shared<fcl::Boxd>(b->size);
-  if (auto* c = std::get_if<ConvexPolyhedron>(&g)) {
-    auto verts = std::make_shared<std::vector<Eigen::Vector3d>>(c->hull->vertices);
-    auto faces = std::make_shared<std::vector<int>>();
-    for (const auto& t : c->hull->triangles) faces->insert(faces->end(), {3, t[0], t[1], t[2]});
-    return std::make_shared<fcl::Convexd>(verts, int(c->hull->triangles.size()), faces);
-  }
-  return nullptr;
-}
 double fcl_distance(const Shape& a, const Shape& b, bool signed_distance) {
   fcl::CollisionObjectd oa(to_fcl(a.geometry), a.pose), ob(to_fcl(b.geometry), b.pose);
   fcl::DistanceRequestd req;
