@@ -28,6 +28,7 @@ struct BenchArgs {
   std::string figure = "figures/human.json";
   double time_limit = 1.0;
   int checks = 0;
+  std::string methods;  // comma-separated subset (escape, reach)
 };
 
 std::string host_name() {
@@ -81,6 +82,19 @@ int run_suites(const BenchArgs& a) {
   o.figure = cli::data_path(a.figure);
   o.time_limit = a.time_limit;
   o.check_budget = a.checks;
+  if (!a.methods.empty()) {
+    if (what != "escape" && what != "reach")
+      throw InputError("", "--methods", "applies to the escape and reach suites only; drop it or name one of them");
+    std::size_t from = 0;
+    for (;;) {
+      const auto comma = a.methods.find(',', from);
+      const std::string m = a.methods.substr(from, comma == std::string::npos ? std::string::npos : comma - from);
+      if (m.empty()) throw InputError("", "--methods", "empty method name in '" + a.methods + "'; give e.g. full,RRTConnect");
+      o.methods.push_back(m);
+      if (comma == std::string::npos) break;
+      from = comma + 1;
+    }
+  }
   bench::RunInfo info;
   info.suites = suites;
   info.seed = o.seed;
@@ -94,7 +108,13 @@ int run_suites(const BenchArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<bench::BenchRow> rows;
   for (const auto& name : suites) {
-    const auto suite = bench::make_suite(name, o);
+    std::unique_ptr<bench::Suite> suite;
+    try {
+      suite = bench::make_suite(name, o);
+    } catch (const std::invalid_argument& e) {
+      if (o.methods.empty()) throw;
+      throw InputError("", "--methods", e.what());
+    }
     info.setup.push_back(suite->describe());
     cli::Progress bar("bench " + name, 0);
     auto part = bench::run_suite(*suite, o, [&](std::size_t done, std::size_t total, const std::string& label) {
@@ -176,6 +196,8 @@ std::function<int()> setup_bench(CLI::App& sub) {
   sub.add_option("--time-limit", a->time_limit,
                  "Time budget per planning run in s for the success-rate columns (default 1; runs stop at 10x)");
   sub.add_option("--checks", a->checks, "Collision-check budget per planning run (default 20000; quick 3000)");
+  sub.add_option("--methods", a->methods,
+                 "escape/reach: run only these methods, comma-separated (e.g. full,RRTConnect; default all)");
   return [a] { return a->positional.at(0) == "merge" ? run_merge(*a) : run_suites(*a); };
 }
 

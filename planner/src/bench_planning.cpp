@@ -2,10 +2,16 @@
 #include "posture/bench_planning.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <exception>
+#include <functional>
+#include <map>
+#include <mutex>
 #include <random>
 #include <sstream>
+#include <thread>
 
 #include "posture/avoidance_model.hpp"
 #include "posture/descent.hpp"
@@ -41,13 +47,76 @@ struct Checker {
   BodyProximity body;
 };
 
-/// The straight motion a -> b sampled every `resolution` (max-norm); ends: also check a and b.
+/// The straight motion a -> b sampled every `resolution` (max-norm): b (unless !check_b), a
+/// (when `ends`), then the samples between in bisection order (the middle first, then the
+/// quarters, ...; as OMPL's DiscreteMotionValidator does, a collision is met after fewer checks
+/// than walking from one end, and a free motion costs the same). `more`, when set, is asked
+/// before every check: false ends the test as "not free" (a spent budget).
 bool segment_free(Checker& c, const Eigen::VectorXd& a, const Eigen::VectorXd& b, double resolution,
-                  bool ends = true) {
+                  bool ends = true, bool check_b = true, const std::function<bool()>& more = {}) {
   const int n = std::max(1, int(std::ceil((b - a).lpNorm<Eigen::Infinity>() / resolution)));
-  for (int i = ends ? 0 : 1; i <= n; ++i)
-    if (!c.valid(a + (b - a) * (double(i) / n))) return false;
+  auto ok = [&](int i) { return (!more || more()) && c.valid(a + (b - a) * (double(i) / n)); };
+  if (check_b && !ok(n)) return false;
+  if (ends && !ok(0)) return false;
+  std::vector<std::pair<int, int>> spans{{0, n}};
+  for (std::size_t k = 0; k < spans.size(); ++k) {
+    const auto [lo, hi] = spans[k];
+    if (hi - lo < 2) continue;
+    const int mid = (lo + hi) / 2;
+    if (!ok(mid)) return false;
+    spans.push_back({lo, mid});
+    spans.push_back({mid, hi});
+  }
   return true;
+}
+
+Eigen::VectorXd uniform_state(std::mt19937_64& rng, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi);
+
+bool polyline_free(Checker& c, const std::vector<Eigen::VectorXd>& path, double resolution) {
+  for (std::size_t i = 0; i + 1 < path.size(); ++i)
+    if (!segment_free(c, path[i], path[i + 1], resolution, /*ends=*/i == 0)) return false;
+  return path.size() > 1 || (path.size() == 1 && c.valid(path[0]));
+}
+
+/// A witness that problem `p` can be solved: a checked collision-free path start -> goal, or
+/// empty. The straight way; else up to 48 paths through one or two random via states (the second
+/// via near the first's segment to the goal); else, while `long_runs` lasts, OMPL's RRTConnect
+/// with a large budget on its own seed stream.
+std::vector<Eigen::VectorXd> find_witness(Checker& c, const PlanningProblem& p, std::mt19937_64& rng,
+                                          std::uint64_t seed, int& long_runs, std::string& kind) {
+  if (segment_free(c, p.start, p.goal, 0.05)) {
+    kind = "straight";
+    return {p.start, p.goal};
+  }
+  for (int k = 0; k < 48; ++k) {
+    const Eigen::VectorXd v1 = uniform_state(rng, p.lower, p.upper);
+    std::vector<Eigen::VectorXd> path{p.start, v1, p.goal};
+    if (k % 2 == 1) {  // two vias: the second between the first and the goal, perturbed
+      Eigen::VectorXd v2 = 0.5 * (v1 + p.goal) + 0.5 * (uniform_state(rng, p.lower, p.upper) - 0.5 * (p.lower + p.upper));
+      v2 = v2.cwiseMax(p.lower).cwiseMin(p.upper);
+      path.insert(path.begin() + 2, v2);
+    }
+    // Cheap rejections first: the vias themselves, then the segments.
+    bool ok = true;
+    for (std::size_t i = 1; ok && i + 1 < path.size(); ++i) ok = c.valid(path[i]);
+    if (ok && polyline_free(c, path, 0.05)) {
+      kind = "via";
+      return path;
+    }
+  }
+  if (have_ompl() && long_runs > 0) {
+    --long_runs;
+    PlanningBudget b;
+    b.checks = 100000;
+    b.seconds = 1e9;  // the check budget decides, so generation stays deterministic
+    const OmplOutcome o = run_ompl("RRTConnect", p.lower, p.upper, p.start, p.goal,
+                                   [&](const Eigen::VectorXd& x) { return c.valid(x); }, seed ^ 0x77697467ULL, b);
+    if (o.solved && polyline_free(c, o.path, 0.05)) {
+      kind = "RRTConnect";
+      return o.path;
+    }
+  }
+  return {};
 }
 
 Eigen::VectorXd sub(const Eigen::VectorXd& q, const std::vector<int>& dofs) {
@@ -105,6 +174,7 @@ PlanningProblem make_escape_problem(const Figure& figure, int index, std::uint64
   const double level = double(p.difficulty);
   PlanningProblem best;
   bool have = false;
+  int long_runs = 3;  // long RRTConnect witness runs allowed for this problem
   for (int attempt = 0; attempt < 2000; ++attempt) {
     PlanningProblem c = p;
     c.start = uniform_state(rng, p.lower, p.upper);
@@ -165,9 +235,20 @@ PlanningProblem make_escape_problem(const Figure& figure, int index, std::uint64
     Checker checker(figure, c);
     if (!checker.valid(c.start) || !checker.valid(c.goal)) continue;
     c.straight_line_blocked = !segment_free(checker, c.start, c.goal, 0.05);
+    if (!c.straight_line_blocked) {
+      if (!have) {  // kept in case no trap with a witness turns up
+        c.witness = {c.start, c.goal};
+        c.witness_kind = "straight";
+        best = c;
+        have = true;
+      }
+      continue;
+    }
+    c.witness = find_witness(checker, c, rng, seed + std::uint64_t(attempt), long_runs, c.witness_kind);
+    if (c.witness.empty()) continue;  // probably infeasible: resample
     best = c;
     have = true;
-    if (c.straight_line_blocked) break;
+    break;
   }
   if (!have) throw std::runtime_error("escape problem " + std::to_string(index) + ": no free start/goal found");
   return best;
@@ -222,6 +303,44 @@ PlanningProblem make_reach_problem(const Figure& figure, int index, std::uint64_
   }
   throw std::runtime_error("reach problem " + std::to_string(index) + ": no free start/goal found");
 }
+
+bool path_free(const Figure& figure, const PlanningProblem& problem, const std::vector<Eigen::VectorXd>& path,
+               double resolution) {
+  Checker c(figure, problem);
+  return polyline_free(c, path, resolution);
+}
+
+namespace {
+
+/// A* ordering in the suites: weighted A* (key g + 3·h). With weight 1 the coarse levels spend
+/// the budget on cells whose cost so far is low but lead nowhere (36 % solved).
+constexpr double kAStarWeight = 3.0;
+/// Checks a solved path's shortcutting may spend (on top of what planning used).
+constexpr long kShortcutChecks = 600;
+
+/// Greedy shortcutting: from each pose, the straight motion to the farthest later pose that is
+/// free, trying spans n, n/2, n/4, ... (each motion checked every 0.05 rad); `more` bounds the
+/// checks (when it says no, the rest of the path is kept as it is).
+std::vector<Eigen::VectorXd> shortcut_path(Checker& c, const std::vector<Eigen::VectorXd>& path,
+                                           const std::function<bool()>& more) {
+  if (path.size() < 3) return path;
+  std::vector<Eigen::VectorXd> out{path.front()};
+  std::size_t i = 0;
+  const std::size_t last = path.size() - 1;
+  while (i < last) {
+    std::size_t next = i + 1;
+    for (std::size_t span = last - i; span >= 2 && more(); span /= 2)
+      if (segment_free(c, path[i], path[i + span], 0.05, /*ends=*/false, /*check_b=*/false, more)) {
+        next = i + span;
+        break;
+      }
+    out.push_back(path[next]);
+    i = next;
+  }
+  return out;
+}
+
+}  // namespace
 
 void run_planning_method(const Figure& figure, const PlanningProblem& problem, const std::string& method,
                          std::uint64_t seed, const PlanningBudget& budget, BenchRow& row) {
@@ -332,10 +451,7 @@ void run_planning_method(const Figure& figure, const PlanningProblem& problem, c
       cp.goal_distance = [&](const Eigen::VectorXd& y) { return (y - problem.goal).norm(); };
       cp.goal_tolerance = 0.0;
       cp.motion_valid = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
-        const int n = std::max(1, int(std::ceil((b - a).lpNorm<Eigen::Infinity>() / 0.05)));
-        for (int i = 1; i < n; ++i)
-          if (!in_budget() || !checker.valid(a + (b - a) * (double(i) / n))) return false;
-        return true;
+        return segment_free(checker, a, b, 0.05, /*ends=*/false, /*check_b=*/false, in_budget);
       };
       cp.goal_state = problem.goal;
       // Multi-resolution: a coarse grid first (10 cells per DOF), then finer ones (20, 40) while
@@ -350,6 +466,8 @@ void run_planning_method(const Figure& figure, const PlanningProblem& problem, c
         gopt.anchor_at_start = true;
         gopt.connect_radius = 0.6;
         gopt.order = method == "astar" ? SearchOrder::AStar : SearchOrder::BestFirst;
+        gopt.astar_weight = kAStarWeight;
+        gopt.lazy = true;  // cells and steps checked when expanded
         level_limit = checker.body.evaluations() + std::max<long>(1, long(share * double(budget.checks - checker.body.evaluations())));
         gopt.termination.max_checks = level_limit - checker.body.evaluations();
         gopt.termination.max_expansions = 0;
@@ -363,6 +481,12 @@ void run_planning_method(const Figure& figure, const PlanningProblem& problem, c
         if (solved)
           for (std::size_t i = 1; i < g.path.size(); ++i) path.push_back(g.path[i]);
       }
+    }
+    // Shortcut the path found (timed and counted): straight checked motions over as many of its
+    // poses as are free, within a share of the budget left.
+    if (solved) {
+      const long cap = std::min(budget.checks, checker.body.evaluations() + kShortcutChecks);
+      path = shortcut_path(checker, path, [&] { return checker.body.evaluations() < cap && elapsed() <= budget.seconds; });
     }
     checks = checker.body.evaluations();
   }
@@ -418,12 +542,42 @@ class PlanningSuite final : public Suite {
       methods_ = {"search", "astar"};
     if (have_ompl())
       for (const char* m : {"RRTConnect", "PRM", "KPIECE1"}) methods_.push_back(m);
-    for (int i = 0; i < count_; ++i) {
-      // Quick escape: the first two problems of each family at difficulties 0 and 3.
-      const int index = escape && o.quick ? (i % 5) + 5 * (i < 5 ? 0 : 3) : i;
-      const std::uint64_t s = derive_seed(o.seed, std::uint64_t(index), 0xe5c);
-      problems_.push_back(escape ? make_escape_problem(figure_, index, s) : make_reach_problem(figure_, index, s));
+    if (!o.methods.empty()) {
+      for (const auto& m : o.methods)
+        if (std::find(methods_.begin(), methods_.end(), m) == methods_.end()) {
+          std::string known;
+          for (const auto& k : methods_) known += (known.empty() ? "" : ", ") + k;
+          throw std::invalid_argument("the " + name_ + " suite has no method '" + m + "'; use some of " + known);
+        }
+      std::vector<std::string> kept;
+      for (const auto& m : methods_)
+        if (std::find(o.methods.begin(), o.methods.end(), m) != o.methods.end()) kept.push_back(m);
+      methods_ = kept;
     }
+    // Problems are generated on the run's threads (each from its own seed: the same problems
+    // with any thread count).
+    problems_.resize(std::size_t(count_));
+    std::atomic<int> next{0};
+    std::mutex mutex;
+    std::exception_ptr error;
+    auto generate = [&] {
+      for (int i; (i = next.fetch_add(1)) < count_;) {
+        // Quick escape: the first two problems of each family at difficulties 0 and 3.
+        const int index = escape && o.quick ? (i % 5) + 5 * (i < 5 ? 0 : 3) : i;
+        const std::uint64_t s = derive_seed(o.seed, std::uint64_t(index), 0xe5c);
+        try {
+          problems_[std::size_t(i)] = escape ? make_escape_problem(figure_, index, s) : make_reach_problem(figure_, index, s);
+        } catch (...) {
+          std::lock_guard lock(mutex);
+          if (!error) error = std::current_exception();
+        }
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int t = 1; t < std::max(1, o.threads); ++t) pool.emplace_back(generate);
+    generate();
+    for (auto& t : pool) t.join();
+    if (error) std::rethrow_exception(error);
   }
   std::string name() const override { return name_; }
   int problem_count() const override { return count_; }
@@ -434,8 +588,16 @@ class PlanningSuite final : public Suite {
     std::ostringstream o;
     int blocked = 0;
     for (const auto& p : problems_) blocked += p.straight_line_blocked ? 1 : 0;
+    std::map<std::string, int> witnesses;
+    for (const auto& p : problems_)
+      if (!p.witness_kind.empty()) ++witnesses[p.witness_kind];
     o << name_ << " suite: figure " << options_.figure << ", " << count_ << " problems (" << blocked
-      << " with the straight joint-space path blocked); budget " << budget_.checks
+      << " with the straight joint-space path blocked";
+    if (!witnesses.empty()) {
+      o << "; witness paths:";
+      for (const auto& [kind, n] : witnesses) o << " " << kind << " " << n;
+    }
+    o << "); budget " << budget_.checks
       << " collision checks per run, wall-clock cap " << budget_.seconds << " s; checker: BodyProximity analytic, "
       << "free = no penetration deeper than 1 mm";
     return o.str();

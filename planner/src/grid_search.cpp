@@ -30,6 +30,7 @@ struct Node {
   std::vector<int> idx;
   int parent = -1;
   bool free = false;
+  bool checked = true;  // lazy mode: false until the cell is taken from the open list
   bool closed = false;
   double promise = 0.0;
   double g = 0.0;
@@ -55,6 +56,7 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
   if (p.upper.size() != d || p.start.size() != d) throw std::invalid_argument("grid search: bounds/start sizes differ");
   if (!p.valid || !p.goal_distance) throw std::invalid_argument("grid search: validity checker and goal needed");
   if (opt.cells < 2) throw std::invalid_argument("grid search: --grid must be at least 2 cells per DOF");
+  if (!(opt.astar_weight >= 1.0)) throw std::invalid_argument("grid search: the A* weight must be >= 1");
   for (int i = 0; i < d; ++i)
     if (!(p.upper[i] > p.lower[i])) throw std::invalid_argument("grid search: empty range for DOF " + std::to_string(i));
   opt.weights.validate();
@@ -176,6 +178,8 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
       auto it = index.find(n);
       if (it != index.end()) {
         free += nodes[std::size_t(it->second)].free;
+      } else if (opt.lazy) {
+        ++free;  // not known to collide
       } else {
         const bool f = check(centre(n));
         add_node(n, f);
@@ -194,7 +198,8 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
   ++r.cells_checked;
   nodes[0].free = r.cells[0].free;
   r.cells[0].promise = promising_index(opt.weights, true, 1.0, 0.0, 0.0);
-  open.push({opt.order == SearchOrder::AStar ? -heuristic(nodes[0]) : 1.0, order++, start_id});
+  const double w_h = opt.astar_weight;
+  open.push({opt.order == SearchOrder::AStar ? -w_h * heuristic(nodes[0]) : 1.0, order++, start_id});
 
   int found = -1;
   bool connected = false;  // found is linked to goal_state by a checked straight motion
@@ -222,6 +227,29 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
     const int cur = open.top().node;
     open.pop();
     if (nodes[std::size_t(cur)].closed) continue;
+    if (cur != start_id && nodes[std::size_t(cur)].parent < 0) continue;  // lazy: a stale entry
+    if (opt.lazy && cur != start_id) {
+      Node& n = nodes[std::size_t(cur)];
+      if (!n.checked) {  // the cell itself, first
+        n.checked = true;
+        n.free = check(centre(n.idx));
+        r.cells[std::size_t(n.record)].free = n.free;
+        if (!n.free) {
+          r.cells[std::size_t(n.record)].promise = 0.0;
+          n.closed = true;
+          continue;
+        }
+      }
+      if (p.motion_valid) {  // then the step into it from its parent
+        ++r.edge_checks;
+        const int par = n.parent;
+        const Eigen::VectorXd qp = par == start_id ? p.start : centre(nodes[std::size_t(par)].idx);
+        if (!p.motion_valid(qp, centre(nodes[std::size_t(cur)].idx))) {
+          nodes[std::size_t(cur)].parent = -1;  // unreached again
+          continue;
+        }
+      }
+    }
     nodes[std::size_t(cur)].closed = true;
     r.cells[std::size_t(nodes[std::size_t(cur)].record)].expanded = true;
     ++r.cells_visited;
@@ -268,13 +296,18 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
       int id;
       auto it = index.find(nidx);
       if (it == index.end()) {
-        id = add_node(nidx, check(qn));
+        if (opt.lazy) {
+          id = add_node(nidx, true);
+          nodes[std::size_t(id)].checked = false;
+        } else {
+          id = add_node(nidx, check(qn));
+        }
       } else {
         id = it->second;
       }
       if (nodes[std::size_t(id)].closed || !nodes[std::size_t(id)].free) continue;
       if (opt.order == SearchOrder::BestFirst && nodes[std::size_t(id)].parent >= 0) continue;
-      if (p.motion_valid) {
+      if (p.motion_valid && !opt.lazy) {
         ++r.edge_checks;
         if (!p.motion_valid(qc, qn)) continue;
       }
@@ -282,12 +315,17 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
       const double cmf = comfort(qc, qn);
       const double step_cost = 1.0 + (1.0 - cmf);
       const bool first_time = n.parent < 0 && id != start_id;
-      if (first_time) n.goal_distance = p.goal_distance(qn);
+      const bool scored = n.record >= 0 && r.cells[std::size_t(n.record)].promise > 0;  // lazy re-entry
+      if (first_time && !scored) n.goal_distance = p.goal_distance(qn);
       if (opt.order == SearchOrder::BestFirst) {
         if (!first_time) continue;  // scored once, by its first parent
-        const double fs = opt.weights.free_space > 0 ? free_space(nidx) : 0.0;
+        const double fs = opt.weights.free_space > 0 && !scored ? free_space(nidx) : 0.0;
         Node& nn = nodes[std::size_t(id)];  // free_space may grow the vector
         nn.parent = cur;
+        if (scored) {  // lazy: re-entered after its first parent's step collided
+          open.push({nn.promise, order++, id});
+          continue;
+        }
         nn.promise = promising_index(opt.weights, true, cmf, closeness(nn.goal_distance, start_goal), fs);
         r.cells[std::size_t(nn.record)].promise = nn.promise;
         open.push({nn.promise, order++, id});
@@ -296,13 +334,13 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
         if (first_time || g < n.g) {
           n.g = g;
           n.parent = cur;
-          const double fs = opt.weights.free_space > 0 && first_time ? free_space(nidx) : 0.0;
+          const double fs = opt.weights.free_space > 0 && first_time && !scored ? free_space(nidx) : 0.0;
           Node& nn = nodes[std::size_t(id)];
-          if (first_time) {
+          if (first_time && !scored) {
             nn.promise = promising_index(opt.weights, true, cmf, closeness(nn.goal_distance, start_goal), fs);
             r.cells[std::size_t(nn.record)].promise = nn.promise;
           }
-          open.push({-(nn.g + heuristic(nn)), order++, id});
+          open.push({-(nn.g + w_h * heuristic(nn)), order++, id});
         }
       }
     }

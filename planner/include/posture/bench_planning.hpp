@@ -36,6 +36,11 @@ struct PlanningProblem {
   Eigen::VectorXd lower, upper;    // bounds of the searched DOFs (rad)
   Eigen::VectorXd start, goal;     // subspace states (rad)
   bool straight_line_blocked = false;  // the straight joint-space path collides (a real trap)
+  /// A collision-free path start -> goal found at generation time (checked every 0.05 rad at the
+  /// shared checker's tolerance): the proof that the problem can be solved. Escape problems are
+  /// only kept with one (see make_escape_problem).
+  std::vector<Eigen::VectorXd> witness;
+  std::string witness_kind;        // "straight", "via" (one or two intermediate states), "RRTConnect"
   Eigen::VectorXd full(const Eigen::VectorXd& x) const;
 };
 
@@ -47,7 +52,10 @@ struct PlanningBudget {
 };
 
 /// Generates problem `index` of the escape (families cycle, difficulty = (index / 5) % 5) or
-/// reach suite from `seed`. Start and goal are always free.
+/// reach suite from `seed`. Start and goal are always free. An escape problem is kept only with a
+/// witness path (PlanningProblem::witness): the straight way, else a path through one or two
+/// seeded random via states, else a long OMPL RRTConnect run (100000 checks, its own seed stream,
+/// at most 3 per problem); a candidate without one is resampled, so every problem is solvable.
 PlanningProblem make_escape_problem(const Figure& figure, int index, std::uint64_t seed);
 PlanningProblem make_reach_problem(const Figure& figure, int index, std::uint64_t seed);
 
@@ -73,6 +81,11 @@ OmplOutcome run_ompl(const std::string& planner, const Eigen::VectorXd& lower, c
                      const Eigen::VectorXd& start, const Eigen::VectorXd& goal,
                      const std::function<bool(const Eigen::VectorXd&)>& valid, std::uint64_t seed,
                      const PlanningBudget& budget);
+
+/// True if the polyline `path` (subspace states) is collision-free under the problem's shared
+/// checker, sampled every `resolution` rad (max-norm) including its ends.
+bool path_free(const Figure& figure, const PlanningProblem& problem, const std::vector<Eigen::VectorXd>& path,
+               double resolution = 0.05);
 
 std::unique_ptr<Suite> make_escape_suite(const SuiteOptions& options);
 std::unique_ptr<Suite> make_reach_suite(const SuiteOptions& options);

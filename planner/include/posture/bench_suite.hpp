@@ -23,6 +23,7 @@ struct SuiteOptions {
   std::string figure = "figures/human.json";  // resolved figure file
   double time_limit = 1.0;     // planning: wall-clock budget per run (s)
   int check_budget = 0;        // planning: collision-check budget per run (0: the suite's default)
+  std::vector<std::string> methods;  // planning: run only these methods (empty: all of the suite's)
 };
 
 /// SplitMix64 mixing of (seed, a, b): the seed of problem a, run b.

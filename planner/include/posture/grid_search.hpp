@@ -15,9 +15,10 @@
 // Orderings:
 //   BestFirst  expand the open cell with the highest promising-index (promising_index.hpp);
 //              comfort is the problem's comfort of the step parent -> cell.
-//   AStar      expand the open cell with the lowest g + h: g = steps so far, each costing
-//              1 + (1 - comfort); h = grid distance to the goal cell (goal_state known) or
-//              cells · (1 - closeness).
+//   AStar      expand the open cell with the lowest g + w·h: g = steps so far, each costing
+//              1 + (1 - comfort); h = grid distance to the goal cell (goal_state known; with
+//              step costs >= 1 it is consistent, so w = 1 gives shortest paths) or
+//              cells · (1 - closeness); w = astar_weight.
 // The path runs from the start state through cell centres to the goal (goal_state appended if
 // it is valid). Colliding cells are recorded (promise 0) and never entered; with a motion
 // validator, a step whose motion collides is not taken (the cell may still be entered from
@@ -43,6 +44,15 @@ struct GridSearchOptions {
   Termination termination;
   bool anchor_at_start = false;   // the start state is a cell centre
   double connect_radius = 0.0;    // try the straight motion to goal_state from closer cells (0: off)
+  /// Lazy evaluation: a cell, and the step into it from its parent, are checked only when the
+  /// cell is taken from the open list to be expanded, not when it is generated as a neighbour
+  /// (about 2·d times fewer checks). A cell whose step from its parent collides goes back to
+  /// unreached (another expanded neighbour may still reach it). The free-space factor then counts
+  /// neighbours not known to collide.
+  bool lazy = false;
+  /// A*: the key is g + astar_weight · h (weighted A*; > 1 trades optimality, at most that
+  /// factor, for far fewer expansions). Must be >= 1.
+  double astar_weight = 1.0;
 };
 
 struct SearchedCell {
