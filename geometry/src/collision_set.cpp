@@ -104,14 +104,14 @@ double CollisionSet::min_clearance(const Scene* scene, double horizon, bool incl
     if (c.lower > 0 && c.lower >= best) break;
     ++calls;
     const Shape& other = c.b >= 0 ? shapes_[std::size_t(c.b)] : scene->obstacles[std::size_t(-(c.b + 1))].shape;
-    best = std::min(best, distance(shapes_[std::size_t(c.a)], other).distance);
+    best = std::min(best, distance(shapes_[std::size_t(c.a)], other, request_).distance);
   }
   narrow_calls_ = calls;
   return best;
 }
 
 bool CollisionSet::in_collision(const Scene* scene, bool include_floor) {
-  DistanceRequest req;
+  DistanceRequest req = request_;
   req.signed_distance = false;
   if (!self_within(0.0, req).empty()) return true;
   if (!scene) return false;

@@ -4,10 +4,17 @@
 #include <limits>
 #include <stdexcept>
 
+#include "posture/body_potential.hpp"
 #include "posture/distance.hpp"
 #include "posture/potential.hpp"
 
 namespace posture {
+
+namespace {
+const Eigen::Vector3d& force_point(const ProximityTerm& t) {
+  return t.potential_point.allFinite() ? t.potential_point : t.point;
+}
+}  // namespace
 
 ProximityModel::ProximityModel(std::vector<Shape> shapes, std::vector<int> groups,
                                std::vector<std::pair<int, int>> excluded, ProximityOptions options)
@@ -59,7 +66,7 @@ const ProximityReport& ProximityModel::evaluate(const std::vector<Shape>& world,
       obstacle_term(i, world[std::size_t(i)], scene->obstacles[std::size_t(j)].shape, term, vec);
       ++r.narrow_phase_calls;
       r.shape_potential[std::size_t(i)] += term.potential;
-      if (term.potential > 0) r.forces.push_back({i, term.point, -vec});
+      if (term.potential > 0) r.forces.push_back({i, force_point(term), -vec});
       record(term);
     }
     if (options_.include_floor && scene->floor_height) {
@@ -71,7 +78,7 @@ const ProximityReport& ProximityModel::evaluate(const std::vector<Shape>& world,
         vec.setZero();
         floor_term(int(i), world[i], *scene->floor_height, term, vec);
         r.shape_potential[i] += term.potential;
-        if (term.potential > 0) r.forces.push_back({int(i), term.point, -vec});
+        if (term.potential > 0) r.forces.push_back({int(i), force_point(term), -vec});
         record(term);
       }
     }
@@ -111,16 +118,30 @@ AnalyticProximity::AnalyticProximity(std::vector<Shape> shapes, std::vector<int>
 
 void AnalyticProximity::obstacle_term(int, const Shape& ws, const Shape& obstacle, ProximityTerm& term,
                                       Eigen::Vector3d& gradient) {
-  const DistanceResult d = distance(ws, obstacle);
+  DistanceRequest req;
+  req.mesh_depth = options_.mesh_depth;
+  const DistanceResult d = distance(ws, obstacle, req);
   term.distance = d.distance;
   term.point = d.point_a;
   term.other_point = d.point_b;
   if (d.distance >= 0) return;
-  const PotentialValue p = point_potential(obstacle, d.point_a);
+  PotentialValue p;
+  term.potential_point = d.point_a;
+  if (std::holds_alternative<Mesh>(obstacle.geometry)) {
+    // mesh_depth: d.point_a is the deepest point, P = depth² there (the maximum); off: the shape
+    // lies wholly inside and the witness is its nearest point to the surface.
+    p = point_potential(obstacle, d.point_a);
+  } else {
+    const BodyPotential bp = body_potential(ws, obstacle);
+    p.value = bp.value;
+    p.gradient = bp.gradient;
+    term.potential_point = bp.point;
+  }
   if (p.value > 0) {
     term.potential = p.value;
     gradient = p.gradient;
-  } else {  // witness on a discontinuity of P (flat contact, end cap): depth² fallback
+  } else {
+    term.potential_point = d.point_a;  // witness on a discontinuity of P (flat contact, end cap): depth² fallback
     const double depth = -d.distance;
     term.potential = depth * depth;
     gradient = 2.0 * depth * d.normal;

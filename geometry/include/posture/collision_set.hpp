@@ -40,11 +40,22 @@ class CollisionSet {
   /// Replace the shapes wholesale (same count), e.g. world shapes from forward kinematics.
   void update(const std::vector<Shape>& shapes);
 
+  /// The request used by the queries that take none (min_clearance, and self_within /
+  /// scene_within without one). Default DistanceRequest{}: mesh_depth off.
+  void set_distance_request(const DistanceRequest& req) { request_ = req; }
+  const DistanceRequest& distance_request() const { return request_; }
+  /// Shorthand for the request's mesh_depth (penetration depth in closed meshes).
+  void set_mesh_depth(bool on) { request_.mesh_depth = on; }
+
   /// Self pairs (non-excluded, different groups) whose signed distance is <= margin.
-  const std::vector<PairDistance>& self_within(double margin, const DistanceRequest& req = {});
+  const std::vector<PairDistance>& self_within(double margin) { return self_within(margin, request_); }
+  const std::vector<PairDistance>& self_within(double margin, const DistanceRequest& req);
   /// Shape–obstacle pairs (b = obstacle index, -1 = floor) whose signed distance is <= margin.
-  const std::vector<PairDistance>& scene_within(const Scene& scene, double margin, bool include_floor = true,
-                                                const DistanceRequest& req = {});
+  const std::vector<PairDistance>& scene_within(const Scene& scene, double margin, bool include_floor = true) {
+    return scene_within(scene, margin, include_floor, request_);
+  }
+  const std::vector<PairDistance>& scene_within(const Scene& scene, double margin, bool include_floor,
+                                                const DistanceRequest& req);
   /// Minimum signed distance over self pairs and scene pairs, looking no further than `horizon`
   /// (returns horizon if nothing is closer). `scene` may be null. Exact, with early outs: pairs
   /// are measured in order of their boxes' distance, stopping at the first box farther than the
@@ -62,6 +73,7 @@ class CollisionSet {
   void box_scene(const Scene& scene);
   std::vector<Shape> shapes_;
   std::vector<int> groups_;
+  DistanceRequest request_;
   std::vector<std::pair<int, int>> excluded_;  // sorted (min, max)
   std::vector<Aabb> boxes_;
   std::vector<Aabb> scene_boxes_;

@@ -17,8 +17,9 @@
 // Quantities (both methods, same definitions, world frame, metres):
 //   obstacle term of shape s and obstacle o:  P_so = max over points x of s of P_o(x), with P_o
 //       the obstacle potential of potential.hpp (eq. 1 and analogues). Sensor: max over the
-//       sensors. Analytic: P_o at the deepest point of s inside o (the penetration witness on s;
-//       for sphere and capsule obstacles this is exactly the maximising point).
+//       sensors. Analytic: the exact maximum over the whole shape (body_potential.hpp), with the
+//       force at the maximiser (term.potential_point); mesh obstacles need options.mesh_depth
+//       (off: P_o at the distance witness, 0 while the surfaces cross).
 //   floor term: P = δ², δ = depth of the shape's lowest point (analytic) / of its deepest sensor
 //       below the floor plane.
 //   part–part term of shapes s, t: distance_potential(d, pair_margin) = (pair_margin - d)² below
@@ -34,6 +35,7 @@
 //
 // Per-frame use: construct once (sensors are placed then), call evaluate() every frame; buffers,
 // the broad phase and kd-trees are reused.
+#include <limits>
 #include <memory>
 #include <string>
 #include <utility>
@@ -51,6 +53,11 @@ struct ProximityOptions {
   double horizon = 0.25;      // pairs farther apart than this (AABB test) are not measured (m)
   bool include_floor = true;  // use the scene's floor, if it has one
   bool self_collision = true; // part–part terms
+  /// Penetration depth in closed meshes (DistanceRequest::mesh_depth) for obstacle terms: the
+  /// analytic term then measures the shape's deepest point inside a mesh obstacle; off, a shape
+  /// crossing a mesh surface reports 0 and no potential. Off by default until the planner treats
+  /// a seat as an allowed contact. (Sensors always use the depth of each sensor in the mesh.)
+  bool mesh_depth = false;
 };
 
 struct ProximityForce {
@@ -68,6 +75,10 @@ struct ProximityTerm {
   double potential = 0.0;  // this term's potential (m²)
   Eigen::Vector3d point = Eigen::Vector3d::Zero();        // on the body shape, world
   Eigen::Vector3d other_point = Eigen::Vector3d::Zero();  // on the obstacle / other shape, world
+  /// Obstacle and floor terms: the body point where the potential is evaluated (its maximiser,
+  /// where the force acts); it differs from `point` (the distance witness) for analytic obstacle
+  /// terms. NaN if unset (then `point`).
+  Eigen::Vector3d potential_point = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
 };
 
 struct ProximityReport {
