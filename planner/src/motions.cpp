@@ -93,8 +93,10 @@ class PelvisMotion final : public Motion {
 };
 
 // A contact group unloads (if it carried weight), travels (optionally lifted) and lands on its
-// surface; then it is planted where it landed. The group's first point also follows `shift`
-// (or goes over the seat centre); the others only go to the surface height (their x, y are free).
+// surface; then it is planted where it landed. A floor contact of the arc's target posture lands
+// where the target's reference layout puts it (BehaviourState::landing, every point's x, y);
+// otherwise the group's first point follows `shift` (or goes over the seat centre) and the others
+// only go to the surface height (their x, y are free).
 class ContactMotion final : public Motion {
   static constexpr double kLoadShare = 0.1;
 
@@ -113,6 +115,10 @@ class ContactMotion final : public Motion {
     if (spec_.near_pelvis)
       lead_goal_ = ctx.data.world[0].translation().head<2>() + arc_vector(ctx.state.heading, spec_.shift);
     place_xy_ = spec_.has_shift || spec_.to_seat_centre;
+    layout_.clear();
+    if (spec_.surface == "floor" && !spec_.to_seat_centre &&
+        static_cast<std::size_t>(spec_.group) < ctx.state.landing.size())
+      layout_ = ctx.state.landing[static_cast<std::size_t>(spec_.group)];
   }
   void apply(MotionContext& ctx, double u) override {
     ContactState& c = ctx.state.contacts[spec_.group];
@@ -136,7 +142,11 @@ class ContactMotion final : public Motion {
       k.name = g.name + " " + spec_.name;
       k.point = g.points[i];
       k.priority = kPriorityGoals;
-      if (i == 0 && place_xy_) {
+      if (!layout_.empty()) {
+        k.type = IkConstraint::Type::PointToPoint;
+        const Eigen::Vector2d xy = start_[i].head<2>() + sv * (layout_[i].head<2>() - start_[i].head<2>());
+        k.target = Eigen::Vector3d(xy.x(), xy.y(), z);
+      } else if (i == 0 && place_xy_) {
         k.type = IkConstraint::Type::PointToPoint;
         Eigen::Vector2d xy = start_[0].head<2>() + sv * (lead_goal_ - start_[0].head<2>());
         k.target = Eigen::Vector3d(xy.x(), xy.y(), z);
@@ -168,7 +178,7 @@ class ContactMotion final : public Motion {
   double surface_height_of(const MotionContext& ctx) const {
     return spec_.surface == "seat" ? ctx.seat.top.z() : 0.0;
   }
-  std::vector<Eigen::Vector3d> start_;
+  std::vector<Eigen::Vector3d> start_, layout_;
   Eigen::Vector2d lead_goal_ = Eigen::Vector2d::Zero();
   bool place_xy_ = false;
   double unload_ = 0.0, height_ = 0.0;

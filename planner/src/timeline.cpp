@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "posture/behaviour_state.hpp"
+#include "posture/contact_layout.hpp"
 
 namespace posture {
 
@@ -30,6 +31,7 @@ void init_behaviours(const MotionLibrary& lib, const PostureGoal& from, const Ki
   state.arms[0] = state.arms[1] = ArmBehaviour{};
   state.balance = from.balance;
   state.balance_margin = 0.01;
+  state.landing.clear();
   state.heading = data.q.size() > 3 ? data.q[3] : 0.0;
 }
 
@@ -150,6 +152,9 @@ Trajectory run_arcs(const MotionLibrary& lib, const std::vector<std::size_t>& ar
         const MotionSpec& spec = r.motion->spec();
         if (r.finished || t + 1e-9 < spec.start) continue;
         if (!r.started) {
+          if (options.contact_layout && spec.kind == MotionSpec::Kind::Contact)
+            state.landing = landing_layout(figure, body, lib.goal(arc.to), lib.reference_pose(arc.to), seq, state,
+                                           spec.start);
           r.motion->preaction(ctx);
           r.started = true;
         }

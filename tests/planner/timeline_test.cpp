@@ -32,14 +32,10 @@ TEST(Timeline, StandToProneEndToEnd) {
   EXPECT_EQ(arcs_seen, "aekmo");
 }
 
-// KNOWN FAILURE, disabled until fixed (issue 4): chained arcs drift — each arc leaves the joints
-// its posture does not constrain where the solver put them, and after a e k m the pelvis ends
-// 1.75 cm off the Crawl height, so arc o ends 1.66 cm / 0.18 rad off Prone. Every arc alone
-// passes (ArcTest). The rest-pose pull (TimelineOptions::rest_pull, a lowest-priority IK level)
-// does not fix it: the drift is in where the contacts land (arc e's right knee and toes), not
-// only in the free joints. See all_paths_test.cpp for all 90 pairs. Run with
-// --gtest_also_run_disabled_tests.
-TEST(Timeline, DISABLED_StandToProneEndsInProne) {
+// Chained arcs used to drift here (each arc's landing contacts went wherever the solver put them,
+// and arc o ended 1.7 cm / 0.18 rad off Prone); landing contacts now go to the target posture's
+// reference layout (contact_layout.hpp).
+TEST(Timeline, StandToProneEndsInProne) {
   auto& s = shipped();
   const auto arcs = path(s.graph, "Stand", "Prone");
   const Trajectory t = run_arcs(*s.library, arcs, s.library->reference_pose(0));

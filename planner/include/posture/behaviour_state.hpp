@@ -67,6 +67,10 @@ struct BehaviourState {
   bool balance = true;
   double balance_margin = 0.01;        // m inside the support polygon
   double heading = 0.0;                // yaw of the arc frame (motion goals are given in it), rad
+  /// Per contact group, set at the start of an arc: where a landing contact of the arc's target
+  /// posture goes (world points, one per group point; empty: where the motion's data says).
+  /// See contact_layout.hpp.
+  std::vector<std::vector<Eigen::Vector3d>> landing;
 
   // Per frame, filled by the active motions' apply():
   std::vector<IkConstraint> goals;     // constraints of motions in progress

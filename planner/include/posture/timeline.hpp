@@ -36,6 +36,9 @@ struct TimelineOptions {
   /// shipped graph it changes which chained paths end in their posture rather than fixing them
   /// all, and costs about 1.7x the IK time (docs/motion.md).
   bool rest_pull = false;
+  /// Landing contacts of an arc's target posture go where its reference layout puts them
+  /// relative to the contacts that stay planted (contact_layout.hpp). Off: where the data says.
+  bool contact_layout = true;
   static IkOptions default_ik() {
     IkOptions o;
     o.max_iterations = 30;
