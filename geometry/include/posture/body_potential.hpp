@@ -20,12 +20,15 @@
 //   box, convex polyhedron, elliptical cylinder (and the cylinder case above): branch and bound
 //            over cells of the body's box ∩ the obstacle's box. Writing P = D(u)² - ρ² (ρ = |x - r0|,
 //            D(u) = distance from r0 to the surface along u = (x - r0)/ρ, m = ρ/D the obstacle's
-//            gauge, which is Lipschitz with constant 1/D_min), over a ball of radius h around c
-//            P <= min(D_max, (ρ(c)+h)/(m(c) - h/D_min))² - max(0, ρ(c) - h)², and 0 if m(c) - h/D_min >= 1
-//            or the ball is past a flat end. Cells are split best bound first; candidates are cell
-//            centres inside the body and their projections on it; a projected ascent polishes the
-//            best point. Certified: upper_bound - value <= tolerance unless max_evaluations ends
-//            the search first (then upper_bound is still a certified bound).
+//            gauge: max_f n_f·x/h_f for boxes and polyhedra, sqrt(x²/a² + y²/b²) for ellipses), over
+//            a ball of radius h around c: P <= min(D_max, (ρ(c) + h)/m_lo)² - max(0, ρ(c) - h)²,
+//            with m_lo a lower bound of m over the ball (each linear term at its smallest, and
+//            (ρ - h)/D_max), and P = 0 if m_lo >= 1 or the ball is past a flat end. Cells wholly
+//            inside the body are dropped (P grows along the ray towards r0, which leaves the body
+//            through its surface), cells are split best bound first, candidates are cell centres
+//            inside the body and their projections on it, and a projected ascent polishes the best
+//            point. Certified: upper_bound - value <= tolerance unless max_evaluations ends the
+//            search first (then upper_bound is still a certified bound).
 // If the body contains the obstacle's centre (box, convex) or meets its axis (elliptical cylinder,
 // between the ends), P has no maximum but its supremum, D_max² (half-diagonal², farthest vertex²,
 // larger semi-axis²), approached along the longest direction: that is returned, at the centre
@@ -37,7 +40,7 @@
 namespace posture {
 
 struct BodyPotentialRequest {
-  double tolerance = 1e-6;          // m²: certified absolute accuracy of the branch and bound
+  double tolerance = 1e-5;          // m²: certified absolute accuracy of the branch and bound
   int max_evaluations = 20000;      // cap on potential evaluations of the branch and bound
   double mesh_depth_tolerance = 1e-4;  // m: for mesh obstacles (depth, see DistanceRequest)
 };
