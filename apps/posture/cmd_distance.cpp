@@ -19,6 +19,7 @@ struct DistanceArgs {
   std::string scene, figure, pose, method = "analytic";
   double spacing = 0.02;
   bool json = false;
+  bool no_mesh_depth = false;
 };
 
 struct Row {
@@ -43,16 +44,21 @@ std::function<int()> setup_distance(CLI::App& sub) {
       ->check(CLI::IsMember({"analytic", "sensor"}));
   sub.add_option("--sensor-spacing", args->spacing, "Sensor spacing in metres (method sensor)")->check(CLI::PositiveNumber);
   sub.add_flag("--json", args->json, "Print one JSON array of {a, b, distance, witness_a, witness_b}");
+  sub.add_flag("--no-mesh-depth", args->no_mesh_depth,
+               "Shapes crossing a mesh report 0 (the surfaces touch) instead of minus the depth of their deepest "
+               "point inside a closed mesh");
   return [args] {
     using namespace posture;
     const Scene scene = load_scene(cli::data_path(args->scene));
     if (!args->pose.empty() && args->figure.empty())
       throw InputError("", "--pose", "a pose needs a figure; add --figure FILE");
     std::vector<Row> rows;
+    DistanceRequest request;
+    request.mesh_depth = !args->no_mesh_depth;
     const auto& obs = scene.obstacles;
     for (std::size_t i = 0; i < obs.size(); ++i) {
       for (std::size_t j = i + 1; j < obs.size(); ++j) {
-        const DistanceResult r = distance(obs[i].shape, obs[j].shape);
+        const DistanceResult r = distance(obs[i].shape, obs[j].shape, request);
         rows.push_back({obs[i].name, obs[j].name, r.distance, r.point_a, r.point_b});
       }
       if (scene.floor_height) {
@@ -85,6 +91,7 @@ std::function<int()> setup_distance(CLI::App& sub) {
           if (figure.contact_allowed(a, b)) excluded.emplace_back(a, b);
       ProximityOptions opt;
       opt.horizon = 1e6;  // every pair
+      opt.mesh_depth = request.mesh_depth;
       auto model = make_proximity_model(args->method, args->spacing, ws.shapes, ws.segment, excluded, opt);
       const ProximityReport& rep = model->evaluate(ws.shapes, &scene);
       for (const auto& t : rep.terms) {

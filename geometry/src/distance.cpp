@@ -168,10 +168,25 @@ DistanceResult mesh_vs(const Shape& m, const Shape& other, const DistanceRequest
       other_inside = point_distance(local, mesh.mesh->vertices[0], &dummy) < 0;
     }
   }
-  const bool convex_other = !std::holds_alternative<Mesh>(other.geometry);
-  if ((r.intersecting || other_inside) && convex_other && bvh.closed() && req.signed_distance && req.mesh_depth) {
-    const detail::MeshDepth d = detail::mesh_penetration_depth(bvh, Shape{other.geometry, inv * other.pose},
-                                                               req.mesh_depth_tolerance, req.mesh_depth_max_evaluations);
+  const auto* other_mesh = std::get_if<Mesh>(&other.geometry);
+  const bool other_solid = !other_mesh || detail::mesh_bvh(other_mesh->mesh).closed();
+  if ((r.intersecting || other_inside) && other_solid && bvh.closed() && req.signed_distance && req.mesh_depth) {
+    detail::MeshDepth d = detail::mesh_penetration_depth(bvh, Shape{other.geometry, inv * other.pose},
+                                                         req.mesh_depth_tolerance, req.mesh_depth_max_evaluations);
+    if (other_mesh) {  // two closed meshes: the deeper of each one's volume in the other
+      const detail::MeshDepth e = detail::mesh_penetration_depth(detail::mesh_bvh(other_mesh->mesh),
+                                                                 Shape{m.geometry, other.pose.inverse() * m.pose},
+                                                                 req.mesh_depth_tolerance, req.mesh_depth_max_evaluations);
+      if (e.depth > d.depth) {  // m's deepest point in `other`: witnesses the other way round
+        out.distance = -e.depth;
+        out.point_a = other.pose * e.deepest;
+        out.point_b = other.pose * e.surface;
+        out.normal = other.pose.linear() * (e.deepest - e.surface) / e.depth;
+        out.iterations = d.evaluations + e.evaluations;
+        return out;
+      }
+      d.evaluations += e.evaluations;
+    }
     if (d.depth > 0) {
       out.distance = -d.depth;
       out.point_a = m.pose * d.surface;

@@ -60,3 +60,30 @@ TEST(DistanceCli, BadSceneIsOneLineErrorExitTwo) {
   EXPECT_NE(e.find("obstacles[0] (pole).radius"), std::string::npos) << e;
   EXPECT_EQ(std::count(e.begin(), e.end(), '\n'), 1) << e;
 }
+
+TEST(DistanceCli, MeshDepthByDefaultNoMeshDepthForTheOldReport) {
+  if (!std::filesystem::exists(POSTURE_CLI)) GTEST_SKIP() << "posture not built";
+  // A closed 1 m cube mesh and a ball of radius 0.1 centred 0.05 under its top face: the ball's
+  // deepest point is 0.15 below the top face (0.5 from every other face).
+  const auto dir = std::filesystem::temp_directory_path() / "posture_mesh_depth_cli";
+  std::filesystem::create_directories(dir);
+  std::ofstream obj(dir / "cube.obj");
+  for (int k = 0; k < 8; ++k) obj << "v " << (k & 1 ? 0.5 : -0.5) << " " << (k & 2 ? 0.5 : -0.5) << " " << (k & 4 ? 0.5 : -0.5) << "\n";
+  obj << "f 1 3 2\nf 2 3 4\nf 5 6 7\nf 6 8 7\nf 1 2 5\nf 2 6 5\nf 3 7 4\nf 4 7 8\nf 1 5 3\nf 3 5 7\nf 2 4 6\nf 4 8 6\n";
+  obj.close();
+  std::ofstream(dir / "scene.json") << R"({"floor": null, "obstacles": [
+    {"name": "block", "type": "mesh", "file": "cube.obj", "xyz": [0, 0, 0], "rpy": [0, 0, 0]},
+    {"name": "ball", "type": "sphere", "center": [0.1, 0.2, 0.45], "radius": 0.1}]})";
+  auto block_ball = [&](const std::string& flags) {
+    const auto r = posture_cli("distance --scene " + (dir / "scene.json").string() + " --json" + flags);
+    EXPECT_EQ(r.code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j.size(), 1u);
+    return j.at(0);
+  };
+  const auto deep = block_ball("");
+  EXPECT_NEAR(deep["distance"].get<double>(), -0.15, 1e-6);
+  EXPECT_NEAR(deep["witness_b"][2].get<double>(), 0.35, 1e-6);  // the ball's deepest point
+  EXPECT_NEAR(deep["witness_a"][2].get<double>(), 0.5, 1e-6);   // its nearest point on the top face
+  EXPECT_NEAR(block_ball(" --no-mesh-depth")["distance"].get<double>(), 0.0, 1e-12);  // surfaces cross
+}

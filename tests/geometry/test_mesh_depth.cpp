@@ -155,3 +155,51 @@ TEST(MeshDepth, OpenMeshHasNoInside) {
   EXPECT_NEAR(distance(closed, in).distance, -0.2, 1e-9);
   EXPECT_GT(point_distance(open, Eigen::Vector3d(0, 0, 0)), 0.0);
 }
+
+// Two closed meshes: the depth is the deeper of each one's deepest volume point in the other.
+void expect_mesh_mesh_depth(const Shape& a, const Shape& b, double depth, const std::string& what) {
+  SCOPED_TRACE(what);
+  const DistanceResult r = distance(a, b, with_depth()), q = distance(b, a, with_depth());
+  EXPECT_NEAR(r.distance, -depth, kTol);
+  EXPECT_NEAR(q.distance, r.distance, 1e-12);
+  // One witness is inside (or on) both meshes, the other on a surface, |pa - pb| = depth, and
+  // moving b by the depth along the normal takes point_b to point_a.
+  EXPECT_NEAR((r.point_a - r.point_b).norm(), -r.distance, 1e-9);
+  EXPECT_NEAR((r.point_b + (-r.distance) * r.normal - r.point_a).norm(), 0.0, 1e-9);
+  const bool a_surface = std::abs(point_distance(a, r.point_a)) < 1e-9, b_surface = std::abs(point_distance(b, r.point_b)) < 1e-9;
+  EXPECT_TRUE(a_surface || b_surface);
+  EXPECT_LE(point_distance(a, r.point_a), 1e-9);
+  EXPECT_LE(point_distance(b, r.point_b), 1e-9);
+  // Without mesh_depth the old report: 0 when the surfaces cross.
+  DistanceRequest plain;
+  EXPECT_GE(distance(a, b, plain).distance, -depth - 1e-9);
+  std::printf("%-40s depth %.9f (exact %.9f), %d evaluations\n", what.c_str(), -r.distance, depth, r.iterations);
+}
+
+TEST(MeshDepth, TwoBoxMeshesOverlapByAKnownAmount) {
+  std::mt19937 rng(57);
+  const Pose P = random_pose(rng, 1.0);
+  const Shape big{Mesh{box_mesh(Eigen::Vector3d(1, 1, 1))}, P};
+  const auto small = box_mesh(Eigen::Vector3d(0.4, 0.4, 0.4));
+  // Overlapping faces by 0.1 and by 0.15 along X: the depth is the overlap, both ways round.
+  expect_mesh_mesh_depth(big, Shape{Mesh{small}, P * at({0.6, 0, 0})}, 0.1, "boxes overlapping by 0.1");
+  expect_mesh_mesh_depth(big, Shape{Mesh{small}, P * at({0.55, 0.05, 0})}, 0.15, "boxes overlapping by 0.15");
+  // A 0.2 cube wholly inside, 0.1 from a face: its far face is 0.3 deep.
+  expect_mesh_mesh_depth(big, Shape{Mesh{box_mesh(Eigen::Vector3d(0.2, 0.2, 0.2))}, P * at({0.3, 0, 0})}, 0.3,
+                         "cube inside a cube");
+  // Apart: the surface distance, as before.
+  EXPECT_NEAR(distance(big, Shape{Mesh{small}, P * at({0.8, 0, 0})}, with_depth()).distance, 0.1, 1e-9);
+}
+
+TEST(MeshDepth, LThroughABoxMesh) {
+  std::mt19937 rng(58);
+  const Pose P = random_pose(rng, 1.0);
+  const Shape L{Mesh{l_shape_mesh(0.3, 0.25)}, P};
+  // The end of the L's arm (x in [0.5, 0.6]) inside a 0.4 box: 0.1 deep both ways round.
+  expect_mesh_mesh_depth(L, Shape{Mesh{box_mesh(Eigen::Vector3d(0.4, 0.4, 0.4))}, P * at({0.7, 0.15, 0.125})}, 0.1,
+                         "L's arm end in a box");
+  // A thin plate (5 cm) through the arm: the arm's points in it are as deep as the arm's half
+  // height 0.125 (the plate's own half thickness, 0.025, is the other way round).
+  expect_mesh_mesh_depth(L, Shape{Mesh{box_mesh(Eigen::Vector3d(0.05, 2, 2))}, P * at({0.45, 0, 0})}, 0.125,
+                         "plate through the L's arm");
+}

@@ -51,7 +51,9 @@ struct DistanceResult {
 /// request.mesh_depth_tolerance (branch and bound on the distance field, then a local ascent);
 /// the witness on the other shape is that deepest point (it may be inside the shape, not on its
 /// surface), the one on the mesh its nearest surface point, and moving the shape by |distance|
-/// along the normal brings the deepest point to the surface. Mesh-mesh pairs and OPEN meshes
+/// along the normal brings the deepest point to the surface. Two closed meshes (mesh_depth): the
+/// same depth both ways round (the deepest point of a's volume in b and of b's in a), the larger
+/// one, with its point and surface point as witnesses. Without mesh_depth, or with an OPEN mesh
 /// (no inside): crossing surfaces give 0; one wholly inside the other (closed or convex) gives
 /// minus the distance between the surfaces (a lower bound on the depth).
 DistanceResult distance(const Shape& a, const Shape& b, const DistanceRequest& request = {});
