@@ -33,7 +33,7 @@ std::function<int()> setup_reach(CLI::App& sub) {
                  "right_shoulder_flex:-0.3:1.8:1,right_elbow_flex:0:2.4:0.4");
   sub.add_option("--start", o->start, "Start pose file (default: the task's start, else neutral)");
   sub.add_option("--grid", o->grid, "Cells per DOF (default 10)");
-  sub.add_option("--order", o->order, "Search order: best-first (promising-index) or astar");
+  sub.add_option("--order", o->order, "Search order: greedy (the paper's: on from the cell just expanded), best-first (promising-index) or astar");
   sub.add_option("--weights", o->weights, "Promising-index weights f1,f2,f3 (comfort, closeness, free space), sum 1");
   sub.add_option("--distance", o->distance, "Collision measure: analytic or sensor");
   sub.add_option("--out", o->out, "Output trajectory (.json keeps the searched cells; .bvh, .csv)")->required();
@@ -70,7 +70,7 @@ std::function<int()> setup_reach(CLI::App& sub) {
       try {
         task.order = posture::parse_search_order(o->order);
       } catch (const std::invalid_argument&) {
-        throw InputError("", "--order", "must be best-first or astar");
+        throw InputError("", "--order", "must be greedy, best-first or astar");
       }
     }
     if (!o->weights.empty()) {
@@ -123,7 +123,7 @@ std::function<int()> setup_reach(CLI::App& sub) {
 
 posture::cli::CommandRegistrar reg{
     "reach",
-    "Plan one hard reach offline (paper Fig. 8): a lazy best-first (or A*) search over a few DOFs' discretised "
+    "Plan one hard reach offline (paper Fig. 8): a lazy greedy, best-first or A* search over a few DOFs' discretised "
     "C-space, collision-checking a cell only when reached; writes the path and the searched cells.\n"
     "Example: posture reach --task tasks/fig8_reach.json --out fig8.json",
     setup_reach};

@@ -316,7 +316,10 @@ namespace {
 /// the budget on cells whose cost so far is low but lead nowhere (36 % solved).
 constexpr double kAStarWeight = 3.0;
 /// Checks a solved path's shortcutting may spend (on top of what planning used).
-constexpr long kShortcutChecks = 600;
+constexpr long kShortcutChecks = 300;
+/// Rounds of random walks in `full` and `descent+walk` (each up to 8 walks): bounded, so that the
+/// walks do not spend the checks the search needs.
+constexpr int kWalkRounds = 2;
 
 /// Greedy shortcutting: from each pose, the straight motion to the farthest later pose that is
 /// free, trying spans n, n/2, n/4, ... (each motion checked every 0.05 rad); `more` bounds the
@@ -416,7 +419,7 @@ void run_planning_method(const Figure& figure, const PlanningProblem& problem, c
       wopt.motion_valid = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
         return !out_of_budget() && segment_free(checker, sub(a, problem.dofs), sub(b, problem.dofs), 0.05, /*ends=*/false);
       };
-      for (int round = 0; round < 6 && !solved && !out_of_budget(); ++round) {
+      for (int round = 0; round < kWalkRounds && !solved && !out_of_budget(); ++round) {
         // A walk (perturbation, 8 descent iterations, their motion checks) costs some 30-50
         // checks: no more walks than the budget left pays for.
         wopt.max_walks = int(std::min<long>(8, (budget.checks - checker.body.evaluations()) / 50));

@@ -12,9 +12,17 @@ namespace posture {
 SearchOrder parse_search_order(const std::string& s) {
   if (s == "best-first") return SearchOrder::BestFirst;
   if (s == "astar") return SearchOrder::AStar;
-  throw std::invalid_argument("order must be best-first or astar, got '" + s + "'");
+  if (s == "greedy") return SearchOrder::Greedy;
+  throw std::invalid_argument("order must be greedy, best-first or astar, got '" + s + "'");
 }
-std::string to_string(SearchOrder o) { return o == SearchOrder::AStar ? "astar" : "best-first"; }
+std::string to_string(SearchOrder o) {
+  switch (o) {
+    case SearchOrder::AStar: return "astar";
+    case SearchOrder::Greedy: return "greedy";
+    case SearchOrder::BestFirst: break;
+  }
+  return "best-first";
+}
 std::string to_string(GridSearchResult::Status s) {
   switch (s) {
     case GridSearchResult::Status::Solved: return "solved";
@@ -199,6 +207,7 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
   nodes[0].free = r.cells[0].free;
   r.cells[0].promise = promising_index(opt.weights, true, 1.0, 0.0, 0.0);
   const double w_h = opt.astar_weight;
+  const bool greedy = opt.order == SearchOrder::Greedy;
   open.push({opt.order == SearchOrder::AStar ? -w_h * heuristic(nodes[0]) : 1.0, order++, start_id});
 
   int found = -1;
@@ -287,6 +296,9 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
         }
       }
     }
+    // Greedy (the paper's "from the current pose ... the neighbour with the highest value is
+    // chosen"): the newest expansion's neighbours come before all older ones.
+    const double stamp = greedy ? 2.0 * double(r.cells_visited) : 0.0;
     for (const auto& nidx : neighbours(nodes[std::size_t(cur)].idx)) {
       if (!budget_left()) {
         budget_hit = true;
@@ -307,6 +319,7 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
       }
       if (nodes[std::size_t(id)].closed || !nodes[std::size_t(id)].free) continue;
       if (opt.order == SearchOrder::BestFirst && nodes[std::size_t(id)].parent >= 0) continue;
+      if (greedy && nodes[std::size_t(id)].parent == cur) continue;
       if (p.motion_valid && !opt.lazy) {
         ++r.edge_checks;
         if (!p.motion_valid(qc, qn)) continue;
@@ -317,18 +330,23 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
       const bool first_time = n.parent < 0 && id != start_id;
       const bool scored = n.record >= 0 && r.cells[std::size_t(n.record)].promise > 0;  // lazy re-entry
       if (first_time && !scored) n.goal_distance = p.goal_distance(qn);
-      if (opt.order == SearchOrder::BestFirst) {
+      if (opt.order != SearchOrder::AStar) {
+        if (greedy && !first_time) {  // greedy: the newest expansion takes it over (and its turn)
+          n.parent = cur;
+          open.push({stamp + n.promise, order++, id});
+          continue;
+        }
         if (!first_time) continue;  // scored once, by its first parent
         const double fs = opt.weights.free_space > 0 && !scored ? free_space(nidx) : 0.0;
         Node& nn = nodes[std::size_t(id)];  // free_space may grow the vector
         nn.parent = cur;
         if (scored) {  // lazy: re-entered after its first parent's step collided
-          open.push({nn.promise, order++, id});
+          open.push({stamp + nn.promise, order++, id});
           continue;
         }
         nn.promise = promising_index(opt.weights, true, cmf, closeness(nn.goal_distance, start_goal), fs);
         r.cells[std::size_t(nn.record)].promise = nn.promise;
-        open.push({nn.promise, order++, id});
+        open.push({stamp + nn.promise, order++, id});
       } else {
         const double g = nodes[std::size_t(cur)].g + step_cost;
         if (first_time || g < n.g) {

@@ -2,7 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <sstream>
+#include <string>
+#include <unordered_map>
+#include <vector>
 
 #include "posture/error.hpp"
 #include "posture/ik.hpp"
@@ -92,9 +96,10 @@ ReachTask load_reach_task(const std::string& path) {
     try {
       t.order = parse_search_order(j["order"].string());
     } catch (const std::invalid_argument&) {
-      j["order"].fail("must be \"best-first\" or \"astar\"");
+      j["order"].fail("must be \"greedy\", \"best-first\" or \"astar\"");
     }
   }
+  if (j.has("lazy")) t.lazy = j["lazy"].boolean();
   if (j.has("weights")) {
     const Eigen::VectorXd w = j["weights"].vector();
     if (w.size() != 3) j["weights"].fail("must be three numbers [f1, f2, f3] summing to 1");
@@ -166,12 +171,36 @@ ReachProblem make_reach_problem(const Figure& figure, BodyProximity& body, int s
     for (std::size_t i = 0; i < dof_copy.size(); ++i) q[dof_copy[i]] = x[Eigen::Index(i)];
     return q;
   };
-  rp.problem.valid = [b, full](const Eigen::VectorXd& x) { return b->evaluate(full(x)).free; };
-  rp.problem.motion_valid = [b, full](const Eigen::VectorXd& a, const Eigen::VectorXd& c) {
+  // Validity is cached per state: a step's samples are shared by the steps a -> c and c -> a,
+  // and a cell centre may be checked as a cell and as the goal connection's start.
+  auto cache = std::make_shared<std::unordered_map<std::string, bool>>();
+  auto valid = [b, full, cache](const Eigen::VectorXd& x) {
+    std::string key(reinterpret_cast<const char*>(x.data()), std::size_t(x.size()) * sizeof(double));
+    const auto it = cache->find(key);
+    if (it != cache->end()) return it->second;
+    const bool free = b->evaluate(full(x)).free;
+    cache->emplace(std::move(key), free);
+    return free;
+  };
+  rp.problem.valid = valid;
+  rp.problem.motion_valid = [valid](const Eigen::VectorXd& a, const Eigen::VectorXd& c) {
     const double resolution = 0.03;  // rad: largest joint step between checked states
     const int steps = std::max(1, int(std::ceil((c - a).cwiseAbs().maxCoeff() / resolution)));
-    for (int k = 1; k < steps; ++k)
-      if (!b->evaluate(full(a + (c - a) * (double(k) / steps))).free) return false;
+    // Bisection order (the middle first, then the quarters, ...): a colliding step is found after
+    // fewer checks than walking it from one end. The samples are the same points either way.
+    // The samples run from the lower-ordered end so that a -> c and c -> a share them.
+    const bool flip = std::lexicographical_compare(c.data(), c.data() + c.size(), a.data(), a.data() + a.size());
+    const Eigen::VectorXd& from = flip ? c : a;
+    const Eigen::VectorXd& to = flip ? a : c;
+    std::vector<std::pair<int, int>> spans{{0, steps}};
+    for (std::size_t k = 0; k < spans.size(); ++k) {
+      const auto [lo, hi] = spans[k];
+      if (hi - lo < 2) continue;
+      const int mid = (lo + hi) / 2;
+      if (!valid(from + (to - from) * (double(mid) / steps))) return false;
+      spans.push_back({lo, mid});
+      spans.push_back({mid, hi});
+    }
     return true;
   };
   rp.problem.clearance = [b, full](const Eigen::VectorXd& x) { return b->evaluate(full(x)).clearance; };
@@ -243,6 +272,7 @@ ReachResult plan_reach(const Figure& figure, const Scene& scene, const ReachTask
   go.order = task.order;
   go.weights = task.weights;
   go.termination = task.budget;
+  go.lazy = task.lazy;
   out.search = grid_search(rp.problem, go);
   out.final_distance = out.search.best_goal_distance;
   out.goal_reached = out.search.status == GridSearchResult::Status::Solved && out.final_distance <= task.goal_tolerance;

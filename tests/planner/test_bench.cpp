@@ -2,8 +2,10 @@
 // bad input, and the escape problem generator.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <map>
 #include <numeric>
 #include <set>
@@ -268,6 +270,7 @@ TEST(BenchEscape, GeneratesAHundredFreeGradedTrapProblems) {
   const Figure figure = load_figure(std::string(POSTURE_DATA_DIR) + "/figures/human.json");
   std::map<std::string, int> families;
   std::set<int> difficulties;
+  std::map<std::string, int> witness_kinds;
   int blocked = 0;
   for (int i = 0; i < 100; ++i) {
     const PlanningProblem p = make_escape_problem(figure, i, derive_seed(1, std::uint64_t(i), 0xe5c));
@@ -285,6 +288,23 @@ TEST(BenchEscape, GeneratesAHundredFreeGradedTrapProblems) {
     BodyProximity body(figure, &p.scene, o, &moving, &p.q_base);
     EXPECT_TRUE(body.evaluate(p.full(p.start)).free) << "problem " << i;
     EXPECT_TRUE(body.evaluate(p.full(p.goal)).free) << "problem " << i;
+    // Every problem can be solved: its witness runs from start to goal and is collision-free,
+    // checked again here every 0.02 rad (finer than the generator's 0.05) by a checker of the
+    // test's own.
+    ASSERT_GE(p.witness.size(), 2u) << "problem " << i << " has no witness path";
+    EXPECT_EQ(p.witness.front(), p.start) << "problem " << i;
+    EXPECT_EQ(p.witness.back(), p.goal) << "problem " << i;
+    ++witness_kinds[p.witness_kind];
+    for (std::size_t k = 1; k < p.witness.size(); ++k) {
+      const Eigen::VectorXd& a = p.witness[k - 1];
+      const Eigen::VectorXd& b = p.witness[k];
+      const int n = std::max(1, int(std::ceil((b - a).lpNorm<Eigen::Infinity>() / 0.02)));
+      for (int j = 0; j <= n; ++j) {
+        const Eigen::VectorXd x = a + (b - a) * (double(j) / n);
+        ASSERT_GE(body.evaluate(p.full(x)).clearance, -2e-3) << "problem " << i << " witness segment " << k;
+      }
+    }
+    EXPECT_TRUE(path_free(figure, p, p.witness)) << "problem " << i;
     if (i < 5) {  // same seed, same problem
       const PlanningProblem again = make_escape_problem(figure, i, derive_seed(1, std::uint64_t(i), 0xe5c));
       EXPECT_EQ(again.start, p.start);
@@ -295,6 +315,7 @@ TEST(BenchEscape, GeneratesAHundredFreeGradedTrapProblems) {
   for (const auto& [f, n] : families) EXPECT_EQ(n, 20) << f;
   EXPECT_EQ(difficulties.size(), 5u);
   EXPECT_GE(blocked, 50) << "most problems should be traps (straight joint-space path blocked)";
+  for (const auto& [kind, n] : witness_kinds) std::cout << "[escape] witness " << kind << ": " << n << "\n";
 }
 
 // The CLI: a quick suite, its files, determinism across threads and shards, and bad input.

@@ -58,8 +58,9 @@ TEST(ReachFig8, StartAboveGoalBelowTheTable) {
   EXPECT_TRUE(body.evaluate(f.q0).free);
 }
 
-TEST(ReachFig8, BestFirstReachesTheGoalCollisionFree) {
+TEST(ReachFig8, ShippedGreedySearchReachesTheGoalCollisionFreeInFewerCellsThanThePaper) {
   Fig8 f;
+  ASSERT_EQ(f.task.order, SearchOrder::Greedy);
   const ReachResult r = plan_reach(f.figure, f.scene, f.task, f.q0);
   ASSERT_TRUE(r.goal_reached) << r.search.message;
   EXPECT_LE(r.final_distance, f.task.goal_tolerance);
@@ -67,9 +68,16 @@ TEST(ReachFig8, BestFirstReachesTheGoalCollisionFree) {
   EXPECT_EQ(r.search.grid_cells, 1000);
   EXPECT_GT(r.search.cells_visited, 0);
   EXPECT_LT(r.search.cells_checked, 1000 / 2);  // lazy: a fraction of the grid
+  // The paper searched 35 of the 1000 cells; lazy, going on from the cell just expanded, fewer.
+  EXPECT_LT(r.search.cells_visited, 35);
+  // Lazy: only expanded cells (and the ones found colliding when taken) are checked, and a
+  // checked free cell is one the search expanded or whose step from its parent collided.
+  long checked_cells = 0;
+  for (const SearchedCell& c : r.search.cells) checked_cells += c.expanded || !c.free ? 1 : 0;
+  EXPECT_LE(checked_cells, r.search.cells_checked);
   EXPECT_EQ(r.trajectory.extra["cells_checked"].get<long>(), r.search.cells_checked);
   EXPECT_EQ(r.trajectory.extra["cells"].size(), r.search.cells.size());
-  std::cout << "[fig8] best-first: visited " << r.search.cells_visited << ", checked " << r.search.cells_checked
+  std::cout << "[fig8] greedy: visited " << r.search.cells_visited << ", checked " << r.search.cells_checked
             << " of 1000, path " << r.search.path.size() << "\n";
   // The shoulder is preferred: over the path, the shoulder DOFs move more than the elbow.
   double shoulder = 0, elbow = 0;
@@ -81,13 +89,16 @@ TEST(ReachFig8, BestFirstReachesTheGoalCollisionFree) {
   EXPECT_GT(shoulder, elbow);
 }
 
-TEST(ReachFig8, AStarAlsoReachesIt) {
-  Fig8 f;
-  f.task.order = SearchOrder::AStar;
-  const ReachResult r = plan_reach(f.figure, f.scene, f.task, f.q0);
-  ASSERT_TRUE(r.goal_reached) << r.search.message;
-  expect_free_path(f, r);
-  std::cout << "[fig8] astar: visited " << r.search.cells_visited << ", checked " << r.search.cells_checked << "\n";
+TEST(ReachFig8, BestFirstAndAStarAlsoReachIt) {
+  for (SearchOrder order : {SearchOrder::BestFirst, SearchOrder::AStar}) {
+    Fig8 f;
+    f.task.order = order;
+    const ReachResult r = plan_reach(f.figure, f.scene, f.task, f.q0);
+    ASSERT_TRUE(r.goal_reached) << to_string(order) << ": " << r.search.message;
+    expect_free_path(f, r);
+    std::cout << "[fig8] " << to_string(order) << ": visited " << r.search.cells_visited << ", checked "
+              << r.search.cells_checked << "\n";
+  }
 }
 
 TEST(ReachFig8, SensorDistanceAlsoWorks) {

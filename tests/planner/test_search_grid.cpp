@@ -166,6 +166,101 @@ TEST(SearchGrid, MotionValidatorBlocksThinWalls) {
   EXPECT_TRUE(above);
 }
 
+TEST(SearchGrid, LazyChecksFindTheSameGapWithFewerChecks) {
+  // Every order, eager and lazy: a collision-free path through the gap; lazy checks a cell only
+  // when it is expanded, so it checks fewer cells than the eager search generates.
+  for (SearchOrder order : {SearchOrder::BestFirst, SearchOrder::Greedy, SearchOrder::AStar}) {
+    long eager_checks = 0, lazy_checks = 0;
+    const CSpaceProblem pe = wall_problem(&eager_checks), pl = wall_problem(&lazy_checks);
+    GridSearchOptions o;
+    o.cells = 20;
+    o.order = order;
+    const GridSearchResult e = grid_search(pe, o);
+    o.lazy = true;
+    const GridSearchResult l = grid_search(pl, o);
+    ASSERT_EQ(e.status, GridSearchResult::Status::Solved) << to_string(order);
+    ASSERT_EQ(l.status, GridSearchResult::Status::Solved) << to_string(order);
+    expect_valid_path(l, pl, o.cells);
+    EXPECT_LT(l.cells_checked, e.cells_checked) << to_string(order);
+    EXPECT_EQ(l.cells_checked, lazy_checks);
+    bool through_gap = false;
+    for (const auto& x : l.path) through_gap |= x[0] > 0.45 && x[0] < 0.55 && x[1] > 0.8 && x[1] < 0.9;
+    EXPECT_TRUE(through_gap) << to_string(order);
+    if (order == SearchOrder::AStar) EXPECT_EQ(int(l.path.size()) - 2, bfs_steps(o.cells));  // still shortest
+  }
+}
+
+TEST(SearchGrid, LazyStepCheckLetsAnotherNeighbourEnterTheCell) {
+  // Thin wall (only the steps see it) with the lazy search: a cell whose step from its first
+  // parent collides must still be reachable round the wall's end.
+  CSpaceProblem p;
+  p.lower = Eigen::Vector2d(0, 0);
+  p.upper = Eigen::Vector2d(1, 1);
+  p.start = Eigen::Vector2d(0.05, 0.05);
+  auto thin_wall_free = [](const Eigen::VectorXd& x) { return !(std::abs(x[0] - 0.5) < 0.01 && x[1] < 0.7); };
+  p.valid = thin_wall_free;
+  p.motion_valid = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+    for (int k = 1; k < 50; ++k)
+      if (!thin_wall_free(a + (b - a) * (k / 50.0))) return false;
+    return true;
+  };
+  const Eigen::Vector2d goal(0.95, 0.05);
+  p.goal_distance = [goal](const Eigen::VectorXd& x) { return (x - goal).norm(); };
+  p.goal_tolerance = 0.06;
+  for (SearchOrder order : {SearchOrder::BestFirst, SearchOrder::Greedy}) {
+    GridSearchOptions o;
+    o.cells = 10;
+    o.lazy = true;
+    o.order = order;
+    const GridSearchResult r = grid_search(p, o);
+    ASSERT_EQ(r.status, GridSearchResult::Status::Solved) << to_string(order);
+    // Every step of the path is free (the oracle samples it again, finer).
+    for (std::size_t i = 1; i < r.path.size(); ++i)
+      for (int k = 0; k <= 200; ++k)
+        ASSERT_TRUE(thin_wall_free(r.path[i - 1] + (r.path[i] - r.path[i - 1]) * (k / 200.0))) << "step " << i;
+  }
+}
+
+TEST(SearchGrid, GreedyGoesOnFromTheCellJustExpanded) {
+  // No obstacle: the greedy order walks straight to the goal, expanding only the cells of its
+  // path (each step's best neighbour is the next one), where best-first may expand more.
+  CSpaceProblem p;
+  p.lower = Eigen::Vector2d(0, 0);
+  p.upper = Eigen::Vector2d(1, 1);
+  p.start = Eigen::Vector2d(0.05, 0.05);
+  p.valid = [](const Eigen::VectorXd&) { return true; };
+  const Eigen::Vector2d goal(0.95, 0.65);
+  p.goal_distance = [goal](const Eigen::VectorXd& x) { return (x - goal).norm(); };
+  p.goal_state = Eigen::VectorXd(goal);
+  GridSearchOptions o;
+  o.cells = 10;
+  o.order = SearchOrder::Greedy;
+  o.lazy = true;
+  const GridSearchResult r = grid_search(p, o);
+  ASSERT_EQ(r.status, GridSearchResult::Status::Solved) << r.message;
+  EXPECT_EQ(int(r.path.size()) - 2, 9 + 6);               // Manhattan distance in cells
+  EXPECT_EQ(r.cells_visited, long(r.path.size()) - 1);  // nothing expanded off the path
+  EXPECT_EQ(parse_search_order("greedy"), SearchOrder::Greedy);
+  EXPECT_EQ(to_string(SearchOrder::Greedy), "greedy");
+}
+
+TEST(SearchGrid, WeightedAStarExpandsLessAndStaysWithinItsWeight) {
+  long c1 = 0, c3 = 0;
+  const CSpaceProblem p1 = wall_problem(&c1), p3 = wall_problem(&c3);
+  GridSearchOptions o;
+  o.cells = 20;
+  o.order = SearchOrder::AStar;
+  const GridSearchResult a = grid_search(p1, o);
+  o.astar_weight = 3.0;
+  const GridSearchResult w = grid_search(p3, o);
+  ASSERT_EQ(w.status, GridSearchResult::Status::Solved) << w.message;
+  expect_valid_path(w, p3, o.cells);
+  EXPECT_LT(w.cells_visited, a.cells_visited);
+  EXPECT_LE(int(w.path.size()) - 2, 3 * bfs_steps(o.cells));
+  o.astar_weight = 0.5;
+  EXPECT_THROW(grid_search(p3, o), std::invalid_argument);
+}
+
 TEST(SearchGrid, RejectsIllFormedProblems) {
   long checks = 0;
   CSpaceProblem p = wall_problem(&checks);

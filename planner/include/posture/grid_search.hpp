@@ -15,6 +15,10 @@
 // Orderings:
 //   BestFirst  expand the open cell with the highest promising-index (promising_index.hpp);
 //              comfort is the problem's comfort of the step parent -> cell.
+//   Greedy     the paper's reading: from the cell just expanded, go on to its neighbour with the
+//              highest promising-index; only when none of them is free (or its step collides)
+//              fall back to the best neighbour of the cell expanded before it, and so on (a
+//              depth-first search that takes neighbours best first, with backtracking).
 //   AStar      expand the open cell with the lowest g + w·h: g = steps so far, each costing
 //              1 + (1 - comfort); h = grid distance to the goal cell (goal_state known; with
 //              step costs >= 1 it is consistent, so w = 1 gives shortest paths) or
@@ -32,8 +36,8 @@
 
 namespace posture {
 
-enum class SearchOrder { BestFirst, AStar };
-/// "best-first" or "astar"; throws std::invalid_argument otherwise.
+enum class SearchOrder { BestFirst, AStar, Greedy };
+/// "best-first", "astar" or "greedy"; throws std::invalid_argument otherwise.
 SearchOrder parse_search_order(const std::string& s);
 std::string to_string(SearchOrder o);
 

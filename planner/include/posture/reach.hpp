@@ -47,6 +47,7 @@ struct ReachTask {
   std::vector<ReachDof> dofs;
   int grid = 10;
   SearchOrder order = SearchOrder::BestFirst;
+  bool lazy = true;                // check a cell and the step into it when expanded (GridSearchOptions::lazy)
   PromiseWeights weights;
   ComfortWeights comfort;
   std::string distance = "analytic";
