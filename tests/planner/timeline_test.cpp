@@ -39,10 +39,13 @@ TEST(Timeline, StandToProneEndsInProne) {
   auto& s = shipped();
   const auto arcs = path(s.graph, "Stand", "Prone");
   const Trajectory t = run_arcs(*s.library, arcs, s.library->reference_pose(0));
-  // It ends prone: the front on the floor, pelvis pitched forward by 90 degrees.
+  // It ends prone: the front on the floor, pelvis pitched forward by 90 degrees, relative to the
+  // heading it ends with (a posture is a goal relative to the heading; the layout fits of the five
+  // arcs turn the body about 5 degrees on the way, not more than 10).
   KinematicsData d(s.figure);
   forward_kinematics(s.figure, d, t.frames.back().q);
-  const PostureCheck c = check_posture(s.figure, d, s.body, s.library->goal(8), s.library->seat(), 0.0);
+  EXPECT_LT(std::abs(d.q[3]), 0.17);
+  const PostureCheck c = check_posture(s.figure, d, s.body, s.library->goal(8), s.library->seat(), d.q[3]);
   EXPECT_TRUE(c.ok()) << c.worst << " " << c.contact_error << " " << c.pelvis_error << " " << c.angle_error;
   EXPECT_TRUE(t.goal_reached) << t.note;
 }
