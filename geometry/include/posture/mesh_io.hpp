@@ -7,7 +7,8 @@
 
 namespace posture {
 
-/// Loads and triangulates a mesh, scaled by `scale` about its file origin. Throws InputError
+/// Loads and triangulates a mesh in double precision (text formats: the coordinates as written,
+/// not OpenMesh's float parse), scaled by `scale` about its file origin. Throws InputError
 /// naming the file (and `field`, the place in the calling file that names it) if the file does
 /// not exist, does not parse, or has no triangles.
 std::shared_ptr<const TriangleMesh> load_mesh(const std::string& path, double scale = 1.0,
