@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "posture/kinematics.hpp"
+#include "posture/reference_cache.hpp"
 
 #include "posture/error.hpp"
 
@@ -78,7 +79,14 @@ const Eigen::VectorXd& MotionLibrary::reference_pose(std::size_t posture) const 
     xy = seat_.top.head<2>() + Eigen::Rotation2Dd(seat_.yaw) * Eigen::Vector2d(0.05, 0.0);
     yaw = seat_.yaw;
   }
-  return reference_.emplace(posture, solve_reference_pose(*figure_, body_, g, seat_, xy, yaw)).first->second;
+  if (cache_dir_.empty())
+    return reference_.emplace(posture, solve_reference_pose(*figure_, body_, g, seat_, xy, yaw)).first->second;
+  const std::string path = reference_cache_path(cache_dir_, *figure_, g, seat_, on_seat(posture));
+  if (auto cached = load_cached_reference(path, *figure_, body_, g, seat_, yaw))
+    return reference_.emplace(posture, *cached).first->second;
+  Eigen::VectorXd q = solve_reference_pose(*figure_, body_, g, seat_, xy, yaw);
+  store_cached_reference(path, *figure_, g, q);
+  return reference_.emplace(posture, std::move(q)).first->second;
 }
 
 }  // namespace posture

@@ -40,6 +40,9 @@ class MotionLibrary {
   Eigen::VectorXd start_pose(std::size_t posture, const std::optional<Pose>& root) const;
   /// True if the posture rests on the seat (a seat contact or the pelvis height above the seat).
   bool on_seat(std::size_t posture) const;
+  /// Keep solved reference poses in `dir` (reference_cache.hpp): reference_pose() loads a cached
+  /// pose that still meets its posture, else solves and writes it. "" (default): memory only.
+  void set_reference_cache(std::string dir) { cache_dir_ = std::move(dir); }
 
  private:
   const Figure* figure_;
@@ -49,6 +52,7 @@ class MotionLibrary {
   std::vector<PostureGoal> goals_;
   std::vector<MotionSequence> sequences_;
   mutable std::map<std::size_t, Eigen::VectorXd> reference_;
+  std::string cache_dir_;
 };
 
 }  // namespace posture
