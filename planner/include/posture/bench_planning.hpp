@@ -54,8 +54,8 @@ struct PlanningBudget {
 /// Generates problem `index` of the escape (families cycle, difficulty = (index / 5) % 5) or
 /// reach suite from `seed`. Start and goal are always free. An escape problem is kept only with a
 /// witness path (PlanningProblem::witness): the straight way, else a path through one or two
-/// seeded random via states, else a long OMPL RRTConnect run (100000 checks, its own seed stream,
-/// at most 3 per problem); a candidate without one is resampled, so every problem is solvable.
+/// seeded random via states, else a long OMPL RRTConnect run (30000 checks, its own seed stream,
+/// at most 2 per problem); a candidate without one is resampled, so every problem is solvable.
 PlanningProblem make_escape_problem(const Figure& figure, int index, std::uint64_t seed);
 PlanningProblem make_reach_problem(const Figure& figure, int index, std::uint64_t seed);
 
