@@ -127,9 +127,10 @@ void AnalyticProximity::obstacle_term(int, const Shape& ws, const Shape& obstacl
   if (d.distance >= 0) return;
   PotentialValue p;
   term.potential_point = d.point_a;
-  if (std::holds_alternative<Mesh>(obstacle.geometry)) {
-    // mesh_depth: d.point_a is the deepest point, P = depth² there (the maximum); off: the shape
-    // lies wholly inside and the witness is its nearest point to the surface.
+  if (std::holds_alternative<Mesh>(obstacle.geometry) || !options_.exact_body_potential) {
+    // Meshes with mesh_depth: d.point_a is the deepest point, P = depth² there (the maximum);
+    // without: the shape lies wholly inside and the witness is its nearest point to the surface.
+    // Other obstacles without exact_body_potential: P at the penetration witness.
     p = point_potential(obstacle, d.point_a);
   } else {
     const BodyPotential bp = body_potential(ws, obstacle);

@@ -9,6 +9,7 @@
 #include "posture/body_potential.hpp"
 #include "posture/distance.hpp"
 #include "posture/potential.hpp"
+#include "posture/proximity.hpp"
 #include "posture/sensors.hpp"
 #include "posture/support.hpp"
 #include "random_shapes.hpp"
@@ -241,4 +242,27 @@ TEST(BodyPotential, GradientIsTheDerivativeOfTheMaximum) {
       EXPECT_NEAR(p.gradient[k], fd, 1e-5 + 1e-4 * std::abs(fd)) << "case " << i << " axis " << k;
     }
   }
+}
+
+TEST(BodyPotential, AnalyticProximityUsesItWhenAsked) {
+  // A forearm-like elliptical cylinder through the top of a table-like box: with
+  // exact_body_potential the obstacle term is the body potential, its force at the maximiser.
+  Scene scene;
+  scene.floor_height.reset();
+  scene.obstacles.push_back({"table", Shape{Box{Eigen::Vector3d(1.2, 0.7, 0.04)}, make_pose({0.2, 0, 0.7}, {0, 0, 0.1})}});
+  const std::vector<Shape> arm = {Shape{EllipticalCylinder{0.05, 0.035, 0.28}, make_pose({0.1, 0.05, 0.73}, {0.3, 1.2, 0.4})}};
+  ProximityOptions o;
+  o.exact_body_potential = true;
+  AnalyticProximity model(arm, {0}, {}, o);
+  const ProximityReport& r = model.evaluate(arm, &scene);
+  const BodyPotential expected = body_potential(arm[0], scene.obstacles[0].shape);
+  ASSERT_GT(expected.value, 0.0);
+  ASSERT_EQ(r.terms.size(), 1u);
+  EXPECT_NEAR(r.terms[0].potential, expected.value, 1e-12);
+  ASSERT_EQ(r.forces.size(), 1u);
+  EXPECT_TRUE(r.forces[0].point.isApprox(expected.point, 1e-12));
+  EXPECT_TRUE(r.forces[0].force.isApprox(-expected.gradient, 1e-12));
+  // The witness-based term it replaces is never larger (the witness is a point of the arm).
+  AnalyticProximity plain(arm, {0}, {}, ProximityOptions{});
+  EXPECT_LE(plain.evaluate(arm, &scene).potential, expected.value + 1e-12);
 }

@@ -17,9 +17,11 @@
 // Quantities (both methods, same definitions, world frame, metres):
 //   obstacle term of shape s and obstacle o:  P_so = max over points x of s of P_o(x), with P_o
 //       the obstacle potential of potential.hpp (eq. 1 and analogues). Sensor: max over the
-//       sensors. Analytic: the exact maximum over the whole shape (body_potential.hpp), with the
-//       force at the maximiser (term.potential_point); mesh obstacles need options.mesh_depth
-//       (off: P_o at the distance witness, 0 while the surfaces cross).
+//       sensors. Analytic, options.exact_body_potential: the exact maximum over the whole shape
+//       (body_potential.hpp), with the force at the maximiser (term.potential_point); otherwise
+//       P_o at the deepest point of s inside o (the penetration witness on s; the maximiser for
+//       sphere and capsule obstacles). Mesh obstacles: depth² at the deepest point with
+//       options.mesh_depth, 0 while the surfaces cross without it.
 //   floor term: P = δ², δ = depth of the shape's lowest point (analytic) / of its deepest sensor
 //       below the floor plane.
 //   part–part term of shapes s, t: distance_potential(d, pair_margin) = (pair_margin - d)² below
@@ -58,6 +60,12 @@ struct ProximityOptions {
   /// crossing a mesh surface reports 0 and no potential. Off by default until the planner treats
   /// a seat as an allowed contact. (Sensors always use the depth of each sensor in the mesh.)
   bool mesh_depth = false;
+  /// Analytic obstacle terms as the exact maximum of the obstacle's potential over the whole shape
+  /// (body_potential.hpp: closed forms for sphere, capsule and most cylinder cases, otherwise a
+  /// branch and bound certified within 1e-5 m², ~0.1–1 ms per penetrating pair). Off (default for
+  /// now): the obstacle's potential at the distance witness, exact only for sphere and capsule
+  /// obstacles but smooth to 1e-9, which the planner's finite-difference gradient test needs.
+  bool exact_body_potential = false;
 };
 
 struct ProximityForce {
