@@ -46,23 +46,23 @@ TEST(ReferenceCache, WrittenReadBackAndCheckedWhenLoaded) {
   EXPECT_EQ(solved, s.library->reference_pose(squat));
   ASSERT_TRUE(fs::exists(file));
 
+  // What a new library with this cache returns once the file holds q.
+  auto next_run_with = [&](const Eigen::VectorXd& q) {
+    overwrite_q(file, q);
+    MotionLibrary next(s.figure, s.body, s.graph, s.library->seat(), POSTURE_DATA_DIR);
+    next.set_reference_cache(dir.path.string());
+    return Eigen::VectorXd(next.reference_pose(squat));
+  };
   // A different pose that still meets Squat (the whole figure 10 cm forward): the next library
   // uses the file instead of solving.
   Eigen::VectorXd moved = solved;
   moved[0] += 0.10;
-  overwrite_q(file, moved);
-  MotionLibrary second(s.figure, s.body, s.graph, s.library->seat(), POSTURE_DATA_DIR);
-  second.set_reference_cache(dir.path.string());
-  EXPECT_EQ(second.reference_pose(squat), moved);
-
+  EXPECT_EQ(next_run_with(moved), moved);
   // A pose that no longer meets Squat (pelvis 5 cm up, the feet off the floor): ignored, solved
   // again, and the file rewritten with the solved pose.
   Eigen::VectorXd lifted = solved;
   lifted[2] += 0.05;
-  overwrite_q(file, lifted);
-  MotionLibrary third(s.figure, s.body, s.graph, s.library->seat(), POSTURE_DATA_DIR);
-  third.set_reference_cache(dir.path.string());
-  EXPECT_EQ(third.reference_pose(squat), solved);
+  EXPECT_EQ(next_run_with(lifted), solved);
   const auto reread = load_cached_reference(file, s.figure, s.body, s.library->goal(squat), s.library->seat(), 0.0);
   ASSERT_TRUE(reread.has_value());
   EXPECT_EQ(*reread, solved);
