@@ -105,6 +105,8 @@ std::function<int()> setup_transit(CLI::App& sub) {
                   << s.frames_corrected << " corrected, min clearance " << min_clearance * 100 << " cm ("
                   << (pair.empty() ? "nothing within 5 cm" : pair) << "), escapes: " << s.random_walks
                   << " random walks, " << s.searches << " searches (" << s.cells_searched << " cells searched), "
+                  << s.goal_escapes << " motion goals escaped (" << s.goal_escapes_succeeded << " reached, their path followed for "
+                  << s.frames_following << " frames), " << s.frames_goal_held << " frames with a goal held back by collision, "
                   << s.frames_colliding << " frames still colliding, " << avoid_seconds << " s\n";
       }
     }

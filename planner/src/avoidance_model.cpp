@@ -145,6 +145,17 @@ BodyEvaluation BodyProximity::run(const Eigen::VectorXd& q) {
     }
   }
   if (closest) e.closest_pair = pair_name(*closest);
+  if (options_.near_within > 0)
+    for (const ProximityTerm& t : report_->terms) {
+      if (t.kind == ProximityTerm::Kind::Floor || !(t.distance < options_.near_within)) continue;
+      auto part = [&](int shape) {
+        const int seg = shape_segment_[std::size_t(shape)];
+        return NearPart{seg, data_.world[std::size_t(seg)], model_shapes_[std::size_t(shape)]};
+      };
+      NearPair p{t.kind, t.distance, t.point, t.other_point, part(t.shape), {}};
+      if (t.kind == ProximityTerm::Kind::Part) p.other = part(t.other);
+      e.near.push_back(std::move(p));
+    }
   e.free = e.clearance >= -options_.penetration_tolerance && floor_min >= -options_.penetration_tolerance;
   return e;
 }

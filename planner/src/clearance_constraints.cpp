@@ -41,19 +41,16 @@ void held_points(const ShapeGeometry& g, std::vector<Held>& out) {
   }
 }
 
-// Planes keeping shape `shape` of the body (its witness `witness`, world) on the + side of the
-// plane (p0, n).
-void hold_part(const BodyProximity& body, int shape, const Eigen::Vector3d& witness, const Eigen::Vector3d& p0,
-               const Eigen::Vector3d& n, const ClearanceConstraintOptions& o, const char* name,
-               std::vector<Held>& scratch, std::vector<IkConstraint>& out, int& added) {
-  const KinematicsData& data = body.kinematics();
-  const int seg = body.shape_segment(shape);
-  const Pose segment_inverse = data.world[std::size_t(seg)].inverse();
+// Planes keeping body part `part` (its witness `witness`, world) on the + side of the plane (p0, n).
+void hold_part(const NearPart& part, const Eigen::Vector3d& witness, const Eigen::Vector3d& p0, const Eigen::Vector3d& n,
+               const ClearanceConstraintOptions& o, const char* name, std::vector<Held>& scratch,
+               std::vector<IkConstraint>& out, int& added) {
+  const Pose segment_inverse = part.segment_pose.inverse();
   auto push = [&](const Eigen::Vector3d& world_point, double radius) {
     IkConstraint k;
     k.type = IkConstraint::Type::PointToPlane;
     k.name = name;
-    k.point = {seg, segment_inverse * world_point};
+    k.point = {part.segment, segment_inverse * world_point};
     k.target = p0 + radius * n;
     k.normal = n;
     k.one_sided = true;
@@ -63,7 +60,7 @@ void hold_part(const BodyProximity& body, int shape, const Eigen::Vector3d& witn
     ++added;
   };
   push(witness, 0.0);
-  const Shape& s = body.shape(shape);
+  const Shape& s = part.shape;
   held_points(s.geometry, scratch);
   if (scratch.empty()) return;
   double nearest = std::numeric_limits<double>::infinity();
@@ -76,11 +73,11 @@ void hold_part(const BodyProximity& body, int shape, const Eigen::Vector3d& witn
 
 }  // namespace
 
-int append_clearance_constraints(const BodyProximity& body, const ClearanceConstraintOptions& o,
+int append_clearance_constraints(const BodyEvaluation& evaluation, const ClearanceConstraintOptions& o,
                                  std::vector<IkConstraint>& out) {
   int added = 0;
   std::vector<Held> scratch;
-  for (const ProximityTerm& t : body.report().terms) {
+  for (const NearPair& t : evaluation.near) {
     if (t.kind == ProximityTerm::Kind::Floor || !(t.distance < o.activation)) continue;
     // Unit direction in which the body point must move to get (further) out: away from the other
     // witness when apart, towards it (the way out the measure found) when penetrating.
@@ -90,11 +87,11 @@ int append_clearance_constraints(const BodyProximity& body, const ClearanceConst
     n /= len;
     if (t.distance < 0) n = -n;
     if (t.kind == ProximityTerm::Kind::Obstacle) {
-      hold_part(body, t.shape, t.point, t.other_point + o.margin * n, n, o, "clearance", scratch, out, added);
+      hold_part(t.part, t.point, t.other_point + o.margin * n, n, o, "clearance", scratch, out, added);
     } else {
       const Eigen::Vector3d mid = 0.5 * (t.point + t.other_point);
-      hold_part(body, t.shape, t.point, mid + 0.5 * o.margin * n, n, o, "clearance (self)", scratch, out, added);
-      hold_part(body, t.other, t.other_point, mid - 0.5 * o.margin * n, -n, o, "clearance (self)", scratch, out, added);
+      hold_part(t.part, t.point, mid + 0.5 * o.margin * n, n, o, "clearance (self)", scratch, out, added);
+      hold_part(t.other, t.other_point, mid - 0.5 * o.margin * n, -n, o, "clearance (self)", scratch, out, added);
     }
   }
   return added;

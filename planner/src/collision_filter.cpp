@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <optional>
 #include <stdexcept>
 
 #include "posture/behaviour_state.hpp"
@@ -26,11 +27,20 @@ std::string to_string(AvoidMode m) {
 }
 
 CollisionFilter::CollisionFilter(const Figure& figure, const Scene* scene, AvoidanceOptions options)
-    : figure_(&figure), options_(std::move(options)), body_(figure, scene, options_.body), ik_data_(figure) {}
+    : figure_(&figure), options_(with_near_pairs(std::move(options))), body_(figure, scene, options_.body), ik_data_(figure) {}
+
+AvoidanceOptions CollisionFilter::with_near_pairs(AvoidanceOptions o) {
+  o.body.near_within = std::max(o.body.near_within, o.clearance.activation);
+  return o;
+}
 
 void CollisionFilter::begin(const Figure& /*figure*/, const Eigen::VectorXd& /*q_start*/) {
   stats_ = {};
   walk_counter_ = 0;
+  plan_ = {};
+  holds_.clear();
+  retry_at_.clear();
+  last_t_ = 0.0;
 }
 
 DescentResult CollisionFilter::escape(const Eigen::VectorXd& stuck, const Eigen::VectorXd& proposed,
@@ -100,6 +110,7 @@ DescentResult CollisionFilter::escape(const Eigen::VectorXd& stuck, const Eigen:
       r.potential = e.potential;
       r.clearance = e.clearance;
       r.closest_pair = e.closest_pair;
+      r.evaluation = e;
       return r;
     }
   }
@@ -125,7 +136,70 @@ bool supports_kept(const std::vector<IkConstraint>& constraints, const IkResult&
 }  // namespace
 
 FrameVerdict CollisionFilter::accept(const ProposedFrame& frame) {
-  const Eigen::VectorXd& proposed = *frame.proposed;
+  const int n = figure_->dof_count();
+  std::vector<bool> mask(std::size_t(n), true);
+  if (frame.free_dofs && frame.free_dofs->size() == std::size_t(n)) mask = *frame.free_dofs;
+  else
+    for (int i = 0; i < std::min(6, n); ++i) mask[std::size_t(i)] = false;
+  if (frame.round == 0) {
+    if (frame.t > last_t_) frame_dt_ = frame.t - last_t_;
+    last_t_ = frame.t;
+  }
+
+  if (plan_.poses.empty() || options_.mode != AvoidMode::Full) {
+    FrameVerdict v = avoid(frame, *frame.proposed, mask);
+    if (frame.round == 0 && options_.mode != AvoidMode::Off) watch_goals(frame, mask, v);
+    return v;
+  }
+  // Following an escape path: its DOFs take the path's next pose, the rest of the body keeps its
+  // behaviours (re-solved around them if a support or balance slipped) and its clearance.
+  if (frame.round == 0) plan_.next = std::min(plan_.next + 1, plan_.poses.size() - 1);
+  const Eigen::VectorXd& target = plan_.poses[plan_.next];
+  Eigen::VectorXd proposed = *frame.proposed;
+  std::vector<bool> rest = mask;
+  for (int k : plan_.dofs) {
+    proposed[k] = target[k];
+    rest[std::size_t(k)] = false;
+  }
+  if (frame.constraints && !frame.constraints->empty()) {
+    forward_kinematics(*figure_, ik_data_, proposed);
+    bool kept = true;
+    for (const IkConstraint& c : *frame.constraints)
+      if (c.weight >= kWeightSupport && constraint_residual(*figure_, ik_data_, c) >
+                                            (c.type == IkConstraint::Type::Balance ? c.margin + 1e-3 : options_.support_tolerance))
+        kept = false;
+    if (!kept) proposed = solve_ik(*figure_, ik_data_, proposed, *frame.constraints, options_.ik, &rest).q;
+  }
+  FrameVerdict v = avoid(frame, proposed, rest);
+  v.escape = plan_.which;  // the frame's pose comes from that escape
+  if (frame.round == 0) ++stats_.frames_following;
+  double off = 0.0;
+  for (int k : plan_.dofs) off = std::max(off, std::abs(v.q[k] - target[k]));
+  if (off > 1e-6 && frame.round == 0) {
+    // Not followed (the figure waited): try the same pose next frame, give up after a few.
+    plan_.next = plan_.next > 0 ? plan_.next - 1 : 0;
+    if (++plan_.misses > 3) plan_ = {};
+  } else if (plan_.next + 1 >= plan_.poses.size()) {
+    plan_ = {};  // arrived: the behaviours take over from the far side of the obstacle
+  }
+  return v;
+}
+
+std::optional<Eigen::VectorXd> CollisionFilter::blocked_motion(const Eigen::VectorXd& from, const Eigen::VectorXd& to) {
+  const double len = (to - from).lpNorm<Eigen::Infinity>();
+  const int steps = options_.motion_step > 0 ? int(std::ceil(len / options_.motion_step - 1e-9)) : 1;
+  Eigen::VectorXd last = from;
+  for (int i = 1; i < steps; ++i) {
+    const Eigen::VectorXd q = from + (double(i) / steps) * (to - from);
+    ++stats_.evaluations;
+    if (!body_.evaluate(q).free) return last;
+    last = q;
+  }
+  return std::nullopt;
+}
+
+FrameVerdict CollisionFilter::avoid(const ProposedFrame& frame, const Eigen::VectorXd& proposed,
+                                    const std::vector<bool>& mask) {
   FrameVerdict v;
   if (frame.round == 0) ++stats_.frames;
   const BodyEvaluation e0 = body_.evaluate(proposed);
@@ -134,7 +208,13 @@ FrameVerdict CollisionFilter::accept(const ProposedFrame& frame) {
   v.clearance = e0.clearance;
   v.potential = e0.potential;
   v.closest_pair = e0.closest_pair;
-  if (options_.mode == AvoidMode::Off || e0.free) {
+  const bool have_previous = frame.previous && frame.previous->size() == proposed.size();
+  // A free proposal must also be reachable from the last accepted pose: a hand must not jump
+  // through a shelf board between two frames. `cut` is the last free pose of the straight
+  // joint-space motion when that motion collides.
+  std::optional<Eigen::VectorXd> cut;
+  if (options_.mode != AvoidMode::Off && e0.free && have_previous) cut = blocked_motion(*frame.previous, proposed);
+  if (options_.mode == AvoidMode::Off || (e0.free && !cut)) {
     if ((frame.round == 0 || e0.free) && e0.clearance < stats_.min_clearance) {
       stats_.min_clearance = e0.clearance;
       stats_.min_clearance_pair = e0.closest_pair;
@@ -143,17 +223,10 @@ FrameVerdict CollisionFilter::accept(const ProposedFrame& frame) {
     return v;
   }
 
-  const int n = figure_->dof_count();
-  std::vector<bool> mask(std::size_t(n), true);
-  if (frame.free_dofs && frame.free_dofs->size() == std::size_t(n)) mask = *frame.free_dofs;
-  else
-    for (int i = 0; i < std::min(6, n); ++i) mask[std::size_t(i)] = false;
-
   // The behaviours' constraints, then clearance planes that accumulate over the rounds.
   const std::size_t behaviour_count = frame.constraints ? frame.constraints->size() : 0;
   std::vector<IkConstraint> constraints;
   if (frame.constraints) constraints = *frame.constraints;
-  const bool have_previous = frame.previous && frame.previous->size() == proposed.size();
   bool previous_free = false;
   Eigen::VectorXd previous;
   BodyEvaluation e_prev;
@@ -163,7 +236,7 @@ FrameVerdict CollisionFilter::accept(const ProposedFrame& frame) {
     ++stats_.evaluations;
     previous_free = e_prev.free;
     // What was apart on the last accepted frame stays apart.
-    if (behaviour_count > 0) append_clearance_constraints(body_, options_.clearance, constraints);
+    if (behaviour_count > 0) append_clearance_constraints(e_prev, options_.clearance, constraints);
   }
 
   int iterations = 0;
@@ -179,7 +252,7 @@ FrameVerdict CollisionFilter::accept(const ProposedFrame& frame) {
   auto offer = [&](Candidate& c, const Eigen::VectorXd& q, const BodyEvaluation& e) {
     if (!c.set || e.clearance > c.e.clearance) c = {true, q, e};
   };
-  Eigen::VectorXd q = proposed;
+  Eigen::VectorXd q = cut ? *cut : proposed;
   for (int round = 0; round < std::max(1, options_.rounds) && !met.set; ++round) {
     // 1. Avoidance: the pose of least potential near the proposal.
     DescentResult d = descend(body_, q, proposed, &mask, options_.descent);
@@ -199,8 +272,7 @@ FrameVerdict CollisionFilter::accept(const ProposedFrame& frame) {
       if (escape_run.empty() || which == "search") escape_run = which;
       if (esc.free) d = esc;
     }
-    const BodyEvaluation ed = body_.evaluate(d.q);
-    ++stats_.evaluations;
+    const BodyEvaluation& ed = d.evaluation;
     if (ed.free) offer(free_only, d.q, ed);
     else offer(least, d.q, ed);
     if (behaviour_count == 0) {
@@ -208,7 +280,7 @@ FrameVerdict CollisionFilter::accept(const ProposedFrame& frame) {
       break;
     }
     // 2. Back through the behaviours, keeping what the avoidance moved apart apart.
-    append_clearance_constraints(body_, options_.clearance, constraints);
+    append_clearance_constraints(ed, options_.clearance, constraints);
     const IkResult ik = solve_ik(*figure_, ik_data_, d.q, constraints, options_.ik, &mask);
     const BodyEvaluation e = body_.evaluate(ik.q);
     ++stats_.evaluations;
@@ -217,7 +289,7 @@ FrameVerdict CollisionFilter::accept(const ProposedFrame& frame) {
     else if (e.free) offer(free_only, ik.q, e);
     else offer(least, ik.q, e);
     // Planes for what came close or penetrates in the re-solved pose, for the next round.
-    append_clearance_constraints(body_, options_.clearance, constraints);
+    append_clearance_constraints(e, options_.clearance, constraints);
     q = ik.q;
   }
   // A free pose that keeps the behaviours; else the last accepted pose (free, it kept them: the
@@ -253,6 +325,67 @@ FrameVerdict CollisionFilter::accept(const ProposedFrame& frame) {
   }
   if (!chosen->e.free) ++stats_.frames_colliding;
   return v;
+}
+
+void CollisionFilter::watch_goals(const ProposedFrame& frame, const std::vector<bool>& mask, FrameVerdict& v) {
+  if (!frame.constraints || !frame.proposed) return;
+  const Figure& fig = *figure_;
+  const int n = fig.dof_count();
+  // The limb goals of this frame's motions: point goals (not supports) moving a few DOFs.
+  struct Goal {
+    const IkConstraint* c;
+    std::vector<bool> dofs;
+  };
+  std::vector<Goal> goals;
+  for (const IkConstraint& c : *frame.constraints) {
+    if (c.weight >= kWeightSupport || c.type != IkConstraint::Type::PointToPoint || c.point.segment < 0) continue;
+    std::vector<bool> d = c.joints.resolve(fig, c.point.segment);
+    int count = 0;
+    for (int i = 0; i < n; ++i) {
+      d[std::size_t(i)] = d[std::size_t(i)] && mask[std::size_t(i)] && i >= 6;
+      count += d[std::size_t(i)] ? 1 : 0;
+    }
+    if (count > 0 && count <= options_.goal_max_dofs) goals.push_back({&c, std::move(d)});
+  }
+  if (goals.empty()) return;
+  std::vector<double> proposed_error(goals.size()), accepted_error(goals.size());
+  forward_kinematics(fig, ik_data_, *frame.proposed);
+  for (std::size_t g = 0; g < goals.size(); ++g) proposed_error[g] = constraint_residual(fig, ik_data_, *goals[g].c);
+  forward_kinematics(fig, ik_data_, v.q);
+  for (std::size_t g = 0; g < goals.size(); ++g) accepted_error[g] = constraint_residual(fig, ik_data_, *goals[g].c);
+  bool any_held = false;
+  for (std::size_t g = 0; g < goals.size(); ++g) {
+    const IkConstraint& c = *goals[g].c;
+    GoalHold& hold = holds_.try_emplace(c.name, options_.goal_hold, options_.goal_patience).first->second;
+    const bool stuck = hold.update(accepted_error[g], proposed_error[g]);
+    any_held = any_held || hold.held();
+    if (!stuck || options_.mode != AvoidMode::Full || !plan_.poses.empty() || !v.escape.empty()) continue;
+    auto retry = retry_at_.find(c.name);
+    if (retry != retry_at_.end() && frame.frame < retry->second) continue;
+    // A local minimum of this goal: escape it over the DOFs its motion moves.
+    GoalEscapeOptions eo = options_.goal_escape;
+    eo.walk.seed = options_.walk.seed + 0x9e3779b97f4a7c15ULL * (++walk_counter_);
+    const GoalEscapeResult r =
+        escape_goal(body_, v.q, c, goals[g].dofs, proposed_error[g] + 0.5 * options_.goal_hold, eo);
+    ++stats_.goal_escapes;
+    stats_.random_walks += r.walks > 0 ? 1 : 0;
+    stats_.searches += r.searches;
+    stats_.cells_searched += r.cells_checked;
+    stats_.iterations += r.iterations;
+    v.escape = r.which;
+    hold.reset();
+    if (r.success && r.path.size() > 1) {
+      ++stats_.goal_escapes_succeeded;
+      plan_ = {};
+      for (int i = 0; i < n; ++i)
+        if (goals[g].dofs[std::size_t(i)]) plan_.dofs.push_back(i);
+      plan_.poses = resample_path(r.path, std::max(1e-3, options_.escape_speed * frame_dt_));
+      plan_.which = r.which;
+    } else {
+      retry_at_[c.name] = frame.frame + options_.goal_retry;
+    }
+  }
+  if (any_held) ++stats_.frames_goal_held;
 }
 
 std::unique_ptr<PoseFilter> make_avoidance_filter(const Figure& figure, const Scene* scene, AvoidanceOptions options) {

@@ -91,8 +91,6 @@ DescentResult descend(BodyProximity& body, const Eigen::VectorXd& q_start, const
     if (options.trace) options.trace->push_back(cur.q);
     step = std::min(step * 1.6, options.max_step);
   }
-  // Leave the body's kinematic state at the returned pose.
-  cur.e = body.evaluate(cur.q);
   r.q = cur.q;
   r.objective = cur.f;
   r.potential = cur.e.potential;
@@ -100,6 +98,7 @@ DescentResult descend(BodyProximity& body, const Eigen::VectorXd& q_start, const
   r.free = cur.e.free;
   r.iterations = it;
   r.closest_pair = cur.e.closest_pair;
+  r.evaluation = std::move(cur.e);
   return r;
 }
 

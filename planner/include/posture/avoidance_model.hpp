@@ -45,6 +45,9 @@ struct BodyProximityOptions {
   /// sensor sets (false). Sensor sets give distances that are never negative, so a part that has
   /// sunk into another (the chest into a thigh) goes unseen; obstacles are still felt by sensors.
   bool exact_self_pairs = true;
+  /// Pairs closer than this (m) are copied into BodyEvaluation::near with their placed shapes, for
+  /// the clearance constraints (clearance_constraints.hpp). 0: none are copied.
+  double near_within = 0.0;
   /// Part–part potential starts 3 mm apart (the figure's fingers sit ~4 mm apart at rest);
   /// pairs are measured up to 5 cm apart.
   ProximityOptions proximity = default_proximity();
@@ -56,12 +59,30 @@ struct BodyProximityOptions {
   }
 };
 
+/// A body part of a near pair as the evaluation placed it (world frame).
+struct NearPart {
+  int segment = -1;
+  Pose segment_pose = Pose::Identity();  // the segment's world frame
+  Shape shape;                           // the part's shape, placed in the world
+};
+
+/// A pair measured closer than BodyProximityOptions::near_within (floor pairs excluded).
+struct NearPair {
+  ProximityTerm::Kind kind = ProximityTerm::Kind::Obstacle;
+  double distance = 0.0;                 // signed, m
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();        // witness on `part`
+  Eigen::Vector3d other_point = Eigen::Vector3d::Zero();  // witness on the obstacle or `other`
+  NearPart part;
+  NearPart other;                        // part–part pairs only
+};
+
 /// One evaluation of the body against itself and the scene.
 struct BodyEvaluation {
   double potential = 0.0;      // m²
   double clearance = 0.0;      // min signed distance over measured pairs (capped at the horizon), m
   bool free = true;            // clearance >= -penetration_tolerance
   std::string closest_pair;    // "segment|obstacle-or-segment" of the minimum clearance
+  std::vector<NearPair> near;  // pairs closer than options.near_within, at this pose
 };
 
 /// The segments that move when only `dofs` (figure DOF indices) change: the segments those DOFs
@@ -82,6 +103,8 @@ class BodyProximity {
 
   const Figure& figure() const { return *figure_; }
   const BodyProximityOptions& options() const { return options_; }
+  /// The scene as given (before ignored obstacles are removed); may be null.
+  const Scene* scene() const { return scene_; }
   std::string method() const { return model_->method(); }
 
   /// Potential, clearance and the free flag of pose q (runs forward kinematics).

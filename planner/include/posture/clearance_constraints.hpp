@@ -32,9 +32,10 @@ struct ClearanceConstraintOptions {
   int priority = 0;
 };
 
-/// Appends one-sided plane constraints for the pairs of `body`'s last evaluation (its report and
-/// kinematic state) that are closer than options.activation. Returns how many were appended.
-int append_clearance_constraints(const BodyProximity& body, const ClearanceConstraintOptions& options,
+/// Appends one-sided plane constraints for the pairs of `evaluation` (its `near` pairs: evaluate
+/// with BodyProximityOptions::near_within >= options.activation) that are closer than
+/// options.activation. Returns how many were appended.
+int append_clearance_constraints(const BodyEvaluation& evaluation, const ClearanceConstraintOptions& options,
                                  std::vector<IkConstraint>& out);
 
 }  // namespace posture

@@ -20,15 +20,30 @@
 // Modes: off (accept everything), reactive (descent only), full (descent, then on a local
 // minimum a seeded random walk, then a lazy grid search over the <= search_dofs DOFs with the
 // largest potential gradient, for a cell no deeper in collision than now, until a free one).
+//
+// A local minimum of a motion's goal (local_minimum.hpp, GoalHold): a limb goal (a reach, a
+// contact travelling) that the accepted pose misses by more than goal_hold beyond what the
+// behaviours' own proposal misses, and that has not been approached for goal_patience frames.
+// In mode full the filter then runs escape_goal (goal_escape.hpp: seeded random walk, then lazy
+// grid search over the <= 5 DOFs of that motion that move its effector most) and plays the
+// collision-free path it returns over the following frames, at most escape_speed rad/s in any DOF
+// (those frames record the escape's name too): those DOFs follow the path while the
+// rest of the body keeps its behaviours and its clearance. A failed escape is retried for the
+// same goal after goal_retry frames at the earliest.
 #include <Eigen/Core>
+#include <map>
 #include <memory>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "posture/avoidance_model.hpp"
 #include "posture/clearance_constraints.hpp"
 #include "posture/descent.hpp"
+#include "posture/goal_escape.hpp"
 #include "posture/grid_search.hpp"
 #include "posture/ik.hpp"
+#include "posture/local_minimum.hpp"
 #include "posture/pose_filter.hpp"
 #include "posture/random_walk.hpp"
 #include "posture/scene.hpp"
@@ -47,6 +62,7 @@ struct AvoidanceOptions {
   RandomWalkOptions walk;           // seed: same seed, same result
   int rounds = 3;                   // descent <-> behaviours alternations per frame
   ClearanceConstraintOptions clearance;  // what the behaviour re-solve keeps apart
+  double motion_step = 0.05;       // rad (m for the root): the motion between frames is checked at this resolution
   double support_tolerance = 5e-3;  // m: planted contacts count as kept within this of where they are planted
   IkOptions ik = default_ik();      // for re-solving the behaviour constraints
   static IkOptions default_ik() {
@@ -55,6 +71,13 @@ struct AvoidanceOptions {
     o.tolerance = 2e-4;
     return o;
   }
+  // Local minima of motion goals (mode full escapes them; reactive only counts them).
+  double goal_hold = 0.02;          // m: accepted misses the goal by this much more than the proposal
+  int goal_patience = 3;            // frames held without approaching (by 2 mm) before escaping
+  int goal_retry = 10;              // frames before a failed escape is retried for the same goal
+  int goal_max_dofs = 12;           // goals moving more DOFs (whole-body goals) are not escaped
+  double escape_speed = 3.0;        // rad/s: fastest joint speed when following an escape path
+  GoalEscapeOptions goal_escape;    // its walk seed is derived from walk.seed
   int search_dofs = 5;              // at most this many DOFs in the escape search
   int search_cells = 7;             // cells per DOF
   double search_span = 0.5;         // rad either side of the stuck pose
@@ -78,6 +101,10 @@ struct AvoidanceStats {
   int random_walks = 0;             // escape runs
   int searches = 0;
   long cells_searched = 0;          // cells checked by all searches
+  int goal_escapes = 0;             // escapes of a held motion goal run (each a walk, maybe a search)
+  int goal_escapes_succeeded = 0;   // of those, reaching the goal (their path then followed)
+  int frames_goal_held = 0;         // frames where collision held a motion goal back (> goal_hold)
+  int frames_following = 0;         // frames that followed an escape path
   long iterations = 0;
   long evaluations = 0;             // collision checks
 };
@@ -93,6 +120,13 @@ class CollisionFilter final : public PoseFilter {
   BodyProximity& body() { return body_; }
 
  private:
+  /// The avoidance of one proposal over `mask` (the part of accept() after the escape bookkeeping).
+  FrameVerdict avoid(const ProposedFrame& frame, const Eigen::VectorXd& proposed, const std::vector<bool>& mask);
+  /// Watches the frame's motion goals; in mode full escapes a held one (may set plan_).
+  void watch_goals(const ProposedFrame& frame, const std::vector<bool>& mask, FrameVerdict& v);
+  /// The last free pose of the straight joint motion from -> to, if that motion collides
+  /// (checked every motion_step; `from` and `to` are not checked).
+  std::optional<Eigen::VectorXd> blocked_motion(const Eigen::VectorXd& from, const Eigen::VectorXd& to);
   DescentResult escape(const Eigen::VectorXd& stuck, const Eigen::VectorXd& proposed, const std::vector<bool>& mask,
                        std::string& which, int& iterations);
   const Figure* figure_;
@@ -101,6 +135,19 @@ class CollisionFilter final : public PoseFilter {
   AvoidanceStats stats_;
   KinematicsData ik_data_;
   std::uint64_t walk_counter_ = 0;
+  struct Plan {                     // an escape path being followed
+    std::vector<int> dofs;
+    std::vector<Eigen::VectorXd> poses;  // one per frame; poses[0] is where the escape started
+    std::size_t next = 0;           // the pose of the current frame
+    std::string which;
+    int misses = 0;                 // frames the path could not be followed
+  };
+  Plan plan_;
+  std::map<std::string, GoalHold> holds_;  // by goal constraint name
+  std::map<std::string, int> retry_at_;    // first frame a failed goal escape may be retried
+  double last_t_ = 0.0;
+  double frame_dt_ = 1.0 / 30.0;   // s between the last two frames
+  static AvoidanceOptions with_near_pairs(AvoidanceOptions o);
 };
 
 /// Factory for the CLI: mode off gives a PassThroughFilter.

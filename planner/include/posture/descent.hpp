@@ -47,10 +47,12 @@ struct DescentResult {
   bool budget_exhausted = false;    // max_iterations reached
   int iterations = 0;
   std::string closest_pair;
+  BodyEvaluation evaluation;        // of q (with its near pairs, if the body records them)
 };
 
 /// Descends from q_start towards low potential, staying near q_ref. mask: DOFs that may move
-/// (size dof_count; null: all but the root).
+/// (size dof_count; null: all but the root). The body's last evaluation is not necessarily at the
+/// returned pose (a rejected trial step may come last): use DescentResult::evaluation.
 DescentResult descend(BodyProximity& body, const Eigen::VectorXd& q_start, const Eigen::VectorXd& q_ref,
                       const std::vector<bool>* mask, const DescentOptions& options = {},
                       const DescentTerm& extra = {});

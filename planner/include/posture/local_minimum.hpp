@@ -44,4 +44,31 @@ class ProgressMonitor {
   int idle_ = 0;
 };
 
+/// A motion goal held back by collision over successive frames: `update` is fed, once per frame,
+/// how far the accepted pose misses the goal and how far the behaviours' own proposal misses it.
+/// The goal is held when the accepted pose misses it by more than `hold` beyond the proposal; it
+/// is a local minimum once it has been held without being approached (by min_progress) for
+/// `patience` frames in a row.
+class GoalHold {
+ public:
+  explicit GoalHold(double hold = 0.02, int patience = 3, double min_progress = 2e-3)
+      : hold_(hold), monitor_(0.0, min_progress, patience) {}
+  /// Returns true when the goal is stuck (held and not approached for `patience` frames).
+  bool update(double accepted_error, double proposed_error) {
+    held_ = accepted_error - proposed_error > hold_;
+    if (!held_) {
+      monitor_.reset();
+      return false;
+    }
+    return monitor_.update(accepted_error);
+  }
+  bool held() const { return held_; }
+  void reset() { monitor_.reset(); }
+
+ private:
+  double hold_;
+  ProgressMonitor monitor_;
+  bool held_ = false;
+};
+
 }  // namespace posture

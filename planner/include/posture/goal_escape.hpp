@@ -1,0 +1,78 @@
+#pragma once
+// Escape from a local minimum of a motion's goal inside a transit (paper section 4.4).
+//
+// The avoidance can hold a motion's goal back for good: a hand rising under a shelf towards a
+// target above it is pushed back under the board every frame, and plain descent (or the
+// behaviours' straight pull) never brings it round the edge. Over the DOFs that motion moves
+// (e.g. a reach's arm chain), with the rest of the body frozen where it is:
+//   1. a seeded random walk (random_walk.hpp) descending potential + goal_weight·|effector − target|²,
+//      every segment of its path checked as a motion; it has escaped when its end is free and within
+//      `tolerance` of the target;
+//   2. if that fails, a lazy grid search (grid_search.hpp) over the <= search_dofs of those DOFs
+//      that can move the effector most (|Jacobian column| × the range open to the DOF), anchored at
+//      the stuck pose, best-first on closeness to the target (f2 = 0.8) and free space (f3 = 0.2),
+//      every step checked as a motion; a cell within `tolerance` of the target is the goal.
+// The result is a collision-free path of full joint vectors from the stuck pose to where the
+// escape ended (consecutive poses at most `motion_step` apart in every DOF), which the collision
+// filter plays over the following frames.
+#include <Eigen/Core>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "posture/avoidance_model.hpp"
+#include "posture/cspace.hpp"
+#include "posture/ik.hpp"
+#include "posture/random_walk.hpp"
+
+namespace posture {
+
+struct GoalEscapeOptions {
+  RandomWalkOptions walk = default_walk();  // seed, number of walks, amplitude, descent
+  static RandomWalkOptions default_walk() {
+    RandomWalkOptions w;
+    w.max_walks = 6;
+    w.amplitude = 0.3;
+    w.descent.pose_weight = 0.0;
+    w.descent.max_iterations = 80;
+    return w;
+  }
+  double goal_weight = 1.0;       // weight of |effector − target|² (m² per m²) in the walk's descent
+  int search_dofs = 5;            // at most this many DOFs in the grid search
+  int search_cells = 9;           // cells per DOF
+  double search_span = 1.0;       // rad either side of the stuck pose (within the joint limits)
+  Termination search_budget = default_budget();
+  static Termination default_budget() {
+    Termination t;
+    t.max_checks = 3000;
+    t.max_expansions = 3000;
+    t.max_seconds = 20.0;         // a guard only: the check budget decides (runs repeat exactly)
+    return t;
+  }
+  double motion_step = 0.05;      // rad: paths are checked (and returned) at this joint resolution
+};
+
+struct GoalEscapeResult {
+  bool success = false;
+  std::string which;              // "random_walk" or "search": the last method run
+  int walks = 0;                  // random walks run
+  int searches = 0;               // grid searches run (0 or 1)
+  long cells_checked = 0;         // grid cells checked for collision
+  long cells_visited = 0;         // grid cells expanded
+  int iterations = 0;             // descent iterations of the walks
+  double start_error = std::numeric_limits<double>::infinity();  // effector to target at the stuck pose, m
+  double goal_error = std::numeric_limits<double>::infinity();   // at the end of `path`, m
+  std::vector<Eigen::VectorXd> path;  // stuck pose ... end (the best found when not successful)
+};
+
+/// `goal` is a PointToPoint constraint (effector point, target); `dofs` (size dof_count) the DOFs
+/// the escape may move. `body` gives the figure, the scene and the distance options; the escape
+/// measures with its own model of the moving segments only. Throws std::invalid_argument unless
+/// the goal is a PointToPoint constraint and some DOF is given.
+GoalEscapeResult escape_goal(const BodyProximity& body, const Eigen::VectorXd& stuck, const IkConstraint& goal,
+                             const std::vector<bool>& dofs, double tolerance, const GoalEscapeOptions& options = {});
+
+/// Cuts a joint-space path into poses at most `max_step` apart (max-norm), keeping its corners.
+std::vector<Eigen::VectorXd> resample_path(const std::vector<Eigen::VectorXd>& path, double max_step);
+
+}  // namespace posture

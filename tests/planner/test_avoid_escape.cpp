@@ -1,0 +1,162 @@
+// Escapes inside a transit (paper section 4.4) on data/scenes/shelf_reach.json: the figure squats
+// (Stand -> Squat, arc a) and its right hand, rising forward to chest height, comes up under a
+// shelf board. Each run is `posture transit` as a user runs it; every frame is re-checked here,
+// independently of the filter: the whole body against the scene and itself with a fresh analytic
+// BodyProximity, the straight motion between consecutive frames sampled every 0.05 rad (the
+// filter's own motion check resolution), and the
+// palm against the reach's goal (the pelvis where the reach starts + [0.45, -0.2, 0.3], from
+// data/motions/a_stand_to_squat.json).
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "posture/avoidance_model.hpp"
+#include "posture/goal_escape.hpp"
+#include "posture/kinematics.hpp"
+#include "posture/trajectory_io.hpp"
+#include "support/cli_run.hpp"
+
+using namespace posture;
+
+namespace {
+
+const char* kScene = POSTURE_DATA_DIR "/scenes/shelf_reach.json";
+
+struct ShelfRun {
+  int code = -1;
+  std::string out;
+  Trajectory t;
+  int penetrating = 0;        // frames with a pair deeper than 1 mm
+  int blocked_moves = 0;      // frame-to-frame motions that pass through something
+  int escape_frames = 0;      // frames recording an escape
+  double final_goal_error = 1e9;
+  std::string file;
+};
+
+ShelfRun run(const std::string& args, const std::string& tag) {
+  ShelfRun r;
+  r.file = ::testing::TempDir() + "/shelf_" + tag + ".json";
+  std::filesystem::remove(r.file);
+  const auto cli = test::posture_cli_merged("transit --from Stand --to Squat --scene " + std::string(kScene) + " " +
+                                            args + " --out " + r.file);
+  r.code = cli.code;
+  r.out = cli.out;
+  if (!std::filesystem::exists(r.file)) return r;
+  r.t = read_trajectory(r.file);
+  const Figure f = load_figure(POSTURE_DATA_DIR "/figures/human.json");
+  const Scene s = load_scene(kScene);
+  BodyProximity body(f, &s);
+  KinematicsData d(f);
+  // The reach "right arm forward" starts at 0.3 s and reads the pose of the frame before.
+  const std::size_t before_reach = std::size_t(std::lround(0.3 * r.t.fps)) - 1;
+  if (r.t.frames.size() <= before_reach) return r;
+  forward_kinematics(f, d, r.t.frames[before_reach].q);
+  const Eigen::Vector3d goal = d.world[0].translation() + Eigen::Vector3d(0.45, -0.2, 0.3);
+  for (std::size_t i = 0; i < r.t.frames.size(); ++i) {
+    const TrajectoryFrame& fr = r.t.frames[i];
+    if (!body.evaluate(fr.q).free) ++r.penetrating;
+    if (!fr.escape.empty()) ++r.escape_frames;
+    if (i > 0) {
+      const Eigen::VectorXd& a = r.t.frames[i - 1].q;
+      const int k = std::max(1, int(std::ceil((fr.q - a).lpNorm<Eigen::Infinity>() / 0.05)));
+      for (int j = 1; j < k; ++j)
+        if (!body.evaluate(a + (double(j) / k) * (fr.q - a)).free) {
+          ++r.blocked_moves;
+          break;
+        }
+    }
+  }
+  forward_kinematics(f, d, r.t.frames.back().q);
+  r.final_goal_error = (site_position(f, d, f.site_index("right_palm")) - goal).norm();
+  return r;
+}
+
+}  // namespace
+
+TEST(AvoidEscape, WithoutAvoidanceTheHandGoesThroughTheShelf) {
+  const ShelfRun off = run("--avoid off", "off");
+  ASSERT_EQ(off.code, 0) << off.out;
+  EXPECT_GT(off.penetrating, 5) << "the hand rises through the board";
+  EXPECT_LT(off.final_goal_error, 0.01) << "and reaches its goal above it";
+}
+
+// Full avoidance: no frame penetrates, and the held reach is detected and escaped (the walk or
+// the search runs and is recorded in the frames and the summary). Where the hand ends is printed,
+// not asserted: it changes with the motion data (see docs/avoidance.md).
+TEST(AvoidEscape, FullAvoidanceDetectsTheHeldReachAndRunsTheEscapes) {
+  const ShelfRun full = run("--avoid full --seed 5", "full");
+  ASSERT_FALSE(full.t.frames.empty()) << full.out;
+  EXPECT_EQ(full.penetrating, 0) << "no frame penetrates";
+  EXPECT_GT(full.escape_frames, 0) << "the walk or the search ran (recorded in the frames)";
+  for (const TrajectoryFrame& f : full.t.frames) EXPECT_TRUE(f.balanced) << "frame at " << f.t << " s";
+  EXPECT_NE(full.out.find("motion goals escaped"), std::string::npos) << full.out;
+  EXPECT_EQ(full.out.find(" 0 random walks"), std::string::npos) << full.out;
+  std::printf("shelf full: final palm error %.4f m, %d escape frames, %d moves between frames through something\n",
+              full.final_goal_error, full.escape_frames, full.blocked_moves);
+}
+
+TEST(AvoidEscape, ReactiveRunsNoEscape) {
+  const ShelfRun reactive = run("--avoid reactive", "reactive");
+  ASSERT_FALSE(reactive.t.frames.empty()) << reactive.out;
+  EXPECT_EQ(reactive.penetrating, 0);
+  EXPECT_EQ(reactive.escape_frames, 0);
+  EXPECT_NE(reactive.out.find("0 random walks, 0 searches"), std::string::npos) << reactive.out;
+}
+
+TEST(AvoidEscape, SameSeedSameFrames) {
+  const ShelfRun a = run("--avoid full --seed 5", "seed_a");
+  const ShelfRun b = run("--avoid full --seed 5", "seed_b");
+  ASSERT_EQ(a.t.frames.size(), b.t.frames.size());
+  for (std::size_t i = 0; i < a.t.frames.size(); ++i) {
+    EXPECT_EQ(a.t.frames[i].q, b.t.frames[i].q) << "frame " << i;
+    EXPECT_EQ(a.t.frames[i].escape, b.t.frames[i].escape) << "frame " << i;
+  }
+}
+
+// escape_goal alone, from the first held pose of the full run, towards a target just above the
+// board: whatever it reaches, its path is collision-free, in steps of at most 0.05 rad, moves the
+// arm chain only, and ends no farther from the target than it started.
+TEST(AvoidEscape, EscapeGoalReturnsAFreePathToTheTarget) {
+  const Figure f = load_figure(POSTURE_DATA_DIR "/figures/human.json");
+  const ShelfRun full = run("--avoid full --seed 5", "unit");
+  ASSERT_FALSE(full.t.frames.empty());
+  // The first frame whose hand is held under the board: the frame before the first escape.
+  std::size_t first = 0;
+  while (first < full.t.frames.size() && full.t.frames[first].escape.empty()) ++first;
+  ASSERT_GT(first, 0u);
+  ASSERT_LT(first, full.t.frames.size());
+  const Eigen::VectorXd stuck = full.t.frames[first].q;
+  const Scene s = load_scene(kScene);
+  BodyProximity body(f, &s);
+  ASSERT_TRUE(body.evaluate(stuck).free);
+  KinematicsData d(f);
+  forward_kinematics(f, d, stuck);
+  const Eigen::Vector3d palm = site_position(f, d, f.site_index("right_palm"));
+  const Eigen::Vector3d target(palm.x() + 0.1, palm.y(), 1.12);  // just above the board (top 1.04 m)
+  IkConstraint goal = IkConstraint::point_to_point(f, "right_palm", target, JointSet::chain("right_clavicle"));
+  const std::vector<bool> dofs = goal.joints.resolve(f, goal.point.segment);
+  const GoalEscapeResult r = escape_goal(body, stuck, goal, dofs, 0.03);
+  EXPECT_GT(r.walks, 0);
+  if (!r.success) {
+    EXPECT_EQ(r.searches, 1) << "a failed walk is followed by the search";
+  }
+  EXPECT_LE(r.goal_error, r.start_error + 1e-12);
+  if (r.success) {
+    EXPECT_LE(r.goal_error, 0.03);
+  }
+  ASSERT_GE(r.path.size(), 1u);
+  EXPECT_EQ(r.path.front(), stuck);
+  for (std::size_t i = 1; i < r.path.size(); ++i) {
+    EXPECT_LE((r.path[i] - r.path[i - 1]).lpNorm<Eigen::Infinity>(), 0.05 + 1e-9);
+    EXPECT_TRUE(body.evaluate(r.path[i]).free) << "path pose " << i;
+    for (int k = 0; k < f.dof_count(); ++k)
+      if (!dofs[std::size_t(k)]) {
+        EXPECT_EQ(r.path[i][k], stuck[k]) << "only the arm chain moves";
+      }
+  }
+  forward_kinematics(f, d, r.path.back());
+  EXPECT_NEAR((site_position(f, d, f.site_index("right_palm")) - target).norm(), r.goal_error, 1e-9);
+}
