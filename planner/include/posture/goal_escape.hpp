@@ -44,8 +44,8 @@ struct GoalEscapeOptions {
   Termination search_budget = default_budget();
   static Termination default_budget() {
     Termination t;
-    t.max_checks = 3000;
-    t.max_expansions = 3000;
+    t.max_checks = 800;           // one escape costs at most ~1,000 collision checks with the walk
+    t.max_expansions = 800;
     t.max_seconds = 20.0;         // a guard only: the check budget decides (runs repeat exactly)
     return t;
   }
