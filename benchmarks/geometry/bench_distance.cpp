@@ -4,6 +4,7 @@
 
 #include <random>
 
+#include "posture/body_potential.hpp"
 #include "posture/collision_set.hpp"
 #include "posture/distance.hpp"
 #include "posture/figure.hpp"
@@ -65,6 +66,27 @@ void BM_PairSeparated(benchmark::State& state) {
 }
 BENCHMARK(BM_PairSeparated)->Args({kCapsule, kCapsule})->Args({kCylinder, kCylinder})->Args({kEllipse, kEllipse})
     ->Args({kEllipse, kBox})->Args({kBox, kBox})->Args({kConvex, kConvex});
+
+// Analytic body potential (max of the obstacle's potential over the body) of an elliptical
+// cylinder limb in each obstacle type, over the overlapping random pairs (certified 1e-5 m²).
+void BM_BodyPotential(benchmark::State& state) {
+  std::vector<std::pair<Shape, Shape>> ps;
+  for (auto& p : pairs(Kind(state.range(0)), Kind(state.range(1))))
+    if (distance(p.first, p.second).distance < 0) ps.push_back(p);
+  std::size_t i = 0;
+  long evaluations = 0;
+  for (auto _ : state) {
+    const auto& p = ps[i++ % ps.size()];
+    const BodyPotential b = body_potential(p.first, p.second);
+    evaluations += b.evaluations;
+    benchmark::DoNotOptimize(b.value);
+  }
+  state.counters["evaluations"] = benchmark::Counter(double(evaluations), benchmark::Counter::kAvgIterations);
+  state.SetLabel(std::string(kNames[state.range(0)]) + " in " + kNames[state.range(1)] + ", " +
+                 std::to_string(ps.size()) + " pairs");
+}
+BENCHMARK(BM_BodyPotential)->ArgsProduct({{kEllipse, kCapsule}, {kSphere, kCylinder, kEllipse, kCapsule, kBox, kConvex}})
+    ->Unit(benchmark::kMicrosecond);
 
 #ifdef POSTURE_WITH_FCL
 void BM_FclPairSeparated(benchmark::State& state) {
