@@ -7,6 +7,7 @@
 #include <queue>
 #include <vector>
 
+#include "aabb_clip.hpp"
 #include "posture/distance.hpp"
 #include "posture/potential.hpp"
 #include "posture/support.hpp"
@@ -212,10 +213,7 @@ BodyPotential branch_and_bound(const Shape& body, const Shape& obstacle, const G
     return false;
   };
   Aabb box = world_aabb(body);
-  const Aabb ob = world_aabb(obstacle);
-  box.min = box.min.cwiseMax(ob.min);
-  box.max = box.max.cwiseMin(ob.max);
-  if ((box.min.array() > box.max.array()).any()) return best;
+  if (!detail::clip_to(box, world_aabb(obstacle))) return best;
 
   struct Cell {
     Eigen::Vector3d c, e;

@@ -10,6 +10,7 @@
 
 #include <queue>
 
+#include "aabb_clip.hpp"
 #include "posture/distance.hpp"
 #include "posture/support.hpp"
 
@@ -34,10 +35,7 @@ MeshDepth mesh_penetration_depth(const MeshBvh& bvh, const Shape& s, double tole
     return v;
   };
   Aabb box = world_aabb(s);
-  const Aabb& mb = bvh.nodes()[0].box;
-  box.min = box.min.cwiseMax(mb.min);
-  box.max = box.max.cwiseMin(mb.max);
-  if ((box.min.array() > box.max.array()).any()) return out;
+  if (!clip_to(box, bvh.nodes()[0].box)) return out;
 
   struct Cell {
     Eigen::Vector3d c, e;
