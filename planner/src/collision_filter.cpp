@@ -67,23 +67,8 @@ DescentResult CollisionFilter::escape(const Eigen::VectorXd& stuck, const Eigen:
   ++stats_.searches;
   DescentResult best = w.best;
   if (order.empty()) return best;
-  const int d = int(order.size());
-  CSpaceProblem p;
-  p.lower.resize(d);
-  p.upper.resize(d);
-  p.start.resize(d);
-  for (int i = 0; i < d; ++i) {
-    const int k = order[std::size_t(i)];
-    p.start[i] = stuck[k];
-    p.lower[i] = std::max(figure_->q_min()[k], stuck[k] - options_.search_span);
-    p.upper[i] = std::min(figure_->q_max()[k], stuck[k] + options_.search_span);
-    if (!(p.upper[i] > p.lower[i])) p.upper[i] = p.lower[i] + 1e-6;
-  }
-  auto full = [&](const Eigen::VectorXd& x) {
-    Eigen::VectorXd q = stuck;
-    for (int i = 0; i < d; ++i) q[order[std::size_t(i)]] = x[i];
-    return q;
-  };
+  CSpaceProblem p = box_around(*figure_, stuck, order, options_.search_span);
+  auto full = [&](const Eigen::VectorXd& x) { return with_state(stuck, order, x); };
   const double depth0 = std::max(0.0, -e0.clearance);
   const double tol = options_.body.penetration_tolerance;
   p.valid = [&](const Eigen::VectorXd& x) { return std::max(0.0, -body_.evaluate(full(x)).clearance) <= depth0 + tol; };

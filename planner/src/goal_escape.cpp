@@ -23,6 +23,27 @@ std::vector<Eigen::VectorXd> resample_path(const std::vector<Eigen::VectorXd>& p
   return out;
 }
 
+CSpaceProblem box_around(const Figure& figure, const Eigen::VectorXd& q, const std::vector<int>& dofs, double span) {
+  const int d = int(dofs.size());
+  CSpaceProblem p;
+  p.lower.resize(d);
+  p.upper.resize(d);
+  p.start.resize(d);
+  for (int i = 0; i < d; ++i) {
+    const int k = dofs[std::size_t(i)];
+    p.start[i] = q[k];
+    p.lower[i] = std::max(figure.q_min()[k], q[k] - span);
+    p.upper[i] = std::min(figure.q_max()[k], q[k] + span);
+    if (!(p.upper[i] > p.lower[i])) p.upper[i] = p.lower[i] + 1e-6;
+  }
+  return p;
+}
+
+Eigen::VectorXd with_state(Eigen::VectorXd q, const std::vector<int>& dofs, const Eigen::VectorXd& x) {
+  for (std::size_t i = 0; i < dofs.size(); ++i) q[dofs[i]] = x[Eigen::Index(i)];
+  return q;
+}
+
 GoalEscapeResult escape_goal(const BodyProximity& full_body, const Eigen::VectorXd& stuck, const IkConstraint& goal,
                              const std::vector<bool>& dofs, double tolerance, const GoalEscapeOptions& options) {
   if (goal.type != IkConstraint::Type::PointToPoint)
@@ -106,23 +127,10 @@ GoalEscapeResult escape_goal(const BodyProximity& full_body, const Eigen::Vector
     out.path = resample_path(out.path, step);
     return out;
   }
-  const int d = int(reach.size());
-  CSpaceProblem p;
-  p.lower.resize(d);
-  p.upper.resize(d);
-  p.start.resize(d);
-  for (int i = 0; i < d; ++i) {
-    const int k = reach[std::size_t(i)].second;
-    p.start[i] = stuck[k];
-    p.lower[i] = std::max(fig.q_min()[k], stuck[k] - options.search_span);
-    p.upper[i] = std::min(fig.q_max()[k], stuck[k] + options.search_span);
-    if (!(p.upper[i] > p.lower[i])) p.upper[i] = p.lower[i] + 1e-6;
-  }
-  auto full = [&](const Eigen::VectorXd& x) {
-    Eigen::VectorXd q = stuck;
-    for (int i = 0; i < d; ++i) q[reach[std::size_t(i)].second] = x[i];
-    return q;
-  };
+  std::vector<int> searched;
+  for (const auto& r : reach) searched.push_back(r.second);
+  CSpaceProblem p = box_around(fig, stuck, searched, options.search_span);
+  auto full = [&](const Eigen::VectorXd& x) { return with_state(stuck, searched, x); };
   p.valid = [&](const Eigen::VectorXd& x) { return free_at(full(x)); };
   p.motion_valid = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) { return motion_free(full(a), full(b)); };
   p.goal_distance = [&](const Eigen::VectorXd& x) { return error_at(full(x)); };

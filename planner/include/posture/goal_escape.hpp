@@ -72,6 +72,12 @@ struct GoalEscapeResult {
 GoalEscapeResult escape_goal(const BodyProximity& body, const Eigen::VectorXd& stuck, const IkConstraint& goal,
                              const std::vector<bool>& dofs, double tolerance, const GoalEscapeOptions& options = {});
 
+/// A C-space box over `dofs` (figure DOF indices) around q: q ± span within the joint limits, the
+/// start state q's values (the grid searches of both escapes).
+CSpaceProblem box_around(const Figure& figure, const Eigen::VectorXd& q, const std::vector<int>& dofs, double span);
+/// q with a box state x written into its `dofs`.
+Eigen::VectorXd with_state(Eigen::VectorXd q, const std::vector<int>& dofs, const Eigen::VectorXd& x);
+
 /// Cuts a joint-space path into poses at most `max_step` apart (max-norm), keeping its corners.
 std::vector<Eigen::VectorXd> resample_path(const std::vector<Eigen::VectorXd>& path, double max_step);
 
