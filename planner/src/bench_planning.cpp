@@ -81,7 +81,7 @@ bool polyline_free(Checker& c, const std::vector<Eigen::VectorXd>& path, double 
 /// A witness that problem `p` can be solved: a checked collision-free path start -> goal, or
 /// empty. The straight way; else up to 48 paths through one or two random via states (the second
 /// via near the first's segment to the goal); else, while `long_runs` lasts, OMPL's RRTConnect
-/// with a large budget (30000 checks) on its own seed stream.
+/// with a large budget (100000 checks) on its own seed stream.
 std::vector<Eigen::VectorXd> find_witness(Checker& c, const PlanningProblem& p, std::mt19937_64& rng,
                                           std::uint64_t seed, int& long_runs, std::string& kind) {
   if (segment_free(c, p.start, p.goal, 0.05)) {
@@ -107,7 +107,7 @@ std::vector<Eigen::VectorXd> find_witness(Checker& c, const PlanningProblem& p, 
   if (have_ompl() && long_runs > 0) {
     --long_runs;
     PlanningBudget b;
-    b.checks = 30000;
+    b.checks = 100000;
     b.seconds = 1e9;  // the check budget decides, so generation stays deterministic
     const OmplOutcome o = run_ompl("RRTConnect", p.lower, p.upper, p.start, p.goal,
                                    [&](const Eigen::VectorXd& x) { return c.valid(x); }, seed ^ 0x77697467ULL, b);
@@ -174,7 +174,7 @@ PlanningProblem make_escape_problem(const Figure& figure, int index, std::uint64
   const double level = double(p.difficulty);
   PlanningProblem best;
   bool have = false;
-  int long_runs = 2;  // long RRTConnect witness runs allowed for this problem
+  int long_runs = 3;  // long RRTConnect witness runs allowed for this problem
   for (int attempt = 0; attempt < 2000; ++attempt) {
     PlanningProblem c = p;
     c.start = uniform_state(rng, p.lower, p.upper);
