@@ -22,6 +22,7 @@ struct TransitOptions {
   double fps = 30.0;
   std::string avoid = "off", distance = "analytic";  // collision avoidance (issue 5)
   std::uint64_t seed = 1;
+  std::string reference_cache;  // directory of solved reference poses ("" = memory only)
 };
 
 std::function<int()> setup_transit(CLI::App& sub) {
@@ -37,6 +38,8 @@ std::function<int()> setup_transit(CLI::App& sub) {
   sub.add_option("--avoid", o->avoid, "Collision avoidance: off, reactive (descent) or full (descent, random walk, search)");
   sub.add_option("--distance", o->distance, "Collision measure for --avoid: analytic or sensor");
   sub.add_option("--seed", o->seed, "Seed of the random-walk escape (same seed, same result)");
+  sub.add_option("--reference-cache", o->reference_cache,
+                 "Directory keeping solved reference poses between runs (each checked against its posture when loaded)");
   return [o] {
     using namespace posture;
     AvoidanceOptions avoid_options;
@@ -48,7 +51,7 @@ std::function<int()> setup_transit(CLI::App& sub) {
     if (o->distance != "analytic" && o->distance != "sensor")
       throw InputError("", "--distance", "must be analytic or sensor");
     avoid_options.body.distance = o->distance;
-    avoid_options.body.ignore_obstacles = {"seat", "chair"};  // supports, not obstacles
+    // The chair and seat are obstacles; their planted supports are allowed touches (collision_filter.hpp).
     avoid_options.walk.seed = o->seed;
     if (!(o->fps > 0) || o->fps > 1000) throw InputError("", "--fps", "must be in (0, 1000]");
     const Figure figure = load_figure(cli::data_path(o->figure));
@@ -60,6 +63,7 @@ std::function<int()> setup_transit(CLI::App& sub) {
     const std::vector<std::size_t> arcs = transit(matrix, x, y);
     Seat seat = seat_from_scene(o->scene.empty() ? "" : cli::data_path(o->scene));
     MotionLibrary library(figure, std::move(body), graph, seat, cli::data_dir());
+    if (!o->reference_cache.empty()) library.set_reference_cache(o->reference_cache);
     std::optional<Scene> scene;
     if (!o->scene.empty()) scene = load_scene(cli::data_path(o->scene));
     const Eigen::VectorXd q_start = library.start_pose(x, scene ? scene->figure_root : std::nullopt);  // scene "figure"

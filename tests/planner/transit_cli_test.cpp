@@ -24,6 +24,36 @@ TEST(TransitCli, StandToSquatWritesFrames) {
   EXPECT_NE(r.out.find("arcs a"), std::string::npos) << r.out;
 }
 
+// --reference-cache: the first run writes the solved reference pose it starts from, a second run
+// loads it, and both give the frames of a run without a cache.
+TEST(TransitCli, ReferenceCacheKeepsPosesAndChangesNothing) {
+  namespace fs = std::filesystem;
+  const std::string dir = ::testing::TempDir() + "/reference_cache_cli";
+  fs::remove_all(dir);
+  const std::string plain = ::testing::TempDir() + "/cache_plain.json";
+  const auto r0 = run_cli("transit --from Stand --to Squat --fps 20 --out " + plain);
+  ASSERT_EQ(r0.code, 0) << r0.out;
+  const nlohmann::json expected = nlohmann::json::parse(std::ifstream(plain))["frames"];
+  for (int run = 0; run < 2; ++run) {
+    const std::string out = ::testing::TempDir() + "/cache_run" + std::to_string(run) + ".json";
+    const auto r = run_cli("transit --from Stand --to Squat --fps 20 --reference-cache " + dir + " --out " + out);
+    ASSERT_EQ(r.code, 0) << r.out;
+    bool stand = false;  // the start posture's solved pose, the one arc a uses
+    for (const auto& e : fs::directory_iterator(dir))
+      stand = stand || (e.path().filename().string().rfind("stand-", 0) == 0 && e.path().extension() == ".json");
+    EXPECT_TRUE(stand) << "run " << run << ": no cached Stand reference pose in " << dir;
+    const nlohmann::json frames = nlohmann::json::parse(std::ifstream(out))["frames"];
+    ASSERT_EQ(frames.size(), expected.size());
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+      const auto& a = frames[i]["q"];
+      const auto& b = expected[i]["q"];
+      ASSERT_EQ(a.size(), b.size());
+      for (std::size_t k = 0; k < a.size(); ++k)
+        ASSERT_NEAR(a[k].get<double>(), b[k].get<double>(), 1e-9) << "run " << run << " frame " << i << " dof " << k;
+    }
+  }
+}
+
 TEST(TransitCli, UnknownPostureIsBadInputAndWritesNothing) {
   const std::string out = ::testing::TempDir() + "/never.json";
   std::filesystem::remove(out);
