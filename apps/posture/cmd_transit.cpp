@@ -91,7 +91,7 @@ std::function<int()> setup_transit(CLI::App& sub) {
       if (avoid && !traj.frames.empty()) {
         // The first frame is the start pose, never proposed to the filter: measure it too.
         TrajectoryFrame& f0 = traj.frames.front();
-        const BodyEvaluation e = avoid->body().evaluate(f0.q);
+        const BodyEvaluation e = avoid->measure_start(f0.q);
         f0.clearance = e.clearance;
         f0.potential = e.potential;
         f0.closest_pair = e.closest_pair;

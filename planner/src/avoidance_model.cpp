@@ -118,6 +118,7 @@ BodyEvaluation BodyProximity::run(const Eigen::VectorXd& q) {
     report_ = &merged_;
   }
   ++evaluations_;
+  drop_allowed_touches();
 
   BodyEvaluation e;
   e.potential = report_->potential;
@@ -158,6 +159,43 @@ BodyEvaluation BodyProximity::run(const Eigen::VectorXd& q) {
     }
   e.free = e.clearance >= -options_.penetration_tolerance && floor_min >= -options_.penetration_tolerance;
   return e;
+}
+
+bool BodyProximity::allowed_touch(const ProximityTerm& t) const {
+  if (t.kind != ProximityTerm::Kind::Obstacle || t.other < 0 || std::size_t(t.other) >= first_frozen_) return false;
+  const int seg = shape_segment_[std::size_t(t.shape)];
+  const std::string& name = effective_scene_.obstacles[std::size_t(t.other)].name;
+  for (const AllowedTouch& a : touches_)
+    if (a.segment == seg && a.obstacle == name && t.distance >= -a.depth) return true;
+  return false;
+}
+
+void BodyProximity::drop_allowed_touches() {
+  if (touches_.empty()) return;
+  bool any = false;
+  for (const ProximityTerm& t : report_->terms) any = any || allowed_touch(t);
+  if (!any) return;
+  if (report_ != &merged_) merged_ = *report_;
+  report_ = &merged_;
+  std::vector<ProximityTerm> kept;
+  kept.reserve(merged_.terms.size());
+  for (const ProximityTerm& t : merged_.terms) {
+    if (!allowed_touch(t)) {
+      kept.push_back(t);
+      continue;
+    }
+    merged_.potential -= t.potential;
+    if (std::size_t(t.shape) < merged_.shape_potential.size()) merged_.shape_potential[std::size_t(t.shape)] -= t.potential;
+    if (t.potential > 0) {  // its force acts at the potential point (proximity.cpp)
+      const Eigen::Vector3d at = t.potential_point.allFinite() ? t.potential_point : t.point;
+      auto f = std::find_if(merged_.forces.begin(), merged_.forces.end(),
+                            [&](const ProximityForce& x) { return x.shape == t.shape && x.point == at; });
+      if (f != merged_.forces.end()) merged_.forces.erase(f);
+    }
+  }
+  merged_.terms = std::move(kept);
+  merged_.min_distance = options_.proximity.horizon;
+  for (const ProximityTerm& t : merged_.terms) merged_.min_distance = std::min(merged_.min_distance, t.distance);
 }
 
 BodyEvaluation BodyProximity::evaluate(const Eigen::VectorXd& q) { return run(q); }

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "posture/behaviour_state.hpp"
+#include "posture/distance.hpp"
 #include "posture/local_minimum.hpp"
 
 namespace posture {
@@ -41,6 +42,16 @@ void CollisionFilter::begin(const Figure& /*figure*/, const Eigen::VectorXd& /*q
   holds_.clear();
   retry_at_.clear();
   last_t_ = 0.0;
+  touches_.clear();
+  first_touches_.reset();
+}
+
+BodyEvaluation CollisionFilter::measure_start(const Eigen::VectorXd& q) {
+  const std::vector<AllowedTouch> now = body_.allowed_touches();
+  body_.set_allowed_touches(first_touches_.value_or(std::vector<AllowedTouch>{}));
+  const BodyEvaluation e = body_.evaluate(q);
+  body_.set_allowed_touches(now);
+  return e;
 }
 
 DescentResult CollisionFilter::escape(const Eigen::VectorXd& stuck, const Eigen::VectorXd& proposed,
@@ -120,7 +131,48 @@ bool supports_kept(const std::vector<IkConstraint>& constraints, const IkResult&
 
 }  // namespace
 
+std::vector<AllowedTouch> CollisionFilter::support_touches(const ProposedFrame& frame) const {
+  std::vector<AllowedTouch> out;
+  const Scene* scene = body_.scene();
+  if (!scene || !frame.constraints) return out;
+  for (const IkConstraint& c : *frame.constraints) {
+    if (c.type != IkConstraint::Type::PointToPoint || c.weight < kWeightSupport || c.point.segment < 0) continue;
+    // The contact's segment and its children rest on the support (the buttocks contact is on
+    // the pelvis, the thighs carry the sitter's weight beside it).
+    std::vector<int> resting{c.point.segment};
+    for (int s = 0; s < figure_->segment_count(); ++s)
+      if (figure_->segments[std::size_t(s)].parent == c.point.segment) resting.push_back(s);
+    for (const Obstacle& o : scene->obstacles) {
+      if (std::abs(point_distance(o.shape, c.target)) > options_.support_gap) continue;
+      for (int seg : resting) {
+        const bool known = std::any_of(out.begin(), out.end(),
+                                       [&](const AllowedTouch& a) { return a.segment == seg && a.obstacle == o.name; });
+        if (!known) out.push_back({seg, o.name, options_.support_depth});
+      }
+    }
+  }
+  return out;
+}
+
+std::vector<AllowedTouch> CollisionFilter::frame_touches(const ProposedFrame& frame) {
+  const std::vector<AllowedTouch> now = support_touches(frame);
+  std::vector<Released> next;
+  for (const AllowedTouch& a : now) next.push_back({a, frame.t + options_.support_release});
+  for (const Released& r : touches_) {
+    const bool held = std::any_of(now.begin(), now.end(), [&](const AllowedTouch& a) {
+      return a.segment == r.touch.segment && a.obstacle == r.touch.obstacle;
+    });
+    if (!held && frame.t <= r.until) next.push_back(r);
+  }
+  touches_ = next;
+  std::vector<AllowedTouch> out;
+  for (const Released& r : touches_) out.push_back(r.touch);
+  return out;
+}
+
 FrameVerdict CollisionFilter::accept(const ProposedFrame& frame) {
+  body_.set_allowed_touches(frame_touches(frame));
+  if (!first_touches_) first_touches_ = body_.allowed_touches();
   const int n = figure_->dof_count();
   std::vector<bool> mask(std::size_t(n), true);
   if (frame.free_dofs && frame.free_dofs->size() == std::size_t(n)) mask = *frame.free_dofs;

@@ -51,12 +51,25 @@ struct BodyProximityOptions {
   /// Part–part potential starts 3 mm apart (the figure's fingers sit ~4 mm apart at rest);
   /// pairs are measured up to 5 cm apart.
   ProximityOptions proximity = default_proximity();
+  /// Mesh obstacles measure their penetration depth (a hand inside the chair is felt); seated
+  /// supports are allowed touches (AllowedTouch), so the seat does not push the sitter out.
   static ProximityOptions default_proximity() {
     ProximityOptions o;
+    o.mesh_depth = true;
     o.pair_margin = 0.003;
     o.horizon = 0.05;  // pairs farther apart are not measured (clearance is capped here)
     return o;
   }
+};
+
+/// A support touch allowed to sink in (paper section 2: a contact resting on a surface is a
+/// support, not a collision): while `segment` carries a planted contact on obstacle `obstacle`
+/// (its name), their obstacle pair is neither a collision nor a potential while it penetrates
+/// no deeper than `depth` (m). Deeper, it counts in full, like any other pair.
+struct AllowedTouch {
+  int segment = -1;
+  std::string obstacle;
+  double depth = 0.015;
 };
 
 /// A body part of a near pair as the evaluation placed it (world frame).
@@ -119,11 +132,17 @@ class BodyProximity {
   int shape_segment(int shape) const { return shape_segment_[std::size_t(shape)]; }
   /// A model shape placed where the last evaluation put it (world frame).
   const Shape& shape(int shape) const { return model_shapes_[std::size_t(shape)]; }
+  /// Support touches allowed from the next evaluation on (replaces the previous list).
+  void set_allowed_touches(std::vector<AllowedTouch> touches) { touches_ = std::move(touches); }
+  const std::vector<AllowedTouch>& allowed_touches() const { return touches_; }
   /// Number of evaluations so far (each is one collision check).
   long evaluations() const { return evaluations_; }
 
  private:
   BodyEvaluation run(const Eigen::VectorXd& q);
+  /// Removes the allowed touches' terms (and their potential and forces) from the report.
+  void drop_allowed_touches();
+  bool allowed_touch(const ProximityTerm& t) const;
   std::string pair_name(const ProximityTerm& t) const;
   const Figure* figure_;
   const Scene* scene_ = nullptr;
@@ -143,6 +162,7 @@ class BodyProximity {
   const ProximityReport* report_ = nullptr;
   Eigen::Matrix3Xd jac_;
   std::vector<ProximityForce> extra_forces_;  // of the penetration term
+  std::vector<AllowedTouch> touches_;
   long evaluations_ = 0;
 };
 

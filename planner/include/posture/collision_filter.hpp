@@ -64,6 +64,18 @@ struct AvoidanceOptions {
   ClearanceConstraintOptions clearance;  // what the behaviour re-solve keeps apart
   double motion_step = 0.05;       // rad (m for the root): the motion between frames is checked at this resolution
   double support_tolerance = 5e-3;  // m: planted contacts count as kept within this of where they are planted
+  /// A planted contact rests on every obstacle whose surface is within support_gap of where it is
+  /// planted; the segment carrying it and that segment's children may sink into that obstacle by
+  /// up to support_depth (AllowedTouch). Measured 2026-12-13: seated on data/meshes/chair.obj the
+  /// thigh capsules reach 1.6 cm below the seat top at its front edge (the pelvis sits on it, the
+  /// thighs slope down over the edge), so 2.5 cm: sitting fits with margin, and it is well under
+  /// a limb's radius (4–7 cm); a deeper support, or any other part in the chair, is corrected.
+  double support_gap = 0.02;
+  double support_depth = 0.025;
+  /// A released support stays an allowed touch this long (s) after its contact lets go: the thighs
+  /// leave the seat's front edge ~0.2 s after the buttocks contact stops carrying weight, and
+  /// without it the avoidance shoves the rising body sideways off the seat (feet drift 5 cm).
+  double support_release = 0.5;
   IkOptions ik = default_ik();      // for re-solving the behaviour constraints
   static IkOptions default_ik() {
     IkOptions o;
@@ -118,6 +130,8 @@ class CollisionFilter final : public PoseFilter {
   const AvoidanceStats& stats() const { return stats_; }
   const AvoidanceOptions& options() const { return options_; }
   BodyProximity& body() { return body_; }
+  /// The run's start pose (never proposed) measured with the allowed touches of its first frame.
+  BodyEvaluation measure_start(const Eigen::VectorXd& q);
 
  private:
   /// The avoidance of one proposal over `mask` (the part of accept() after the escape bookkeeping).
@@ -147,7 +161,17 @@ class CollisionFilter final : public PoseFilter {
   std::map<std::string, int> retry_at_;    // first frame a failed goal escape may be retried
   double last_t_ = 0.0;
   double frame_dt_ = 1.0 / 30.0;   // s between the last two frames
+  struct Released {
+    AllowedTouch touch;
+    double until = 0.0;             // s: allowed until then
+  };
+  std::vector<Released> touches_;   // support touches of the last frame, with their expiry
+  std::optional<std::vector<AllowedTouch>> first_touches_;  // of the run's first frame
+  /// This frame's touches: its supports', and released ones within support_release.
+  std::vector<AllowedTouch> frame_touches(const ProposedFrame& frame);
   static AvoidanceOptions with_near_pairs(AvoidanceOptions o);
+  /// The allowed touches of the frame's planted contacts (support constraints) on the scene.
+  std::vector<AllowedTouch> support_touches(const ProposedFrame& frame) const;
 };
 
 /// Factory for the CLI: mode off gives a PassThroughFilter.
