@@ -58,13 +58,18 @@ double chair_depth(BodyProximity& body, const Eigen::VectorXd& q, int segment) {
   return d;
 }
 
-}  // namespace
-
-TEST(AvoidSupportTouch, PlantedSeatContactIsLeftAloneWithoutItTheThighsArePushedOut) {
+// The figure seated on the chair of the Figs. 9-11 scene, with a checker that has no touches.
+struct AvoidSupportTouch : ::testing::Test {
   const Figure f = load_figure(POSTURE_DATA_DIR "/figures/human.json");
   const Scene s = load_scene(kScene);
-  const Eigen::VectorXd q = seated_pose();
-  BodyProximity body(f, &s, {});
+  const Eigen::VectorXd seated = seated_pose();
+  BodyProximity body{f, &s, {}};
+};
+
+}  // namespace
+
+TEST_F(AvoidSupportTouch, PlantedSeatContactIsLeftAloneWithoutItTheThighsArePushedOut) {
+  const Eigen::VectorXd& q = seated;
   const int thigh = f.segment_index("right_thigh");
   const double depth = chair_depth(body, q, thigh);
   EXPECT_LT(depth, -5e-3) << "with mesh depth the seated thigh is measured inside the seat";
@@ -79,11 +84,7 @@ TEST(AvoidSupportTouch, PlantedSeatContactIsLeftAloneWithoutItTheThighsArePushed
   EXPECT_GE(pushed.clearance, -1e-3);
 }
 
-TEST(AvoidSupportTouch, HandInTheChairBackIsCorrectedWhileSeated) {
-  const Figure f = load_figure(POSTURE_DATA_DIR "/figures/human.json");
-  const Scene s = load_scene(kScene);
-  const Eigen::VectorXd seated = seated_pose();
-  BodyProximity body(f, &s, {});
+TEST_F(AvoidSupportTouch, HandInTheChairBackIsCorrectedWhileSeated) {
   const int hand = f.segment_index("right_hand");
   // Swing the right shoulder back (deterministic scan) to the angle that puts the hand deepest
   // into the chair back, the rest of the body seated.
