@@ -186,7 +186,9 @@ TEST(SearchGrid, LazyChecksFindTheSameGapWithFewerChecks) {
     bool through_gap = false;
     for (const auto& x : l.path) through_gap |= x[0] > 0.45 && x[0] < 0.55 && x[1] > 0.8 && x[1] < 0.9;
     EXPECT_TRUE(through_gap) << to_string(order);
-    if (order == SearchOrder::AStar) EXPECT_EQ(int(l.path.size()) - 2, bfs_steps(o.cells));  // still shortest
+    if (order == SearchOrder::AStar) {
+      EXPECT_EQ(int(l.path.size()) - 2, bfs_steps(o.cells));  // still shortest
+    }
   }
 }
 
