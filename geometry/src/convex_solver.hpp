@@ -16,6 +16,7 @@ struct ConvexResult {
   Eigen::Vector3d normal = Eigen::Vector3d::UnitX();  // from a to b
   bool intersecting = false;
   int iterations = 0;
+  bool within = false;  // EPA with stop_below: a support plane within stop_below was found
 };
 
 struct SimplexVertex {
@@ -98,9 +99,12 @@ ConvexResult gjk(const SA& sa, const SB& sb, Eigen::Vector3d guess, double tol, 
   return r;
 }
 
-/// EPA from a GJK simplex (any size) for intersecting shapes: depth and witnesses.
+/// EPA from a GJK simplex (any size) for intersecting shapes: depth and witnesses. With
+/// stop_below > 0 it stops as soon as the depth is certified <= stop_below (a support plane of the
+/// Minkowski difference that close to the origin: the depth is at most its distance), with
+/// `within` set and distance = minus the nearest face's distance (a lower bound on the depth).
 template <class SA, class SB>
-ConvexResult epa(const SA& sa, const SB& sb, Simplex s, double tol, int max_it) {
+ConvexResult epa(const SA& sa, const SB& sb, Simplex s, double tol, int max_it, double stop_below = 0.0) {
   ConvexResult r;
   r.intersecting = true;
   std::vector<SimplexVertex> verts;
@@ -181,6 +185,10 @@ ConvexResult epa(const SA& sa, const SB& sb, Simplex s, double tol, int max_it) 
     SimplexVertex w = support_md(sa, sb, F.n);
     const double sd = F.n.dot(w.w);
     if (sd - F.d <= tol) break;
+    if (sd <= stop_below) {
+      r.within = true;
+      break;
+    }
     const int wi = int(verts.size());
     verts.push_back(w);
     edges.clear();

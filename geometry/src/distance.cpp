@@ -74,9 +74,11 @@ DistanceResult convex_pair(const SA& sa, const SB& sb, const Eigen::Vector3d& gu
     out.iterations = r.iterations;
     return out;
   }
-  ConvexResult e = detail::epa(sa, sb, simplex, req.tolerance, std::max(8 * req.max_iterations, 1024));
+  ConvexResult e = detail::epa(sa, sb, simplex, req.tolerance, std::max(8 * req.max_iterations, 1024),
+                               req.depth_allowance);
   DistanceResult out = from_convex(e);
   out.iterations += r.iterations;
+  out.within_allowance = e.within;
   return out;
 }
 
@@ -171,12 +173,17 @@ DistanceResult mesh_vs(const Shape& m, const Shape& other, const DistanceRequest
   const auto* other_mesh = std::get_if<Mesh>(&other.geometry);
   const bool other_solid = !other_mesh || detail::mesh_bvh(other_mesh->mesh).closed();
   if ((r.intersecting || other_inside) && other_solid && bvh.closed() && req.signed_distance && req.mesh_depth) {
+    // With an allowance both searches stop at it; either one deeper is measured in full, and then
+    // it is the deeper of the two.
+    const double floor = req.depth_allowance;
     detail::MeshDepth d = detail::mesh_penetration_depth(bvh, Shape{other.geometry, inv * other.pose},
-                                                         req.mesh_depth_tolerance, req.mesh_depth_max_evaluations);
+                                                         req.mesh_depth_tolerance, req.mesh_depth_max_evaluations, floor);
+    out.within_allowance = d.within;
     if (other_mesh) {  // two closed meshes: the deeper of each one's volume in the other
       const detail::MeshDepth e = detail::mesh_penetration_depth(detail::mesh_bvh(other_mesh->mesh),
                                                                  Shape{m.geometry, other.pose.inverse() * m.pose},
-                                                                 req.mesh_depth_tolerance, req.mesh_depth_max_evaluations);
+                                                                 req.mesh_depth_tolerance, req.mesh_depth_max_evaluations, floor);
+      out.within_allowance = d.within && e.within;
       if (e.depth > d.depth) {  // m's deepest point in `other`: witnesses the other way round
         out.distance = -e.depth;
         out.point_a = other.pose * e.deepest;
@@ -266,7 +273,9 @@ DistanceResult floor_distance(const Shape& s, double height) {
   return r;
 }
 
-DistanceResult distance(const Shape& a, const Shape& b, const DistanceRequest& req) {
+namespace {
+
+DistanceResult unbounded_distance(const Shape& a, const Shape& b, const DistanceRequest& req) {
   Core ca, cb;
   const bool sa = core_of(a, ca), sb = core_of(b, cb);
   if (sa && sb) {
@@ -281,6 +290,16 @@ DistanceResult distance(const Shape& a, const Shape& b, const DistanceRequest& r
   if (sb) return swap_result(swept_vs_convex(cb, b, a, req));
   return convex_pair(WorldSupport(a.geometry, a.pose), WorldSupport(b.geometry, b.pose),
                      a.pose.translation() - b.pose.translation(), req);
+}
+
+}  // namespace
+
+DistanceResult distance(const Shape& a, const Shape& b, const DistanceRequest& req) {
+  DistanceResult r = unbounded_distance(a, b, req);
+  // Measured in full (closed forms, separated pairs, a depth found deeper or converged below the
+  // allowance): within it when the exact distance says so.
+  if (req.depth_allowance > 0 && r.distance >= -req.depth_allowance) r.within_allowance = true;
+  return r;
 }
 
 }  // namespace posture

@@ -16,9 +16,12 @@
 
 namespace posture::detail {
 
-MeshDepth mesh_penetration_depth(const MeshBvh& bvh, const Shape& s, double tolerance, int max_evaluations) {
+MeshDepth mesh_penetration_depth(const MeshBvh& bvh, const Shape& s, double tolerance, int max_evaluations,
+                                 double floor) {
   MeshDepth out;
   double best = 0.0;  // no point of the shape below the surface yet
+  // Cells bounded by this are done: within the tolerance of the best point, or under the floor.
+  auto threshold = [&] { return std::max(best + tolerance, floor); };
   auto f = [&](const Eigen::Vector3d& x, Eigen::Vector3d* q) {
     ++out.evaluations;
     const double d = bvh.closest_point(x, q, nullptr);
@@ -76,7 +79,7 @@ MeshDepth mesh_penetration_depth(const MeshBvh& bvh, const Shape& s, double tole
       }
       ub = std::min(ub, corner);
     }
-    if (ub <= best + tolerance) return;
+    if (ub <= threshold()) return;
     // Split across the gradient first (a flat ridge of f needs thin cells, not small ones).
     const Eigen::Vector3d g = dc > 0 ? Eigen::Vector3d((c - q).cwiseAbs() / dc) : Eigen::Vector3d::Ones();
     int axis = 0;
@@ -84,7 +87,7 @@ MeshDepth mesh_penetration_depth(const MeshBvh& bvh, const Shape& s, double tole
     heap.push({c, e, ub, axis});
   };
   push(box.center(), 0.5 * (box.max - box.min));
-  while (!heap.empty() && heap.top().ub > best + tolerance && out.evaluations < max_evaluations) {
+  while (!heap.empty() && heap.top().ub > threshold() && out.evaluations < max_evaluations) {
     const Cell cell = heap.top();
     heap.pop();
     Eigen::Vector3d e = cell.e, d = Eigen::Vector3d::Zero();
@@ -93,10 +96,11 @@ MeshDepth mesh_penetration_depth(const MeshBvh& bvh, const Shape& s, double tole
     push(cell.c - d, e);
     push(cell.c + d, e);
   }
-  out.bound = heap.empty() ? best + tolerance : std::max(heap.top().ub, best + tolerance);
+  out.bound = heap.empty() ? threshold() : std::max(heap.top().ub, threshold());
+  out.within = floor > 0 && best <= floor;
 
   // Local refinement: projected ascent along the gradient (away from the nearest surface point).
-  if (best > 0) {
+  if (best > 0 && !out.within) {
     Eigen::Vector3d x = out.deepest;
     double t = std::max(10 * tolerance, 1e-3 * box.max.cwiseMax(-box.min).norm());
     for (int it = 0; it < 80 && t > 1e-13; ++it) {

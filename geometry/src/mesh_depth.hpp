@@ -14,13 +14,17 @@ struct MeshDepth {
   Eigen::Vector3d deepest = Eigen::Vector3d::Zero();  // the deepest point found (in the shape), mesh frame
   Eigen::Vector3d surface = Eigen::Vector3d::Zero();  // its nearest point on the mesh surface, mesh frame
   int evaluations = 0;
+  bool within = false;  // with floor > 0: the depth is certified <= floor (depth is then only a lower bound)
 };
 
 /// Branch and bound on the 1-Lipschitz function f(x) = signed distance below the surface of the
 /// closed mesh `bvh` (positive inside), maximised over the shape `s` (given in the mesh's frame;
 /// any type, membership by its signed point distance), then a local projected ascent from the
 /// best point. Stops when the best upper bound is within `tolerance` of the best value, or after
-/// `max_evaluations` evaluations of f.
-MeshDepth mesh_penetration_depth(const MeshBvh& bvh, const Shape& s, double tolerance, int max_evaluations);
+/// `max_evaluations` evaluations of f. With floor > 0 (a bounded query), cells whose bound is
+/// <= floor are not refined either: the search stops once every cell is bounded by the floor
+/// (`within`, no polish) or goes on to the exact depth once a point deeper than the floor is found.
+MeshDepth mesh_penetration_depth(const MeshBvh& bvh, const Shape& s, double tolerance, int max_evaluations,
+                                 double floor = 0.0);
 
 }  // namespace posture::detail

@@ -32,6 +32,19 @@ bool ProximityModel::excluded_pair(int s, int t) const {
   return std::binary_search(excluded_.begin(), excluded_.end(), std::make_pair(std::min(a, b), std::max(a, b)));
 }
 
+double ProximityModel::allowance(int s, int j) const {
+  const int g = groups_[std::size_t(s)];
+  for (const ObstacleAllowance& a : allowances_)
+    if (a.group == g && a.obstacle == j) return std::max(a.depth, 0.0);
+  return -1.0;
+}
+
+bool ProximityModel::allowed_obstacle_term(int s, const Shape& world_s, const Shape& obstacle, double allowance,
+                                           ProximityTerm& term, Eigen::Vector3d& gradient) {
+  obstacle_term(s, world_s, obstacle, term, gradient);
+  return term.distance >= -allowance;
+}
+
 const ProximityReport& ProximityModel::evaluate(const std::vector<Shape>& world, const Scene* scene) {
   if (world.size() != shapes_.size()) throw std::invalid_argument("ProximityModel::evaluate: wrong number of shapes");
   ProximityReport& r = report_;
@@ -63,8 +76,14 @@ const ProximityReport& ProximityModel::evaluate(const std::vector<Shape>& world,
       term.shape = i;
       term.other = j;
       vec.setZero();
-      obstacle_term(i, world[std::size_t(i)], scene->obstacles[std::size_t(j)].shape, term, vec);
+      const Shape& obstacle = scene->obstacles[std::size_t(j)].shape;
+      const double allowed = allowances_.empty() ? -1.0 : allowance(i, j);
       ++r.narrow_phase_calls;
+      if (allowed >= 0) {
+        if (allowed_obstacle_term(i, world[std::size_t(i)], obstacle, allowed, term, vec)) continue;
+      } else {
+        obstacle_term(i, world[std::size_t(i)], obstacle, term, vec);
+      }
       r.shape_potential[std::size_t(i)] += term.potential;
       if (term.potential > 0) r.forces.push_back({i, force_point(term), -vec});
       record(term);
@@ -120,7 +139,22 @@ void AnalyticProximity::obstacle_term(int, const Shape& ws, const Shape& obstacl
                                       Eigen::Vector3d& gradient) {
   DistanceRequest req;
   req.mesh_depth = options_.mesh_depth;
+  fill_obstacle_term(ws, obstacle, distance(ws, obstacle, req), term, gradient);
+}
+
+bool AnalyticProximity::allowed_obstacle_term(int, const Shape& ws, const Shape& obstacle, double allowance,
+                                              ProximityTerm& term, Eigen::Vector3d& gradient) {
+  DistanceRequest req;
+  req.mesh_depth = options_.mesh_depth;
+  req.depth_allowance = allowance;
   const DistanceResult d = distance(ws, obstacle, req);
+  if (d.within_allowance || d.distance >= -allowance) return true;
+  fill_obstacle_term(ws, obstacle, d, term, gradient);
+  return false;
+}
+
+void AnalyticProximity::fill_obstacle_term(const Shape& ws, const Shape& obstacle, const DistanceResult& d,
+                                           ProximityTerm& term, Eigen::Vector3d& gradient) const {
   term.distance = d.distance;
   term.point = d.point_a;
   term.other_point = d.point_b;

@@ -118,7 +118,6 @@ BodyEvaluation BodyProximity::run(const Eigen::VectorXd& q) {
     report_ = &merged_;
   }
   ++evaluations_;
-  drop_allowed_touches();
 
   BodyEvaluation e;
   e.potential = report_->potential;
@@ -161,41 +160,21 @@ BodyEvaluation BodyProximity::run(const Eigen::VectorXd& q) {
   return e;
 }
 
-bool BodyProximity::allowed_touch(const ProximityTerm& t) const {
-  if (t.kind != ProximityTerm::Kind::Obstacle || t.other < 0 || std::size_t(t.other) >= first_frozen_) return false;
-  const int seg = shape_segment_[std::size_t(t.shape)];
-  const std::string& name = effective_scene_.obstacles[std::size_t(t.other)].name;
+void BodyProximity::set_allowed_touches(std::vector<AllowedTouch> touches) {
+  touches_ = std::move(touches);
+  std::vector<ObstacleAllowance> allowances;
   for (const AllowedTouch& a : touches_)
-    if (a.segment == seg && a.obstacle == name && t.distance >= -a.depth) return true;
-  return false;
-}
-
-void BodyProximity::drop_allowed_touches() {
-  if (touches_.empty()) return;
-  bool any = false;
-  for (const ProximityTerm& t : report_->terms) any = any || allowed_touch(t);
-  if (!any) return;
-  if (report_ != &merged_) merged_ = *report_;
-  report_ = &merged_;
-  std::vector<ProximityTerm> kept;
-  kept.reserve(merged_.terms.size());
-  for (const ProximityTerm& t : merged_.terms) {
-    if (!allowed_touch(t)) {
-      kept.push_back(t);
-      continue;
+    for (std::size_t j = 0; j < first_frozen_; ++j) {
+      if (effective_scene_.obstacles[j].name != a.obstacle) continue;
+      auto same = std::find_if(allowances.begin(), allowances.end(), [&](const ObstacleAllowance& x) {
+        return x.group == a.segment && x.obstacle == int(j);
+      });
+      if (same == allowances.end())
+        allowances.push_back({a.segment, int(j), a.depth});
+      else
+        same->depth = std::max(same->depth, a.depth);  // the same touch listed twice: the larger allowance
     }
-    merged_.potential -= t.potential;
-    if (std::size_t(t.shape) < merged_.shape_potential.size()) merged_.shape_potential[std::size_t(t.shape)] -= t.potential;
-    if (t.potential > 0) {  // its force acts at the potential point (proximity.cpp)
-      const Eigen::Vector3d at = t.potential_point.allFinite() ? t.potential_point : t.point;
-      auto f = std::find_if(merged_.forces.begin(), merged_.forces.end(),
-                            [&](const ProximityForce& x) { return x.shape == t.shape && x.point == at; });
-      if (f != merged_.forces.end()) merged_.forces.erase(f);
-    }
-  }
-  merged_.terms = std::move(kept);
-  merged_.min_distance = options_.proximity.horizon;
-  for (const ProximityTerm& t : merged_.terms) merged_.min_distance = std::min(merged_.min_distance, t.distance);
+  model_->set_allowances(std::move(allowances));
 }
 
 BodyEvaluation BodyProximity::evaluate(const Eigen::VectorXd& q) { return run(q); }

@@ -30,6 +30,14 @@ struct DistanceRequest {
   /// Its certified absolute accuracy in metres, and the cap on distance-field evaluations.
   double mesh_depth_tolerance = 1e-4;
   int mesh_depth_max_evaluations = 20000;
+  /// Bounded query (m, 0 = off): a penetration no deeper than this is only certified as such, not
+  /// measured. When the pair's depth is certified <= depth_allowance (or the shapes are apart), the
+  /// result has within_allowance = true and its distance and witnesses are not exact (distance is
+  /// then >= the exact signed distance and >= -depth_allowance). A pair
+  /// found deeper is measured in full, as without the allowance. Mesh depth stops its branch and
+  /// bound once every cell is bounded by the allowance or a point deeper than it is found; EPA
+  /// stops once a support plane within the allowance is found.
+  double depth_allowance = 0.0;
 };
 
 struct DistanceResult {
@@ -42,6 +50,9 @@ struct DistanceResult {
   /// in which moving b by |distance| separates the shapes.
   Eigen::Vector3d normal = Eigen::Vector3d::UnitX();
   int iterations = 0;  // solver iterations (0 for closed forms)
+  /// With DistanceRequest::depth_allowance > 0: the signed distance is certified >= -allowance
+  /// (then distance and witnesses are only bounds, see there). Always false without an allowance.
+  bool within_allowance = false;
 };
 
 /// Signed distance between two shapes. Convex pairs: exact up to request.tolerance, penetration

@@ -50,6 +50,8 @@
 
 namespace posture {
 
+struct DistanceResult;  // distance.hpp
+
 struct ProximityOptions {
   double pair_margin = 0.02;  // part–part potential starts below this distance (m)
   double horizon = 0.25;      // pairs farther apart than this (AABB test) are not measured (m)
@@ -66,6 +68,19 @@ struct ProximityOptions {
   /// now): the obstacle's potential at the distance witness, exact only for sphere and capsule
   /// obstacles but smooth to 1e-9, which the planner's finite-difference gradient test needs.
   bool exact_body_potential = false;
+};
+
+/// An obstacle pair allowed to sink in (a support resting on what it sits or stands on): while the
+/// shapes of `group` penetrate obstacle `obstacle` (its index in the scene given to evaluate()) no
+/// deeper than `depth` (m), or do not touch it at all, the pair is no term at all: no potential, no
+/// force, no entry in terms, min_distance or shape_min_distance. Deeper, it is measured and counts
+/// in full, like any other pair. The analytic model only certifies "no deeper than `depth`"
+/// (DistanceRequest::depth_allowance) and never measures such a pair's depth: for a thigh resting
+/// in a seat mesh that is a few dozen distance-field evaluations instead of ~1000.
+struct ObstacleAllowance {
+  int group = -1;
+  int obstacle = -1;
+  double depth = 0.0;
 };
 
 struct ProximityForce {
@@ -111,12 +126,21 @@ class ProximityModel {
   const ProximityReport& evaluate(const std::vector<Shape>& world_shapes, const Scene* scene);
   const ProximityOptions& options() const { return options_; }
   std::size_t size() const { return shapes_.size(); }
+  /// Obstacle pairs allowed to sink in, from the next evaluate() on (replaces the previous list;
+  /// for a group and obstacle listed twice, the first entry counts).
+  void set_allowances(std::vector<ObstacleAllowance> allowances) { allowances_ = std::move(allowances); }
+  const std::vector<ObstacleAllowance>& allowances() const { return allowances_; }
 
  protected:
   /// Obstacle term of body shape s (world_s) against an obstacle: fills term.distance,
   /// term.potential, term.point (on s), term.other_point; `gradient` = dP/dx at term.point.
   virtual void obstacle_term(int s, const Shape& world_s, const Shape& obstacle, ProximityTerm& term,
                              Eigen::Vector3d& gradient) = 0;
+  /// An allowed obstacle pair: returns true if the pair penetrates no deeper than `allowance`
+  /// (then the term is dropped and its outputs are not read); otherwise fills the term as
+  /// obstacle_term does. The default measures the term in full and compares.
+  virtual bool allowed_obstacle_term(int s, const Shape& world_s, const Shape& obstacle, double allowance,
+                                     ProximityTerm& term, Eigen::Vector3d& gradient);
   /// Floor term (half-space z <= floor_height), same outputs.
   virtual void floor_term(int s, const Shape& world_s, double floor_height, ProximityTerm& term,
                           Eigen::Vector3d& gradient) = 0;
@@ -132,7 +156,10 @@ class ProximityModel {
 
  private:
   bool excluded_pair(int s, int t) const;
+  /// The allowance of shape s against obstacle j, or a negative value if the pair has none.
+  double allowance(int s, int j) const;
   std::vector<std::pair<int, int>> excluded_;
+  std::vector<ObstacleAllowance> allowances_;
   std::vector<Aabb> boxes_, obstacle_boxes_;
   SweepAndPrune sap_;
   ProximityReport report_;
@@ -147,10 +174,17 @@ class AnalyticProximity final : public ProximityModel {
  protected:
   void obstacle_term(int s, const Shape& world_s, const Shape& obstacle, ProximityTerm& term,
                      Eigen::Vector3d& gradient) override;
+  bool allowed_obstacle_term(int s, const Shape& world_s, const Shape& obstacle, double allowance,
+                             ProximityTerm& term, Eigen::Vector3d& gradient) override;
   void floor_term(int s, const Shape& world_s, double floor_height, ProximityTerm& term,
                   Eigen::Vector3d& gradient) override;
   void part_term(int s, const Shape& world_s, int t, const Shape& world_t, ProximityTerm& term,
                  Eigen::Vector3d& normal) override;
+
+ private:
+  /// The obstacle term from the pair's distance result.
+  void fill_obstacle_term(const Shape& world_s, const Shape& obstacle, const DistanceResult& d,
+                          ProximityTerm& term, Eigen::Vector3d& gradient) const;
 };
 
 class SensorProximity final : public ProximityModel {

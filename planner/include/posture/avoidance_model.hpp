@@ -132,17 +132,17 @@ class BodyProximity {
   int shape_segment(int shape) const { return shape_segment_[std::size_t(shape)]; }
   /// A model shape placed where the last evaluation put it (world frame).
   const Shape& shape(int shape) const { return model_shapes_[std::size_t(shape)]; }
-  /// Support touches allowed from the next evaluation on (replaces the previous list).
-  void set_allowed_touches(std::vector<AllowedTouch> touches) { touches_ = std::move(touches); }
+  /// Support touches allowed from the next evaluation on (replaces the previous list). They go to
+  /// the proximity model as ObstacleAllowances (geometry/proximity.hpp): a pair within its
+  /// allowance is only certified so, never measured, and is absent from the report. Touches
+  /// naming an obstacle not in the scene (or ignored) have no effect.
+  void set_allowed_touches(std::vector<AllowedTouch> touches);
   const std::vector<AllowedTouch>& allowed_touches() const { return touches_; }
   /// Number of evaluations so far (each is one collision check).
   long evaluations() const { return evaluations_; }
 
  private:
   BodyEvaluation run(const Eigen::VectorXd& q);
-  /// Removes the allowed touches' terms (and their potential and forces) from the report.
-  void drop_allowed_touches();
-  bool allowed_touch(const ProximityTerm& t) const;
   std::string pair_name(const ProximityTerm& t) const;
   const Figure* figure_;
   const Scene* scene_ = nullptr;
