@@ -111,7 +111,9 @@ std::function<int()> setup_transit(CLI::App& sub) {
                   << " random walks, " << s.searches << " searches (" << s.cells_searched << " cells searched), "
                   << s.goal_escapes << " motion goals escaped (" << s.goal_escapes_succeeded << " reached, their path followed for "
                   << s.frames_following << " frames), " << s.frames_goal_held << " frames with a goal held back by collision, "
-                  << s.frames_colliding << " frames still colliding, " << avoid_seconds << " s\n";
+                  << s.answers_swept << " corrected answers whose motion hit something corrected again ("
+                  << s.answers_cut_back << " cut back to its last free pose), " << s.frames_colliding
+                  << " frames still colliding, " << avoid_seconds << " s\n";
       }
     }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

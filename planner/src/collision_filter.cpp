@@ -44,6 +44,7 @@ void CollisionFilter::begin(const Figure& /*figure*/, const Eigen::VectorXd& /*q
   last_t_ = 0.0;
   touches_.clear();
   first_touches_.reset();
+  last_answer_ = {};
 }
 
 BodyEvaluation CollisionFilter::measure_start(const Eigen::VectorXd& q) {
@@ -113,24 +114,6 @@ DescentResult CollisionFilter::escape(const Eigen::VectorXd& stuck, const Eigen:
   return best;
 }
 
-namespace {
-
-// Whether the constraints the behaviours must keep (those weighted like supports) hold: every
-// planted contact within `tolerance` of where it is planted, the COM inside the support polygon
-// (within 1 mm; the balance margin is a preference, not a limit).
-bool supports_kept(const std::vector<IkConstraint>& constraints, const IkResult& ik, std::size_t count,
-                   double tolerance) {
-  for (std::size_t i = 0; i < count && i < ik.residual.size(); ++i) {
-    const IkConstraint& c = constraints[i];
-    if (c.weight < kWeightSupport) continue;
-    const double limit = c.type == IkConstraint::Type::Balance ? c.margin + 1e-3 : tolerance;
-    if (ik.residual[i] > limit) return false;
-  }
-  return true;
-}
-
-}  // namespace
-
 std::vector<AllowedTouch> CollisionFilter::support_touches(const ProposedFrame& frame) const {
   std::vector<AllowedTouch> out;
   const Scene* scene = body_.scene();
@@ -198,15 +181,9 @@ FrameVerdict CollisionFilter::accept(const ProposedFrame& frame) {
     proposed[k] = target[k];
     rest[std::size_t(k)] = false;
   }
-  if (frame.constraints && !frame.constraints->empty()) {
-    forward_kinematics(*figure_, ik_data_, proposed);
-    bool kept = true;
-    for (const IkConstraint& c : *frame.constraints)
-      if (c.weight >= kWeightSupport && constraint_residual(*figure_, ik_data_, c) >
-                                            (c.type == IkConstraint::Type::Balance ? c.margin + 1e-3 : options_.support_tolerance))
-        kept = false;
-    if (!kept) proposed = solve_ik(*figure_, ik_data_, proposed, *frame.constraints, options_.ik, &rest).q;
-  }
+  if (frame.constraints && !frame.constraints->empty() &&
+      !supports_hold(proposed, *frame.constraints, frame.constraints->size()))
+    proposed = solve_ik(*figure_, ik_data_, proposed, *frame.constraints, options_.ik, &rest).q;
   FrameVerdict v = avoid(frame, proposed, rest);
   v.escape = plan_.which;  // the frame's pose comes from that escape
   if (frame.round == 0) ++stats_.frames_following;
@@ -222,6 +199,15 @@ FrameVerdict CollisionFilter::accept(const ProposedFrame& frame) {
   return v;
 }
 
+namespace {
+
+// Whether a pose inside a motion between two free poses lets it pass: nothing penetrates deeper
+// than the tolerance, the floor aside (a half-space cannot be passed through between two poses
+// above it; a planted foot dips into it by a fraction of a millimetre mid-motion).
+bool passable(const BodyEvaluation& e, double tolerance) { return e.free || e.clearance >= -tolerance; }
+
+}  // namespace
+
 std::optional<Eigen::VectorXd> CollisionFilter::blocked_motion(const Eigen::VectorXd& from, const Eigen::VectorXd& to) {
   const double len = (to - from).lpNorm<Eigen::Infinity>();
   const int steps = options_.motion_step > 0 ? int(std::ceil(len / options_.motion_step - 1e-9)) : 1;
@@ -229,10 +215,39 @@ std::optional<Eigen::VectorXd> CollisionFilter::blocked_motion(const Eigen::Vect
   for (int i = 1; i < steps; ++i) {
     const Eigen::VectorXd q = from + (double(i) / steps) * (to - from);
     ++stats_.evaluations;
-    if (!body_.evaluate(q).free) return last;
-    last = q;
+    if (passable(body_.evaluate(q), options_.body.penetration_tolerance)) {
+      last = q;
+      continue;
+    }
+    // Close in on where the motion first hits, so the pose returned lies next to what it hits
+    // (its near pairs then give clearance planes there).
+    double lo = double(i - 1) / steps, hi = double(i) / steps;
+    for (int b = 0; b < options_.motion_bisections; ++b) {
+      const double mid = 0.5 * (lo + hi);
+      const Eigen::VectorXd m = from + mid * (to - from);
+      ++stats_.evaluations;
+      if (passable(body_.evaluate(m), options_.body.penetration_tolerance)) {
+        lo = mid;
+        last = m;
+      } else {
+        hi = mid;
+      }
+    }
+    return last;
   }
   return std::nullopt;
+}
+
+bool CollisionFilter::supports_hold(const Eigen::VectorXd& q, const std::vector<IkConstraint>& constraints,
+                                    std::size_t count) {
+  forward_kinematics(*figure_, ik_data_, q);
+  for (std::size_t i = 0; i < count && i < constraints.size(); ++i) {
+    const IkConstraint& c = constraints[i];
+    if (c.weight < kWeightSupport) continue;
+    const double limit = c.type == IkConstraint::Type::Balance ? c.margin + 1e-3 : options_.support_tolerance;
+    if (constraint_residual(*figure_, ik_data_, c) > limit) return false;
+  }
+  return true;
 }
 
 FrameVerdict CollisionFilter::avoid(const ProposedFrame& frame, const Eigen::VectorXd& proposed,
@@ -249,14 +264,17 @@ FrameVerdict CollisionFilter::avoid(const ProposedFrame& frame, const Eigen::Vec
   // A free proposal must also be reachable from the last accepted pose: a hand must not jump
   // through a shelf board between two frames. `cut` is the last free pose of the straight
   // joint-space motion when that motion collides.
+  // Only a motion from a free pose is checked (from a colliding one every motion would fail).
   std::optional<Eigen::VectorXd> cut;
-  if (options_.mode != AvoidMode::Off && e0.free && have_previous) cut = blocked_motion(*frame.previous, proposed);
+  if (options_.mode != AvoidMode::Off && e0.free && have_previous && was_free(*frame.previous))
+    cut = blocked_motion(*frame.previous, proposed);
   if (options_.mode == AvoidMode::Off || (e0.free && !cut)) {
     if ((frame.round == 0 || e0.free) && e0.clearance < stats_.min_clearance) {
       stats_.min_clearance = e0.clearance;
       stats_.min_clearance_pair = e0.closest_pair;
     }
     if (!e0.free) ++stats_.frames_colliding;
+    last_answer_ = {v.q, e0.free};
     return v;
   }
 
@@ -289,63 +307,89 @@ FrameVerdict CollisionFilter::avoid(const ProposedFrame& frame, const Eigen::Vec
   auto offer = [&](Candidate& c, const Eigen::VectorXd& q, const BodyEvaluation& e) {
     if (!c.set || e.clearance > c.e.clearance) c = {true, q, e};
   };
-  Eigen::VectorXd q = cut ? *cut : proposed;
-  for (int round = 0; round < std::max(1, options_.rounds) && !met.set; ++round) {
-    // 1. Avoidance: the pose of least potential near the proposal.
-    DescentResult d = descend(body_, q, proposed, &mask, options_.descent);
-    iterations += d.iterations;
-    if (!d.free && have_previous) {
-      // Approach the proposal from the last accepted pose instead: minimise the same objective
-      // starting from that side of the obstacle (it stops where the potential starts).
-      DescentOptions from_prev = options_.descent;
-      from_prev.stop_when_free = false;
-      DescentResult p = descend(body_, previous, proposed, &mask, from_prev);
-      iterations += p.iterations;
-      if (p.free || p.clearance > d.clearance) d = p;
+  // Descent and behaviours alternating from q, until a free pose keeps the behaviours.
+  auto correct = [&](Eigen::VectorXd q) {
+    for (int round = 0; round < std::max(1, options_.rounds) && !met.set; ++round) {
+      // 1. Avoidance: the pose of least potential near the proposal.
+      DescentResult d = descend(body_, q, proposed, &mask, options_.descent);
+      iterations += d.iterations;
+      if (!d.free && have_previous) {
+        // Approach the proposal from the last accepted pose instead: minimise the same objective
+        // starting from that side of the obstacle (it stops where the potential starts).
+        DescentOptions from_prev = options_.descent;
+        from_prev.stop_when_free = false;
+        DescentResult p = descend(body_, previous, proposed, &mask, from_prev);
+        iterations += p.iterations;
+        if (p.free || p.clearance > d.clearance) d = p;
+      }
+      if (!d.free && options_.mode == AvoidMode::Full && stuck_in_collision(d)) {
+        std::string which;
+        DescentResult esc = escape(d.q, proposed, mask, which, iterations);
+        if (escape_run.empty() || which == "search") escape_run = which;
+        if (esc.free) d = esc;
+      }
+      const BodyEvaluation& ed = d.evaluation;
+      if (ed.free) offer(free_only, d.q, ed);
+      else offer(least, d.q, ed);
+      if (behaviour_count == 0) {
+        if (ed.free) met = {true, d.q, ed};
+        return;
+      }
+      // 2. Back through the behaviours, keeping what the avoidance moved apart apart.
+      append_clearance_constraints(ed, options_.clearance, constraints);
+      const IkResult ik = solve_ik(*figure_, ik_data_, d.q, constraints, options_.ik, &mask);
+      const BodyEvaluation e = body_.evaluate(ik.q);
+      ++stats_.evaluations;
+      const bool kept = supports_hold(ik.q, constraints, behaviour_count);
+      if (e.free && kept) met = {true, ik.q, e};
+      else if (e.free) offer(free_only, ik.q, e);
+      else offer(least, ik.q, e);
+      // Planes for what came close or penetrates in the re-solved pose, for the next round.
+      append_clearance_constraints(e, options_.clearance, constraints);
+      q = ik.q;
     }
-    if (!d.free && options_.mode == AvoidMode::Full && stuck_in_collision(d)) {
-      std::string which;
-      DescentResult esc = escape(d.q, proposed, mask, which, iterations);
-      if (escape_run.empty() || which == "search") escape_run = which;
-      if (esc.free) d = esc;
-    }
-    const BodyEvaluation& ed = d.evaluation;
-    if (ed.free) offer(free_only, d.q, ed);
-    else offer(least, d.q, ed);
-    if (behaviour_count == 0) {
-      if (ed.free) met = {true, d.q, ed};
-      break;
-    }
-    // 2. Back through the behaviours, keeping what the avoidance moved apart apart.
-    append_clearance_constraints(ed, options_.clearance, constraints);
-    const IkResult ik = solve_ik(*figure_, ik_data_, d.q, constraints, options_.ik, &mask);
-    const BodyEvaluation e = body_.evaluate(ik.q);
-    ++stats_.evaluations;
-    const bool kept = supports_kept(constraints, ik, behaviour_count, options_.support_tolerance);
-    if (e.free && kept) met = {true, ik.q, e};
-    else if (e.free) offer(free_only, ik.q, e);
-    else offer(least, ik.q, e);
-    // Planes for what came close or penetrates in the re-solved pose, for the next round.
-    append_clearance_constraints(e, options_.clearance, constraints);
-    q = ik.q;
-  }
+  };
   // A free pose that keeps the behaviours; else the last accepted pose (free, it kept them: the
   // figure waits a frame rather than let go of a contact or its balance); else a free pose;
-  // else the least penetrating one.
+  // else the least penetrating one. `settled`: the behaviours need no re-solve from the answer.
   Candidate hold;
-  const Candidate* chosen = nullptr;
-  bool settled = false;  // the behaviours need no re-solve from the answer
-  if (met.set) {
-    chosen = &met;
-    settled = true;
-  } else if (previous_free && behaviour_count > 0) {
-    hold = {true, previous, e_prev};
-    chosen = &hold;
-    settled = true;
-  } else if (free_only.set) {
-    chosen = &free_only;
-  } else {
-    chosen = &least;
+  if (previous_free && behaviour_count > 0) hold = {true, previous, e_prev};
+  bool settled = false;
+  auto choose = [&]() -> const Candidate* {
+    settled = met.set || hold.set;
+    if (met.set) return &met;
+    if (hold.set) return &hold;
+    return free_only.set ? &free_only : &least;
+  };
+  correct(cut ? *cut : proposed);
+  const Candidate* chosen = choose();
+  // The answer's own motion from the last accepted pose must be free too (a correction must not
+  // jump a thin obstacle between two frames). When it hits, correct again from the last free
+  // point of that motion, keeping what is near there apart; after sweep_retries such attempts,
+  // take that last free point itself if it keeps the supports (the figure moves up to the
+  // obstacle), else wait on the last accepted pose.
+  if (previous_free && options_.mode != AvoidMode::Off && options_.sweep_retries >= 0 && chosen != &hold) {
+    for (int attempt = 0; chosen != &hold; ++attempt) {
+      const std::optional<Eigen::VectorXd> hit = blocked_motion(previous, chosen->q);
+      if (!hit) break;
+      if (attempt == 0 && frame.round == 0) ++stats_.answers_swept;
+      const BodyEvaluation eh = body_.evaluate(*hit);
+      ++stats_.evaluations;
+      if (attempt >= options_.sweep_retries) {
+        met = free_only = least = {};
+        // (mid-motion a planted foot may dip into the floor: then that pose is not free)
+        if (eh.free && (behaviour_count == 0 || supports_hold(*hit, constraints, behaviour_count))) met = {true, *hit, eh};
+        else if (eh.free) free_only = {true, *hit, eh};
+        else least = {true, *hit, eh};
+        chosen = choose();
+        if (frame.round == 0) ++stats_.answers_cut_back;
+        break;
+      }
+      if (behaviour_count > 0) append_clearance_constraints(eh, options_.clearance, constraints);
+      met = free_only = least = {};
+      correct(*hit);
+      chosen = choose();
+    }
   }
   v.q = chosen->q;
   v.changed = !settled;
@@ -361,7 +405,14 @@ FrameVerdict CollisionFilter::avoid(const ProposedFrame& frame, const Eigen::Vec
     stats_.min_clearance_pair = chosen->e.closest_pair;
   }
   if (!chosen->e.free) ++stats_.frames_colliding;
+  last_answer_ = {v.q, chosen->e.free};
   return v;
+}
+
+bool CollisionFilter::was_free(const Eigen::VectorXd& q) {
+  if (last_answer_.q.size() == q.size() && last_answer_.q == q) return last_answer_.free;
+  ++stats_.evaluations;
+  return body_.evaluate(q).free;
 }
 
 void CollisionFilter::watch_goals(const ProposedFrame& frame, const std::vector<bool>& mask, FrameVerdict& v) {

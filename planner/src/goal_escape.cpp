@@ -62,6 +62,7 @@ GoalEscapeResult escape_goal(const BodyProximity& full_body, const Eigen::Vector
   bo.near_within = 0.0;
   const std::vector<bool> moving = moving_segments(fig, list);
   BodyProximity body(fig, full_body.scene(), bo, &moving, &stuck);
+  body.set_allowed_touches(full_body.allowed_touches());  // the frame's supports may sink in here too
 
   KinematicsData data(fig);
   auto error_at = [&](const Eigen::VectorXd& q) {

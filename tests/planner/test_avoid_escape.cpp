@@ -2,8 +2,9 @@
 // (Stand -> Squat, arc a) and its right hand, rising forward to chest height, comes up under a
 // shelf board. Each run is `posture transit` as a user runs it; every frame is re-checked here,
 // independently of the filter: the whole body against the scene and itself with a fresh analytic
-// BodyProximity, the straight motion between consecutive frames sampled every 0.05 rad (the
-// filter's own motion check resolution), and the
+// BodyProximity, the straight motion between consecutive frames sampled every 0.01 rad (five
+// times finer than the filter's own motion check; the floor aside, which a motion between two
+// poses above it cannot pass through), and the
 // palm against the reach's goal (the pelvis where the reach starts + [0.45, -0.2, 0.3], from
 // data/motions/a_stand_to_squat.json).
 #include <gtest/gtest.h>
@@ -30,7 +31,7 @@ struct ShelfRun {
   std::string out;
   Trajectory t;
   int penetrating = 0;        // frames with a pair deeper than 1 mm
-  int blocked_moves = 0;      // frame-to-frame motions that pass through something
+  int blocked_moves = 0;      // frame-to-frame motions that pass through something (deeper than 1 mm)
   int escape_frames = 0;      // frames recording an escape
   double final_goal_error = 1e9;
   std::string file;
@@ -61,9 +62,9 @@ ShelfRun run(const std::string& args, const std::string& tag) {
     if (!fr.escape.empty()) ++r.escape_frames;
     if (i > 0) {
       const Eigen::VectorXd& a = r.t.frames[i - 1].q;
-      const int k = std::max(1, int(std::ceil((fr.q - a).lpNorm<Eigen::Infinity>() / 0.05)));
+      const int k = std::max(1, int(std::ceil((fr.q - a).lpNorm<Eigen::Infinity>() / 0.01)));
       for (int j = 1; j < k; ++j)
-        if (!body.evaluate(a + (double(j) / k) * (fr.q - a)).free) {
+        if (body.evaluate(a + (double(j) / k) * (fr.q - a)).clearance < -1e-3) {
           ++r.blocked_moves;
           break;
         }
@@ -90,18 +91,19 @@ TEST(AvoidEscape, FullAvoidanceDetectsTheHeldReachAndRunsTheEscapes) {
   const ShelfRun full = run("--avoid full --seed 5", "full");
   ASSERT_FALSE(full.t.frames.empty()) << full.out;
   EXPECT_EQ(full.penetrating, 0) << "no frame penetrates";
+  EXPECT_EQ(full.blocked_moves, 0) << "no move between two frames passes through the board";
   EXPECT_GT(full.escape_frames, 0) << "the walk or the search ran (recorded in the frames)";
   for (const TrajectoryFrame& f : full.t.frames) EXPECT_TRUE(f.balanced) << "frame at " << f.t << " s";
   EXPECT_NE(full.out.find("motion goals escaped"), std::string::npos) << full.out;
   EXPECT_EQ(full.out.find(" 0 random walks"), std::string::npos) << full.out;
-  std::printf("shelf full: final palm error %.4f m, %d escape frames, %d moves between frames through something\n",
-              full.final_goal_error, full.escape_frames, full.blocked_moves);
+  std::printf("shelf full: final palm error %.4f m, %d escape frames\n", full.final_goal_error, full.escape_frames);
 }
 
 TEST(AvoidEscape, ReactiveRunsNoEscape) {
   const ShelfRun reactive = run("--avoid reactive", "reactive");
   ASSERT_FALSE(reactive.t.frames.empty()) << reactive.out;
   EXPECT_EQ(reactive.penetrating, 0);
+  EXPECT_EQ(reactive.blocked_moves, 0) << "no move between two frames passes through the board";
   EXPECT_EQ(reactive.escape_frames, 0);
   EXPECT_NE(reactive.out.find("0 random walks, 0 searches"), std::string::npos) << reactive.out;
 }

@@ -110,3 +110,39 @@ TEST_F(AvoidSupportTouch, HandInTheChairBackIsCorrectedWhileSeated) {
   BodyProximity check(f, &s, {});
   EXPECT_GT(chair_depth(check, v.q, hand), -1e-3) << "the hand is out of the chair back";
 }
+
+// The goal escape measures with the frame's allowed touches: seated, the right thigh rests 1.6 cm
+// inside the seat mesh; an escape moving the right leg (its knee 3 cm outwards) can only move
+// where the thigh may stay in the seat. With the seat touches it finds a
+// path (every pose free for the checker with those touches); without them no pose of the leg is
+// free and it finds none.
+TEST_F(AvoidSupportTouch, GoalEscapeKeepsTheFramesAllowedTouches) {
+  const Eigen::VectorXd& q = seated;
+  KinematicsData d(f);
+  forward_kinematics(f, d, q);
+  const Eigen::Vector3d knee = site_position(f, d, f.site_index("right_knee_front"));
+  const IkConstraint goal = IkConstraint::point_to_point(f, "right_knee_front", knee + Eigen::Vector3d(0.0, -0.03, 0.0),
+                                                         JointSet::chain("right_thigh"));
+  GoalEscapeOptions small;  // each check measures the thighs' mesh depth: a small budget
+  small.walk.max_walks = 3;
+  small.search_budget.max_checks = 100;
+  const std::vector<bool> dofs = goal.joints.resolve(f, goal.point.segment);
+  const double depth = AvoidanceOptions{}.support_depth;
+  BodyProximity touching(f, &s, {});
+  touching.set_allowed_touches({{f.segment_index("pelvis"), "chair", depth},
+                                {f.segment_index("left_thigh"), "chair", depth},
+                                {f.segment_index("right_thigh"), "chair", depth}});
+  ASSERT_TRUE(touching.evaluate(q).free) << "seated, with the seat touches";
+  ASSERT_FALSE(body.evaluate(q).free) << "seated, without them";
+
+  const GoalEscapeResult with = escape_goal(touching, q, goal, dofs, 0.01, small);
+  EXPECT_TRUE(with.success) << "goal error " << with.goal_error;
+  ASSERT_GT(with.path.size(), 1u);
+  for (const Eigen::VectorXd& p : with.path) EXPECT_TRUE(touching.evaluate(p).free);
+  forward_kinematics(f, d, with.path.back());
+  EXPECT_LE((site_position(f, d, f.site_index("right_knee_front")) - goal.target).norm(), 0.01);
+
+  const GoalEscapeResult without = escape_goal(body, q, goal, dofs, 0.01, small);
+  EXPECT_FALSE(without.success);
+  EXPECT_EQ(without.path.size(), 1u) << "no free pose to go to";
+}

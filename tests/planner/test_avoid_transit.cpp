@@ -6,6 +6,7 @@
 // support, not an obstacle), the feet against where they were on the first frame.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 
 #include "posture/avoidance_model.hpp"
@@ -32,6 +33,7 @@ struct Outcome {
   double final_pelvis_z = 0;        // root height of the last frame
   double final_head_top = 0;
   int missing_clearance = 0;        // frames without a recorded clearance
+  int blocked_moves = 0;            // moves between consecutive frames passing through something
 };
 
 Outcome run(const std::string& args, const std::string& tag) {
@@ -77,6 +79,17 @@ Outcome run(const std::string& args, const std::string& tag) {
       if (i == 0) sole0.push_back(p);
       else r.foot_drift = std::max(r.foot_drift, (p - sole0[k]).norm());
     }
+    if (i > 0) {
+      // The straight joint motion from the frame before, every 0.01 rad (the floor aside: a
+      // motion between two poses above it cannot pass through it).
+      const Eigen::VectorXd& a = t.frames[i - 1].q;
+      const int k = std::max(1, int(std::ceil((fr.q - a).lpNorm<Eigen::Infinity>() / 0.01)));
+      for (int j = 1; j < k; ++j)
+        if (body.evaluate(a + (double(j) / k) * (fr.q - a)).clearance < -1e-3) {
+          ++r.blocked_moves;
+          break;
+        }
+    }
     r.final_pelvis_z = fr.q[2];
     r.final_head_top = site_position(f, d, f.site_index("head_top")).z();
   }
@@ -87,6 +100,7 @@ void expect_avoided(const Outcome& r, const Outcome& off, const std::string& wha
   SCOPED_TRACE(what);
   EXPECT_EQ(r.frames, off.frames);
   EXPECT_EQ(r.penetrating, 0) << "no frame penetrates anything (min clearance " << r.min_clearance << " m)";
+  EXPECT_EQ(r.blocked_moves, 0) << "no move between two frames passes through anything";
   EXPECT_GE(r.min_head_beam, -1e-3) << "the head never enters the beam";
   EXPECT_EQ(r.unbalanced, 0) << "every frame balanced";
   EXPECT_LT(r.foot_drift, 5e-3) << "the feet stay planted";
@@ -125,6 +139,7 @@ TEST(AvoidTransit, Figs9to11FullSensorStandsAsStraightAsTheBeamAllows) {
 TEST(AvoidTransit, Figs9to11ReactiveDoesNotPenetrate) {
   const Outcome r = run("--avoid reactive", "reactive");
   EXPECT_EQ(r.penetrating, 0);
+  EXPECT_EQ(r.blocked_moves, 0);
   EXPECT_GE(r.min_head_beam, -1e-3);
   EXPECT_EQ(r.unbalanced, 0);
 }

@@ -63,6 +63,12 @@ struct AvoidanceOptions {
   int rounds = 3;                   // descent <-> behaviours alternations per frame
   ClearanceConstraintOptions clearance;  // what the behaviour re-solve keeps apart
   double motion_step = 0.05;       // rad (m for the root): the motion between frames is checked at this resolution
+  int motion_bisections = 4;        // a motion that hits is bisected this often to find its last free pose
+  /// A corrected answer whose motion from the last accepted pose hits something is corrected again
+  /// from that motion's last free pose this many times; then that pose itself is taken (if it
+  /// keeps the supports; else the figure waits on the last accepted pose). Negative: the answer's
+  /// motion is not checked (only the proposal's).
+  int sweep_retries = 2;
   double support_tolerance = 5e-3;  // m: planted contacts count as kept within this of where they are planted
   /// A planted contact rests on every obstacle whose surface is within support_gap of where it is
   /// planted; the segment carrying it and that segment's children may sink into that obstacle by
@@ -117,6 +123,8 @@ struct AvoidanceStats {
   int goal_escapes_succeeded = 0;   // of those, reaching the goal (their path then followed)
   int frames_goal_held = 0;         // frames where collision held a motion goal back (> goal_hold)
   int frames_following = 0;         // frames that followed an escape path
+  int answers_swept = 0;            // corrected answers whose own motion hit something (corrected again)
+  int answers_cut_back = 0;         // of those, answers cut back to that motion's last free pose
   long iterations = 0;
   long evaluations = 0;             // collision checks
 };
@@ -139,8 +147,18 @@ class CollisionFilter final : public PoseFilter {
   /// Watches the frame's motion goals; in mode full escapes a held one (may set plan_).
   void watch_goals(const ProposedFrame& frame, const std::vector<bool>& mask, FrameVerdict& v);
   /// The last free pose of the straight joint motion from -> to, if that motion collides
-  /// (checked every motion_step; `from` and `to` are not checked).
+  /// (checked every motion_step, then bisected motion_bisections times; `from` and `to` are not checked).
   std::optional<Eigen::VectorXd> blocked_motion(const Eigen::VectorXd& from, const Eigen::VectorXd& to);
+  /// Whether q keeps the support-weighted constraints among the first `count` (planted contacts
+  /// within support_tolerance, the COM inside the support).
+  bool supports_hold(const Eigen::VectorXd& q, const std::vector<IkConstraint>& constraints, std::size_t count);
+  /// Whether q is free: the last answer's flag if q is that answer (the usual previous frame), else measured.
+  bool was_free(const Eigen::VectorXd& q);
+  struct Answer {
+    Eigen::VectorXd q;
+    bool free = false;
+  };
+  Answer last_answer_;              // the filter's last answer and whether it was free
   DescentResult escape(const Eigen::VectorXd& stuck, const Eigen::VectorXd& proposed, const std::vector<bool>& mask,
                        std::string& which, int& iterations);
   const Figure* figure_;

@@ -67,7 +67,8 @@ struct GoalEscapeResult {
 
 /// `goal` is a PointToPoint constraint (effector point, target); `dofs` (size dof_count) the DOFs
 /// the escape may move. `body` gives the figure, the scene and the distance options; the escape
-/// measures with its own model of the moving segments only. Throws std::invalid_argument unless
+/// measures with its own model of the moving segments only, with `body`'s allowed touches (a
+/// planted support may sink into what it rests on as in the frame's own check). Throws std::invalid_argument unless
 /// the goal is a PointToPoint constraint and some DOF is given.
 GoalEscapeResult escape_goal(const BodyProximity& body, const Eigen::VectorXd& stuck, const IkConstraint& goal,
                              const std::vector<bool>& dofs, double tolerance, const GoalEscapeOptions& options = {});
