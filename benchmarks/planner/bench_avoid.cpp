@@ -21,13 +21,15 @@ static void BM_Figs9to11Transit(benchmark::State& state, AvoidMode mode) {
   const TransitionMatrix matrix(graph);
   const std::size_t x = graph.resolve("Sit on Chair", "from"), y = graph.resolve("Stand", "to");
   const auto arcs = transit(matrix, x, y);
-  AvoidanceOptions o;
+  AvoidanceOptions o;  // as `posture transit` runs it: the chair an obstacle, its supports allowed touches
   o.mode = mode;
-  o.body.ignore_obstacles = {"seat", "chair"};
+  o.walk.seed = 3;
+  const Eigen::VectorXd q0 = library.start_pose(x, scene.figure_root);
   std::size_t frames = 0;
   for (auto _ : state) {
-    auto filter = make_avoidance_filter(figure, &scene, o);
-    const Trajectory t = run_arcs(library, arcs, library.reference_pose(x), {}, filter.get());
+    // Mode off only measures (as the CLI does with a scene), so both pay for the checks.
+    CollisionFilter filter(figure, &scene, o);
+    const Trajectory t = run_arcs(library, arcs, q0, {}, &filter);
     frames += t.frames.size();
     benchmark::DoNotOptimize(t.frames.back().q.data());
   }

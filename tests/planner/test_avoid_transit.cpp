@@ -7,12 +7,18 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 
 #include "posture/avoidance_model.hpp"
+#include "posture/collision_filter.hpp"
 #include "posture/distance.hpp"
+#include "posture/graph_file.hpp"
 #include "posture/kinematics.hpp"
+#include "posture/motion_library.hpp"
+#include "posture/timeline.hpp"
 #include "posture/trajectory_io.hpp"
+#include "posture/transition_matrix.hpp"
 
 using namespace posture;
 
@@ -36,14 +42,9 @@ struct Outcome {
   int blocked_moves = 0;            // moves between consecutive frames passing through something
 };
 
-Outcome run(const std::string& args, const std::string& tag) {
-  const std::string out = ::testing::TempDir() + "/fig911_" + tag + ".json";
-  const std::string cmd = std::string(POSTURE_CLI) + " --quiet transit --from \"Sit on Chair\" --to Stand --scene " +
-                          kScene + " " + args + " --out " + out;
+// The frames of a run re-checked (exit_code is left to the caller).
+Outcome recheck(const Trajectory& t) {
   Outcome r;
-  const int rc = std::system(cmd.c_str());
-  r.exit_code = WEXITSTATUS(rc);
-  const Trajectory t = read_trajectory(out);
   const Figure f = load_figure(POSTURE_DATA_DIR "/figures/human.json");
   const Scene s = load_scene(kScene);
   BodyProximityOptions o;
@@ -96,6 +97,34 @@ Outcome run(const std::string& args, const std::string& tag) {
   return r;
 }
 
+Outcome run(const std::string& args, const std::string& tag) {
+  const std::string out = ::testing::TempDir() + "/fig911_" + tag + ".json";
+  const std::string cmd = std::string(POSTURE_CLI) + " --quiet transit --from \"Sit on Chair\" --to Stand --scene " +
+                          kScene + " " + args + " --out " + out;
+  const int rc = std::system(cmd.c_str());
+  Outcome r = recheck(read_trajectory(out));
+  r.exit_code = WEXITSTATUS(rc);
+  return r;
+}
+
+// The same transit through the library, with full avoidance under the given clearance-plane
+// settings (seed 3, analytic, as `posture transit` runs it).
+Outcome run_with(const ClearanceConstraintOptions& clearance) {
+  const Figure figure = load_figure(POSTURE_DATA_DIR "/figures/human.json");
+  const PostureGraph graph = load_posture_graph(POSTURE_DATA_DIR "/graphs/paper.json");
+  const Scene scene = load_scene(kScene);
+  MotionLibrary library(figure, load_body_map(figure, POSTURE_DATA_DIR "/postures/body.json"), graph,
+                        seat_from_scene(kScene), POSTURE_DATA_DIR);
+  const std::size_t x = graph.resolve("Sit on Chair", "from"), y = graph.resolve("Stand", "to");
+  AvoidanceOptions o;
+  o.walk.seed = 3;
+  o.clearance = clearance;
+  CollisionFilter filter(figure, &scene, o);
+  const Trajectory t = run_arcs(library, transit(TransitionMatrix(graph), x, y),
+                                library.start_pose(x, scene.figure_root), {}, &filter);
+  return recheck(t);
+}
+
 void expect_avoided(const Outcome& r, const Outcome& off, const std::string& what) {
   SCOPED_TRACE(what);
   EXPECT_EQ(r.frames, off.frames);
@@ -142,4 +171,33 @@ TEST(AvoidTransit, Figs9to11ReactiveDoesNotPenetrate) {
   EXPECT_EQ(r.blocked_moves, 0);
   EXPECT_GE(r.min_head_beam, -1e-3);
   EXPECT_EQ(r.unbalanced, 0);
+}
+
+// Robustness to the clearance-plane settings (clearance_constraints.hpp): each setting moved on its
+// own across a sensible range round its default (activation 1 cm, margin 3 mm, span 2 cm), and
+// the Figs. 9-11 outcomes must hold: nothing penetrated, no move between frames through anything,
+// the head never in the beam and ending just under it, every frame balanced, the feet planted.
+TEST(AvoidTransit, Figs9to11HoldAcrossClearancePlaneSettings) {
+  struct Setting {
+    const char* what;
+    double activation, margin, span;
+  };
+  const Setting settings[] = {{"activation 5 mm", 0.005, 0.003, 0.02}, {"activation 1.5 cm", 0.015, 0.003, 0.02},
+                              {"margin 1 mm", 0.01, 0.001, 0.02},      {"margin 6 mm", 0.01, 0.006, 0.02},
+                              {"span 1 cm", 0.01, 0.003, 0.01},        {"span 4 cm", 0.01, 0.003, 0.04}};
+  for (const Setting& k : settings) {
+    SCOPED_TRACE(k.what);
+    ClearanceConstraintOptions c;
+    c.activation = k.activation;
+    c.margin = k.margin;
+    c.span = k.span;
+    const Outcome r = run_with(c);
+    EXPECT_EQ(r.penetrating, 0) << "min clearance " << r.min_clearance;
+    EXPECT_EQ(r.blocked_moves, 0);
+    EXPECT_GE(r.min_head_beam, -1e-3);
+    EXPECT_LT(r.final_head_beam, 0.02) << "the head ends just under the beam";
+    EXPECT_EQ(r.unbalanced, 0);
+    EXPECT_LT(r.foot_drift, 5e-3);
+    std::printf("%s: final pelvis %.4f m, final head-beam distance %.4f m\n", k.what, r.final_pelvis_z, r.final_head_beam);
+  }
 }
