@@ -124,6 +124,7 @@ void BM_ChairCapsule(benchmark::State& state) {
   const Shape thigh{Capsule{0.06, 0.3}, p};
   DistanceRequest req;
   req.mesh_depth = true;
+  req.depth_allowance = state.range(1) / 1000.0;  // mm; 0: the full depth
   DistanceResult r;
   for (auto _ : state) {
     r = distance(chair, thigh, req);
@@ -131,8 +132,12 @@ void BM_ChairCapsule(benchmark::State& state) {
   }
   state.counters["distance"] = r.distance;
   state.counters["evaluations"] = r.iterations;
+  state.counters["within"] = r.within_allowance;
 }
-BENCHMARK(BM_ChairCapsule)->Arg(530)->Arg(490)->Arg(430)->Unit(benchmark::kMicrosecond);
+// Second argument: a depth allowance in mm (the planner's seated support, 25 mm): the bounded
+// query of an allowed touch, 2 cm into the seat (within) and through it (deeper: measured in full).
+BENCHMARK(BM_ChairCapsule)->Args({530, 0})->Args({490, 0})->Args({430, 0})->Args({490, 25})->Args({430, 25})
+    ->Unit(benchmark::kMicrosecond);
 
 // The shipped human figure standing (neutral pose) in the 10-obstacle scene: its world shapes,
 // one group per segment, parent-child and allowed contacts excluded.
