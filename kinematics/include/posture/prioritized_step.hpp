@@ -1,0 +1,58 @@
+#pragma once
+// One step of prioritised damped least squares with joint limits (the inner solve of solve_ik).
+//
+// Levels are added most important first; each has rows J (m_l x k, over k columns) and errors e.
+// Level l is solved in the null space of the (limit-masked) rows of the levels above it:
+//   Jt = J_l (I - Z Z^T),  dq += Jt^T (Jt Jt^T + lambda^2 I)^-1 (e_l - J_l dq)
+// with Z an orthonormal basis of the rows above (Gram-Schmidt). This is the m x m ("row space")
+// form of the damped normal equations (Jt^T Jt + lambda^2 I) x = Jt^T r; the push-through identity
+// makes both the same step, and m (the level's rows) is much smaller than k on the human figure.
+// Columns whose step would cross a limit are pinned at the limit and the step is re-solved without
+// them (at most 6 rounds). For a level with nothing above it, J J^T is formed once per set of
+// levels and reused by every solve (any damping, any level limit); pinned columns are subtracted
+// from it.
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <cstddef>
+#include <vector>
+
+namespace posture {
+
+class PrioritizedStep {
+ public:
+  /// Starts a new set of levels over k columns (keeps the allocated buffers).
+  void reset(Eigen::Index columns);
+  /// Appends the next (less important) level. J must have `columns` columns.
+  void add_level(const Eigen::Ref<const Eigen::MatrixXd>& J, const Eigen::Ref<const Eigen::VectorXd>& e);
+  std::size_t level_count() const { return used_; }
+
+  /// The step for damping lambda2 (= lambda^2) over the first level_limit levels, keeping
+  /// lo <= base + dq <= hi per column (base: the current values; lo, hi: the limits).
+  /// Returns dq (size k); valid until the next call.
+  const Eigen::VectorXd& solve(double lambda2, std::size_t level_limit, const Eigen::VectorXd& base,
+                               const Eigen::VectorXd& lo, const Eigen::VectorXd& hi);
+
+ private:
+  struct Level {
+    Eigen::MatrixXd J;
+    Eigen::VectorXd e;
+    Eigen::MatrixXd gram;  // lower triangle of J J^T (levels solved with no basis above them)
+    bool gram_valid = false;
+  };
+  void extend_basis(const Eigen::MatrixXd& J);
+  void solve_spd();
+
+  Eigen::Index k_ = 0;
+  std::vector<Level> levels_;
+  std::size_t used_ = 0;
+  // Work buffers, reused between solves.
+  Eigen::VectorXd dq_, fixed_, rhs_, y_, back_;
+  std::vector<char> locked_;
+  std::vector<Eigen::Index> locked_list_;
+  Eigen::MatrixXd Jm_, Jt_, A_, Zbuf_, Jp_, pinned_gram_;
+  Eigen::Index zc_ = 0;
+  Eigen::LLT<Eigen::MatrixXd> llt_;  // A is positive definite (lambda2 > 0 added to a Gram matrix)
+  Eigen::LDLT<Eigen::MatrixXd> ldlt_;  // for lambda2 = 0
+};
+
+}  // namespace posture

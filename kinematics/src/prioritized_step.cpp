@@ -1,0 +1,140 @@
+// Prioritised damped least squares in row space, with pinned limits (see prioritized_step.hpp).
+#include "posture/prioritized_step.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace posture {
+
+void PrioritizedStep::reset(Eigen::Index columns) {
+  k_ = columns;
+  used_ = 0;
+}
+
+void PrioritizedStep::add_level(const Eigen::Ref<const Eigen::MatrixXd>& J, const Eigen::Ref<const Eigen::VectorXd>& e) {
+  if (J.cols() != k_ || J.rows() != e.size())
+    throw std::invalid_argument("PrioritizedStep::add_level: rows or columns do not match");
+  if (used_ == levels_.size()) levels_.emplace_back();
+  Level& level = levels_[used_++];
+  level.J = J;
+  level.e = e;
+  level.gram_valid = false;
+}
+
+// y_ = A_^-1 rhs_ (Cholesky; pivoted LDLT if A_ is only semi-definite, with no damping).
+void PrioritizedStep::solve_spd() {
+  llt_.compute(A_);
+  if (llt_.info() == Eigen::Success) {
+    y_ = llt_.solve(rhs_);
+  } else {
+    ldlt_.compute(A_);
+    y_ = ldlt_.solve(rhs_);
+  }
+}
+
+// Orthonormalises the rows of J against the basis Zbuf_.leftCols(zc_) (two passes of classical
+// Gram-Schmidt) and appends the new directions; rows (nearly) inside the basis add nothing.
+void PrioritizedStep::extend_basis(const Eigen::MatrixXd& J) {
+  for (Eigen::Index r = 0; r < J.rows(); ++r) {
+    Eigen::VectorXd v = J.row(r).transpose();
+    const double n0 = v.norm();
+    if (n0 < 1e-12) continue;
+    for (int pass = 0; pass < 2; ++pass) v -= Zbuf_.leftCols(zc_) * (Zbuf_.leftCols(zc_).transpose() * v);
+    const double nv = v.norm();
+    if (nv < 1e-8 * n0 || nv < 1e-12) continue;
+    Zbuf_.col(zc_++) = v / nv;
+  }
+}
+
+const Eigen::VectorXd& PrioritizedStep::solve(double lambda2, std::size_t level_limit, const Eigen::VectorXd& base,
+                                              const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) {
+  const Eigen::Index k = k_;
+  if (base.size() != k || lo.size() != k || hi.size() != k)
+    throw std::invalid_argument("PrioritizedStep::solve: base or limits have the wrong size");
+  const std::size_t levels = std::min(level_limit, used_);
+  locked_.assign(static_cast<std::size_t>(k), 0);
+  locked_list_.clear();
+  fixed_.setZero(k);  // steps of pinned columns (to their limit)
+  Eigen::Index total_rows = 0;
+  for (std::size_t l = 0; l < used_; ++l) total_rows += levels_[l].J.rows();
+  if (Zbuf_.rows() != k || Zbuf_.cols() < total_rows) Zbuf_.resize(k, std::max<Eigen::Index>(total_rows, 1));
+
+  std::size_t pinned_in_gram = 0;  // locked_list_ entries already subtracted from pinned_gram_
+  std::size_t pinned_level = used_;  // the level whose Gram matrix pinned_gram_ holds
+  for (int round = 0; round < 6; ++round) {
+    dq_ = fixed_;
+    zc_ = 0;
+    const bool any_locked = !locked_list_.empty();
+    for (std::size_t l = 0; l < levels; ++l) {
+      Level& level = levels_[l];
+      const Eigen::Index m = level.J.rows();
+      if (m == 0) continue;
+      const bool more = l + 1 < used_ && l + 1 < level_limit;
+      back_.noalias() = level.J * dq_;
+      rhs_ = level.e - back_;
+      if (any_locked && (zc_ > 0 || more)) {
+        Jm_ = level.J;
+        for (Eigen::Index j : locked_list_) Jm_.col(j).setZero();
+      }
+      const Eigen::MatrixXd& J = any_locked && (zc_ > 0 || more) ? Jm_ : level.J;
+      if (zc_ == 0) {
+        // Nothing above: A = J J^T over the unpinned columns, from the cached Gram matrix minus
+        // the pinned columns (subtracted once per solve, as they are pinned).
+        if (!level.gram_valid) {
+          level.gram.noalias() = level.J * level.J.transpose();
+          level.gram_valid = true;
+        }
+        if (locked_list_.empty()) {
+          A_ = level.gram;
+        } else {
+          if (pinned_level != l) {
+            pinned_gram_ = level.gram;
+            pinned_in_gram = 0;
+            pinned_level = l;
+          }
+          const Eigen::Index fresh = static_cast<Eigen::Index>(locked_list_.size() - pinned_in_gram);
+          if (fresh > 0) {
+            Jp_.resize(m, fresh);
+            for (Eigen::Index c = 0; c < fresh; ++c) Jp_.col(c) = level.J.col(locked_list_[pinned_in_gram + c]);
+            pinned_gram_.noalias() -= Jp_ * Jp_.transpose();
+            pinned_in_gram = locked_list_.size();
+          }
+          A_ = pinned_gram_;
+        }
+        A_.diagonal().array() += lambda2;
+        solve_spd();
+        back_.noalias() = level.J.transpose() * y_;
+        for (Eigen::Index j : locked_list_) back_[j] = 0.0;
+        dq_ += back_;
+      } else {
+        Jt_ = J;
+        Jt_.noalias() -= (J * Zbuf_.leftCols(zc_)) * Zbuf_.leftCols(zc_).transpose();
+        A_.noalias() = Jt_ * Jt_.transpose();
+        A_.diagonal().array() += lambda2;
+        solve_spd();
+        dq_.noalias() += Jt_.transpose() * y_;
+      }
+      if (more) extend_basis(J);
+    }
+    // Pin columns whose step would cross a limit, and re-solve without them.
+    bool changed = false;
+    for (Eigen::Index j = 0; j < k; ++j) {
+      if (locked_[static_cast<std::size_t>(j)]) continue;
+      const double to = base[j] + dq_[j];
+      if (to > hi[j] + 1e-12) {
+        fixed_[j] = hi[j] - base[j];
+      } else if (to < lo[j] - 1e-12) {
+        fixed_[j] = lo[j] - base[j];
+      } else {
+        continue;
+      }
+      locked_[static_cast<std::size_t>(j)] = 1;
+      locked_list_.push_back(j);
+      changed = true;
+    }
+    if (!changed) break;
+  }
+  return dq_;
+}
+
+}  // namespace posture
