@@ -48,6 +48,21 @@ const std::vector<PairDistance>& CollisionSet::self_within(double margin, const 
   return out_;
 }
 
+bool CollisionSet::scene_pair(int i, const Shape& obstacle, int j, const DistanceRequest& req, DistanceResult& out) const {
+  const int g = groups_[std::size_t(i)];
+  const auto a = std::find_if(allowances_.begin(), allowances_.end(),
+                              [&](const ObstacleAllowance& x) { return x.group == g && x.obstacle == j; });
+  if (a == allowances_.end()) {
+    out = distance(shapes_[std::size_t(i)], obstacle, req);
+    return true;
+  }
+  DistanceRequest bounded = req;
+  bounded.signed_distance = true;  // an allowed pair is judged by its depth, even in in_collision
+  bounded.depth_allowance = std::max(a->depth, 0.0);
+  out = distance(shapes_[std::size_t(i)], obstacle, bounded);
+  return !(out.within_allowance || out.distance >= -bounded.depth_allowance);
+}
+
 const std::vector<PairDistance>& CollisionSet::scene_within(const Scene& scene, double margin, bool include_floor,
                                                             const DistanceRequest& req) {
   box_scene(scene);
@@ -55,8 +70,8 @@ const std::vector<PairDistance>& CollisionSet::scene_within(const Scene& scene, 
   narrow_calls_ = 0;
   for (auto [i, j] : sap_.cross_pairs(boxes_, scene_boxes_, margin)) {
     ++narrow_calls_;
-    DistanceResult r = distance(shapes_[std::size_t(i)], scene.obstacles[std::size_t(j)].shape, req);
-    if (r.distance <= margin) out_.push_back({i, j, r});
+    DistanceResult r;
+    if (scene_pair(i, scene.obstacles[std::size_t(j)].shape, j, req, r) && r.distance <= margin) out_.push_back({i, j, r});
   }
   if (include_floor && scene.floor_height) {
     for (std::size_t i = 0; i < shapes_.size(); ++i) {
@@ -103,8 +118,13 @@ double CollisionSet::min_clearance(const Scene* scene, double horizon, bool incl
   for (const Candidate& c : cand) {
     if (c.lower > 0 && c.lower >= best) break;
     ++calls;
-    const Shape& other = c.b >= 0 ? shapes_[std::size_t(c.b)] : scene->obstacles[std::size_t(-(c.b + 1))].shape;
-    best = std::min(best, distance(shapes_[std::size_t(c.a)], other, request_).distance);
+    if (c.b >= 0) {
+      best = std::min(best, distance(shapes_[std::size_t(c.a)], shapes_[std::size_t(c.b)], request_).distance);
+      continue;
+    }
+    const int j = -(c.b + 1);
+    DistanceResult r;
+    if (scene_pair(c.a, scene->obstacles[std::size_t(j)].shape, j, request_, r)) best = std::min(best, r.distance);
   }
   narrow_calls_ = calls;
   return best;

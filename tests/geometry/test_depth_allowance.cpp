@@ -8,6 +8,7 @@
 
 #include <random>
 
+#include "posture/collision_set.hpp"
 #include "posture/distance.hpp"
 #include "posture/proximity.hpp"
 #include "random_shapes.hpp"
@@ -129,6 +130,30 @@ TEST(DepthAllowance, ProximityModelDropsAPairWithinItsAllowanceAndKeepsADeeperOn
         EXPECT_NEAR(other.potential, plain.potential, 1e-12);
       }
     }
+}
+
+TEST(DepthAllowance, CollisionSetLeavesOutAPairWithinItsAllowance) {
+  for (bool mesh : {true, false}) {
+    SCOPED_TRACE(mesh ? "mesh" : "box");
+    const Scene scene = scene_of(cube(mesh));
+    for (double depth : {0.01, 0.03}) {
+      CollisionSet set({forearm(depth)}, {7}, {});
+      set.set_mesh_depth(true);
+      EXPECT_NEAR(set.min_clearance(&scene, 0.5), -depth, kMeshTol);
+      EXPECT_TRUE(set.in_collision(&scene));
+      set.set_allowances({{7, 0, kAllowance}});
+      if (depth < kAllowance) {
+        EXPECT_EQ(set.min_clearance(&scene, 0.5), 0.5);  // nothing else within the horizon
+        EXPECT_FALSE(set.in_collision(&scene));
+        EXPECT_TRUE(set.scene_within(scene, 0.1).empty());
+      } else {
+        EXPECT_NEAR(set.min_clearance(&scene, 0.5), -depth, kMeshTol);
+        EXPECT_TRUE(set.in_collision(&scene));
+        ASSERT_EQ(set.scene_within(scene, 0.0).size(), 1u);
+        EXPECT_NEAR(set.scene_within(scene, 0.0)[0].result.distance, -depth, kMeshTol);
+      }
+    }
+  }
 }
 
 // Random shapes of every convex type overlapping closed meshes (a box, an L-shaped prism, a torus)

@@ -14,6 +14,7 @@
 
 #include "posture/broad_phase.hpp"
 #include "posture/distance.hpp"
+#include "posture/proximity.hpp"  // ObstacleAllowance
 #include "posture/scene.hpp"
 
 namespace posture {
@@ -46,6 +47,11 @@ class CollisionSet {
   const DistanceRequest& distance_request() const { return request_; }
   /// Shorthand for the request's mesh_depth (penetration depth in closed meshes).
   void set_mesh_depth(bool on) { request_.mesh_depth = on; }
+  /// Shape–obstacle pairs allowed to sink in (as in ProximityModel::set_allowances: `group` is a
+  /// shape group, `obstacle` an index in the scene queried): a pair certified no deeper than its
+  /// allowance (DistanceRequest::depth_allowance) is left out of scene_within, min_clearance and
+  /// in_collision; deeper, it is measured and counts as any other pair.
+  void set_allowances(std::vector<ObstacleAllowance> allowances) { allowances_ = std::move(allowances); }
 
   /// Self pairs (non-excluded, different groups) whose signed distance is <= margin.
   const std::vector<PairDistance>& self_within(double margin) { return self_within(margin, request_); }
@@ -71,6 +77,9 @@ class CollisionSet {
  private:
   void refresh_boxes();
   void box_scene(const Scene& scene);
+  /// Distance of shape i to obstacle j with `req`; false if the pair is within its allowance.
+  bool scene_pair(int i, const Shape& obstacle, int j, const DistanceRequest& req, DistanceResult& out) const;
+  std::vector<ObstacleAllowance> allowances_;
   std::vector<Shape> shapes_;
   std::vector<int> groups_;
   DistanceRequest request_;
