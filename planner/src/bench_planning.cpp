@@ -321,6 +321,57 @@ constexpr long kShortcutChecks = 300;
 /// walks do not spend the checks the search needs.
 constexpr int kWalkRounds = 2;
 
+/// Joint-space step directions for the grid search (CSpaceProblem::step_directions): the motions
+/// of the searched DOFs that move the right palm along straight lines, by damped least squares on
+/// the palm's (and elbow's) Jacobian: along the forearm both ways (the way out of a box open on
+/// the forearm's side, and back in), once with the palm alone and once with the elbow following
+/// the same line, and towards where the palm is at the goal. In joint space these are diagonals,
+/// which steps along one DOF at a time follow only at a much finer grid.
+class HandLineDirections {
+ public:
+  HandLineDirections(const Figure& f, const PlanningProblem& p)
+      : figure_(&f), problem_(&p), kd_(f), palm_(f.site("right_palm")), elbow_(f.site("right_elbow")) {
+    forward_kinematics(f, kd_, p.full(p.goal));
+    goal_palm_ = site_position(f, kd_, f.site_index("right_palm"));
+  }
+  std::vector<Eigen::VectorXd> operator()(const Eigen::VectorXd& x) {
+    forward_kinematics(*figure_, kd_, problem_->full(x));
+    const Eigen::Vector3d palm = world_point(kd_, palm_.segment, palm_.position);
+    const Eigen::Vector3d elbow = world_point(kd_, elbow_.segment, elbow_.position);
+    const Eigen::Matrix3Xd jp = columns(point_jacobian(*figure_, kd_, palm_.segment, palm_.position));
+    const Eigen::Matrix3Xd je = columns(point_jacobian(*figure_, kd_, elbow_.segment, elbow_.position));
+    const Eigen::Index k = jp.cols();
+    Eigen::MatrixXd both(6, k);
+    both << jp, 0.7 * je;
+    std::vector<Eigen::VectorXd> out;
+    const Eigen::Vector3d axis = (elbow - palm).normalized();
+    for (double sign : {1.0, -1.0}) {
+      out.push_back(solve(jp, sign * axis));
+      Eigen::VectorXd v(6);
+      v << sign * axis, 0.7 * sign * axis;
+      out.push_back(solve(both, v));
+    }
+    if ((goal_palm_ - palm).norm() > 1e-6) out.push_back(solve(jp, (goal_palm_ - palm).normalized()));
+    return out;
+  }
+
+ private:
+  Eigen::Matrix3Xd columns(const Eigen::Matrix3Xd& j) const {
+    Eigen::Matrix3Xd out(3, Eigen::Index(problem_->dofs.size()));
+    for (std::size_t i = 0; i < problem_->dofs.size(); ++i) out.col(Eigen::Index(i)) = j.col(problem_->dofs[i]);
+    return out;
+  }
+  static Eigen::VectorXd solve(const Eigen::MatrixXd& j, const Eigen::VectorXd& v) {  // damped least squares
+    const Eigen::MatrixXd a = j * j.transpose() + 0.05 * 0.05 * Eigen::MatrixXd::Identity(j.rows(), j.rows());
+    return j.transpose() * a.ldlt().solve(v);
+  }
+  const Figure* figure_;
+  const PlanningProblem* problem_;
+  KinematicsData kd_;
+  Site palm_, elbow_;
+  Eigen::Vector3d goal_palm_;
+};
+
 /// Greedy shortcutting: from each pose, the straight motion to the farthest later pose that is
 /// free, trying spans n, n/2, n/4, ... (each motion checked every 0.05 rad); `more` bounds the
 /// checks (when it says no, the rest of the path is kept as it is).
@@ -419,6 +470,7 @@ void run_planning_method(const Figure& figure, const PlanningProblem& problem, c
       wopt.motion_valid = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
         return !out_of_budget() && segment_free(checker, sub(a, problem.dofs), sub(b, problem.dofs), 0.05, /*ends=*/false);
       };
+      wopt.exhausted = out_of_budget;
       for (int round = 0; round < kWalkRounds && !solved && !out_of_budget(); ++round) {
         // A walk (perturbation, 8 descent iterations, their motion checks) costs some 30-50
         // checks: no more walks than the budget left pays for.
@@ -457,6 +509,8 @@ void run_planning_method(const Figure& figure, const PlanningProblem& problem, c
         return segment_free(checker, a, b, 0.05, /*ends=*/false, /*check_b=*/false, in_budget);
       };
       cp.goal_state = problem.goal;
+      HandLineDirections hand_lines(figure, problem);
+      cp.step_directions = [&](const Eigen::VectorXd& y) { return hand_lines(y); };
       // Multi-resolution: a coarse grid first (10 cells per DOF), then finer ones (20, 40) while
       // the budget lasts, each anchored at the search's start (so its first steps leave it by
       // one cell along one DOF) and trying the straight way to the goal from every cell that
@@ -475,6 +529,7 @@ void run_planning_method(const Figure& figure, const PlanningProblem& problem, c
         gopt.termination.max_checks = level_limit - checker.body.evaluations();
         gopt.termination.max_expansions = 0;
         gopt.termination.max_seconds = std::max(1e-3, budget.seconds - elapsed());
+        gopt.termination.exhausted = [&] { return !in_budget(); };  // checks spent in motion checks too
         const GridSearchResult g = grid_search(cp, gopt);
         cells += g.cells_visited;
         cells_checked += g.cells_checked;
@@ -599,6 +654,11 @@ class PlanningSuite final : public Suite {
     if (!witnesses.empty()) {
       o << "; witness paths:";
       for (const auto& [kind, n] : witnesses) o << " " << kind << " " << n;
+      // Which problems a planner proved solvable (they lean towards that planner): by index.
+      std::string proved;
+      for (std::size_t i = 0; i < problems_.size(); ++i)
+        if (problems_[i].witness_kind == "RRTConnect") proved += (proved.empty() ? "" : ",") + std::to_string(i);
+      if (!proved.empty()) o << " (RRTConnect witnesses: problems " << proved << ")";
     }
     o << "); budget " << budget_.checks
       << " collision checks per run, wall-clock cap " << budget_.seconds << " s; checker: BodyProximity analytic, "

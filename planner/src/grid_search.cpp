@@ -36,6 +36,7 @@ namespace {
 
 struct Node {
   std::vector<int> idx;
+  Eigen::VectorXd q;  // its state: the cell centre, or where an extra step direction reached
   int parent = -1;
   bool free = false;
   bool checked = true;  // lazy mode: false until the cell is taken from the open list
@@ -149,7 +150,7 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
     if (term.max_checks > 0 && r.cells_checked >= term.max_checks) return false;
     if (term.max_expansions > 0 && r.cells_visited >= term.max_expansions) return false;
     if (term.time_out()) return false;
-    return true;
+    return !term.outside_budget_spent();
   };
   // Free-space factor: share of free neighbours (each unseen neighbour is checked and recorded).
   std::function<int(const std::vector<int>&)> lookup_or_check;
@@ -164,15 +165,16 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
       }
     return out;
   };
-  auto add_node = [&](const std::vector<int>& idx, bool free) {
+  auto add_node = [&](const std::vector<int>& idx, bool free, const Eigen::VectorXd* q = nullptr) {
     Node n;
     n.idx = idx;
+    n.q = q ? *q : centre(idx);
     n.free = free;
     nodes.push_back(n);
     const int id = int(nodes.size()) - 1;
     index.emplace(idx, id);
     SearchedCell c;
-    c.q = centre(idx);
+    c.q = nodes.back().q;
     c.free = free;
     r.cells.push_back(c);
     nodes.back().record = int(r.cells.size()) - 1;
@@ -197,11 +199,36 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
     return double(free) / double(nb.size());
   };
 
+  // The moves out of an expanded node: one cell along each DOF (to the neighbouring centres),
+  // then one cell along each of the problem's extra step directions (off-centre states, filed
+  // under the cell they fall in; a step that stays in its cell or leaves the bounds is dropped).
+  auto steps_from = [&](int id) {
+    std::vector<std::pair<std::vector<int>, Eigen::VectorXd>> out;
+    for (auto& nidx : neighbours(nodes[std::size_t(id)].idx)) {
+      Eigen::VectorXd q = centre(nidx);
+      out.emplace_back(std::move(nidx), std::move(q));
+    }
+    if (!p.step_directions) return out;
+    const Eigen::VectorXd from = nodes[std::size_t(id)].q;
+    for (const Eigen::VectorXd& dir : p.step_directions(from)) {
+      if (dir.size() != d) throw std::invalid_argument("grid search: a step direction has the wrong size");
+      const double cells_along = dir.cwiseQuotient(width).lpNorm<Eigen::Infinity>();
+      if (!(cells_along > 1e-12) || !std::isfinite(cells_along)) continue;
+      const Eigen::VectorXd q = from + dir / cells_along;
+      if ((q.array() < p.lower.array() - 1e-12).any() || (q.array() > p.upper.array() + 1e-12).any()) continue;
+      std::vector<int> nidx = cell_of(q);
+      if (nidx == nodes[std::size_t(id)].idx || !in_grid(nidx)) continue;
+      out.emplace_back(std::move(nidx), q);
+    }
+    return out;
+  };
+
   // Start node: the start state itself (it may be colliding: the search leaves it).
   const int start_id = add_node(cell_of(p.start), true);
   nodes[0].goal_distance = start_goal;
   nodes[0].promise = 1.0;
   r.cells[0].q = p.start;
+  nodes[0].q = p.start;
   r.cells[0].free = p.valid(p.start);
   ++r.cells_checked;
   nodes[0].free = r.cells[0].free;
@@ -241,7 +268,7 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
       Node& n = nodes[std::size_t(cur)];
       if (!n.checked) {  // the cell itself, first
         n.checked = true;
-        n.free = check(centre(n.idx));
+        n.free = check(n.q);
         r.cells[std::size_t(n.record)].free = n.free;
         if (!n.free) {
           r.cells[std::size_t(n.record)].promise = 0.0;
@@ -252,8 +279,7 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
       if (p.motion_valid) {  // then the step into it from its parent
         ++r.edge_checks;
         const int par = n.parent;
-        const Eigen::VectorXd qp = par == start_id ? p.start : centre(nodes[std::size_t(par)].idx);
-        if (!p.motion_valid(qp, centre(nodes[std::size_t(cur)].idx))) {
+        if (!p.motion_valid(nodes[std::size_t(par)].q, n.q)) {
           nodes[std::size_t(cur)].parent = -1;  // unreached again
           continue;
         }
@@ -263,7 +289,7 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
     r.cells[std::size_t(nodes[std::size_t(cur)].record)].expanded = true;
     ++r.cells_visited;
     if (nodes[std::size_t(cur)].goal_distance < nodes[std::size_t(best)].goal_distance) best = cur;
-    const Eigen::VectorXd qc = cur == start_id ? p.start : centre(nodes[std::size_t(cur)].idx);
+    const Eigen::VectorXd qc = nodes[std::size_t(cur)].q;
     if (cur != start_id && is_goal(nodes[std::size_t(cur)])) {
       if (nodes[std::size_t(cur)].goal_distance <= p.goal_tolerance || !p.goal_state ||
           (*p.goal_state - qc).norm() == 0) {
@@ -299,24 +325,24 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
     // Greedy (the paper's "from the current pose ... the neighbour with the highest value is
     // chosen"): the newest expansion's neighbours come before all older ones.
     const double stamp = greedy ? 2.0 * double(r.cells_visited) : 0.0;
-    for (const auto& nidx : neighbours(nodes[std::size_t(cur)].idx)) {
+    for (const auto& [nidx, q_step] : steps_from(cur)) {
       if (!budget_left()) {
         budget_hit = true;
         break;
       }
-      const Eigen::VectorXd qn = centre(nidx);
       int id;
       auto it = index.find(nidx);
       if (it == index.end()) {
         if (opt.lazy) {
-          id = add_node(nidx, true);
+          id = add_node(nidx, true, &q_step);
           nodes[std::size_t(id)].checked = false;
         } else {
-          id = add_node(nidx, check(qn));
+          id = add_node(nidx, check(q_step), &q_step);
         }
       } else {
         id = it->second;
       }
+      const Eigen::VectorXd qn = nodes[std::size_t(id)].q;  // a cell keeps the state it was first reached at
       if (nodes[std::size_t(id)].closed || !nodes[std::size_t(id)].free) continue;
       if (opt.order == SearchOrder::BestFirst && nodes[std::size_t(id)].parent >= 0) continue;
       if (greedy && nodes[std::size_t(id)].parent == cur) continue;
@@ -371,16 +397,16 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
     if (n == start_id) break;
   }
   std::reverse(chain.begin(), chain.end());
-  for (int n : chain) r.path.push_back(n == start_id ? p.start : centre(nodes[std::size_t(n)].idx));
+  for (int n : chain) r.path.push_back(nodes[std::size_t(n)].q);
   if (found >= 0) {
     r.status = GridSearchResult::Status::Solved;
     r.message = "reached the goal cell";
     if (connected) r.path.push_back(*p.goal_state);
-  } else if (budget_hit) {
+  } else if (budget_hit || term.outside_budget_spent()) {
     r.status = GridSearchResult::Status::Budget;
-    r.message = "search budget exhausted (checks " + std::to_string(r.cells_checked) + ", expansions " +
-                std::to_string(r.cells_visited) + ", " + std::to_string(term.elapsed()) +
-                " s); returning the path to the cell closest to the goal";
+    r.message = std::string(term.outside_budget_spent() ? "the caller's budget ran out" : "search budget exhausted") +
+                " (checks " + std::to_string(r.cells_checked) + ", expansions " + std::to_string(r.cells_visited) +
+                ", " + std::to_string(term.elapsed()) + " s); returning the path to the cell closest to the goal";
   } else {
     r.status = GridSearchResult::Status::NoPath;
     r.message = "every reachable free cell searched without reaching the goal; returning the closest";

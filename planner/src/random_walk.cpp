@@ -53,6 +53,10 @@ RandomWalkResult random_walk(BodyProximity& body, const Eigen::VectorXd& q_stuck
   DescentOptions dopt = options.descent;
   dopt.trace = &trace;
   for (int w = 0; w < options.max_walks; ++w) {
+    if (options.exhausted && options.exhausted()) {
+      out.budget_spent = true;
+      break;
+    }
     Eigen::VectorXd q = from;
     for (int i = 0; i < n; ++i) {
       const bool involved = mask ? bool((*mask)[std::size_t(i)]) : i >= 6;

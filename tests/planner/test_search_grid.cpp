@@ -130,6 +130,88 @@ TEST(SearchGrid, BudgetStopsTheSearchAndReturnsTheBest) {
   EXPECT_LE(e.cells_visited, 7);
 }
 
+TEST(SearchGrid, CallersBudgetSpentInItsMotionChecksReportsBudgetNotNoPath) {
+  // The caller counts every check (states and the samples of its motion checks) against one
+  // budget and refuses everything once it is spent, as the bench does. The refusals drain the
+  // open list; told through Termination::exhausted, the search says "budget" and returns the
+  // path to the expanded cell closest to the goal.
+  long spent = 0;
+  const long limit = 60;
+  CSpaceProblem p = wall_problem(&spent);
+  p.goal_tolerance = 0.0;
+  p.valid = [&spent, limit](const Eigen::VectorXd& x) { return spent < limit && (++spent, wall_free(x)); };
+  p.motion_valid = [&spent, limit](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+    for (int k = 1; k < 4; ++k) {
+      if (spent >= limit) return false;
+      ++spent;
+      if (!wall_free(a + (b - a) * (k / 4.0))) return false;
+    }
+    return true;
+  };
+  GridSearchOptions o;
+  o.cells = 20;
+  o.lazy = true;
+  o.termination.max_checks = 0;
+  o.termination.max_expansions = 0;
+  const GridSearchResult drained = grid_search(p, o);  // without the predicate: the old report
+  EXPECT_EQ(drained.status, GridSearchResult::Status::NoPath);
+
+  spent = 0;
+  o.termination.exhausted = [&spent, limit] { return spent >= limit; };
+  const GridSearchResult r = grid_search(p, o);
+  EXPECT_EQ(r.status, GridSearchResult::Status::Budget) << r.message;
+  EXPECT_EQ(spent, limit);
+  EXPECT_NE(r.message.find("budget"), std::string::npos);
+  ASSERT_GE(r.path.size(), 2u);
+  EXPECT_EQ((r.path.front() - p.start).norm(), 0.0);
+  for (const auto& x : r.path) EXPECT_TRUE(wall_free(x));
+  double best = p.goal_distance(p.start);  // the closest expanded cell is where the path ends
+  for (const auto& c : r.cells)
+    if (c.expanded) best = std::min(best, p.goal_distance(c.q));
+  EXPECT_DOUBLE_EQ(r.best_goal_distance, best);
+  EXPECT_LT(r.best_goal_distance, p.goal_distance(p.start));
+}
+
+TEST(SearchGrid, StepDirectionsFollowADiagonalCorridorAxisStepsCannot) {
+  // A corridor 0.06 wide along the square's diagonal, on a grid of 0.1 cells: every step along
+  // one DOF leaves it (0.07 from the diagonal); a step along the problem's direction (1, 1) stays
+  // on it. The states reached that way are cell centres here; every pose and step is free.
+  auto corridor = [](const Eigen::VectorXd& x) { return std::abs(x[0] - x[1]) / std::sqrt(2.0) < 0.03; };
+  CSpaceProblem p;
+  p.lower = Eigen::Vector2d(0, 0);
+  p.upper = Eigen::Vector2d(1, 1);
+  p.start = Eigen::Vector2d(0.05, 0.05);
+  const Eigen::Vector2d goal(0.95, 0.95);
+  p.goal_state = Eigen::VectorXd(goal);
+  p.valid = corridor;
+  p.motion_valid = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+    for (int k = 1; k <= 20; ++k)
+      if (!corridor(a + (b - a) * (k / 20.0))) return false;
+    return true;
+  };
+  p.goal_distance = [goal](const Eigen::VectorXd& x) { return (x - goal).norm(); };
+  GridSearchOptions o;
+  o.cells = 10;
+  o.lazy = true;
+  const GridSearchResult axis_only = grid_search(p, o);
+  EXPECT_EQ(axis_only.status, GridSearchResult::Status::NoPath);
+
+  p.step_directions = [](const Eigen::VectorXd&) { return std::vector<Eigen::VectorXd>{Eigen::Vector2d(2, 2)}; };
+  const GridSearchResult r = grid_search(p, o);
+  ASSERT_EQ(r.status, GridSearchResult::Status::Solved) << r.message;
+  EXPECT_LE((r.path.back() - goal).norm(), 1e-12);
+  int steps = 0;
+  for (std::size_t i = 0; i < r.path.size(); ++i) {
+    EXPECT_TRUE(corridor(r.path[i])) << "pose " << i;
+    if (i > 0 && (r.path[i] - r.path[i - 1]).norm() > 1e-9) {  // (the goal state may follow its centre)
+      ++steps;
+      EXPECT_TRUE(p.motion_valid(r.path[i - 1], r.path[i])) << "step " << i;
+      EXPECT_NEAR((r.path[i] - r.path[i - 1]).lpNorm<Eigen::Infinity>(), 0.1, 1e-12);  // one cell
+    }
+  }
+  EXPECT_EQ(steps, 9);  // nine diagonal steps
+}
+
 TEST(SearchGrid, EnclosedStartReportsNoPath) {
   long checks = 0;
   CSpaceProblem p = wall_problem(&checks);

@@ -33,6 +33,13 @@ struct CSpaceProblem {
   std::function<bool(const Eigen::VectorXd& from, const Eigen::VectorXd& to)> motion_valid;
   /// Clearance of a state (m), recorded for the path's poses only. Empty: NaN.
   std::function<double(const Eigen::VectorXd&)> clearance;
+  /// Optional extra step directions at a state (problem units, any length, zero ones ignored):
+  /// besides the 2·d steps of one cell along one DOF, the grid search also steps from each
+  /// expanded state along each of these, scaled to one cell (the largest component, in cells of
+  /// its DOF, is 1). Such a state is kept as it is (off the cell centres) and filed under the cell
+  /// it falls in, so a cell still holds one state. Meant for ways out that are diagonals in joint
+  /// space, e.g. the joint motion that moves a hand along its forearm. Empty: axis steps only.
+  std::function<std::vector<Eigen::VectorXd>(const Eigen::VectorXd&)> step_directions;
 
   int dimension() const { return static_cast<int>(lower.size()); }
 };
@@ -42,6 +49,11 @@ struct Termination {
   long max_checks = 100000;       // validity checks
   long max_expansions = 100000;   // cells expanded
   double max_seconds = 10.0;      // wall time
+  /// An outside budget (e.g. the caller's collision checks, spent in its own validity and motion
+  /// checks too): when set and true, the search stops and reports Budget, not "no path". Checked
+  /// by every planner loop before each step, and once more when the open list has drained (a
+  /// checker that refuses every state once its budget is spent drains it).
+  std::function<bool()> exhausted;
 
   /// Starts the clock.
   void start() { t0_ = std::chrono::steady_clock::now(); }
@@ -49,6 +61,7 @@ struct Termination {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
   }
   bool time_out() const { return max_seconds > 0 && elapsed() > max_seconds; }
+  bool outside_budget_spent() const { return exhausted && exhausted(); }
 
  private:
   std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();

@@ -4,7 +4,9 @@
 // checked for collision only when the search first reaches it (as a neighbour of an expanded
 // cell), never the whole grid up front: cells live in a hash table keyed by their indices, so
 // memory grows with the cells reached, not with cells^d, and any number of DOFs (up to 16) works.
-// Neighbours are the 2·d cells one step along one DOF.
+// Neighbours are the 2·d cells one step along one DOF, plus, when the problem gives extra step
+// directions (CSpaceProblem::step_directions), one cell along each of them: those states stay
+// where the step put them (off the cell centres) and are filed under the cell they fall in.
 //
 // anchor_at_start shifts the grid so that the start state is a cell centre (the first steps then
 // leave the start along the DOFs, by exactly one cell width). With a known goal state and

@@ -26,6 +26,9 @@ struct RandomWalkOptions {
   /// Optional motion validator on full poses: true if the straight motion from -> to is free.
   /// Empty: the path's segments are not checked.
   std::function<bool(const Eigen::VectorXd& from, const Eigen::VectorXd& to)> motion_valid;
+  /// An outside budget (e.g. the caller's collision checks): when set and true before a walk,
+  /// no more walks are made (RandomWalkResult::budget_spent).
+  std::function<bool()> exhausted;
 };
 
 struct RandomWalkResult {
@@ -33,6 +36,7 @@ struct RandomWalkResult {
   int walks = 0;                   // walks run
   int iterations = 0;              // descent iterations over all walks
   int truncated_walks = 0;         // walks stopped at a colliding segment (motion_valid set)
+  bool budget_spent = false;       // stopped because RandomWalkOptions::exhausted said so
   DescentResult best;              // the successful (or best) walk's end (its pose is path.back())
   /// Full poses from q_stuck to best.q: the walks that led there (with restart_from_best, the
   /// chain of improving walks), each perturbation and descent step a segment.
