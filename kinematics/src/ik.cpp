@@ -2,16 +2,15 @@
 //
 // Each iteration linearises every constraint, then solves the priority levels in turn: level l
 // minimises its own error with damped least squares inside the null space of all higher levels
-// (PrioritizedStep: row-space normal equations, an orthonormal basis of the rows above).
+// (an orthonormal basis Z of their Jacobian rows is kept, so the projection costs O(rows·n)).
 // DOFs that would cross a limit are pinned at the limit and the step is re-solved without them.
 #include "posture/ik.hpp"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <map>
 #include <stdexcept>
-
-#include "posture/prioritized_step.hpp"
 
 namespace posture {
 
@@ -314,12 +313,7 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
   Eigen::Matrix3Xd Jp(3, n), Jc(3, n);
   Eigen::MatrixXd Jl;
   Eigen::VectorXd el, dq(k);
-  // Current values and limits of the reduced columns (for the step's limit pinning).
-  Eigen::VectorXd q_cols(k), lo_cols(k), hi_cols(k);
-  for (int j = 0; j < k; ++j) {
-    lo_cols[j] = figure.q_min()[cols[j]];
-    hi_cols[j] = figure.q_max()[cols[j]];
-  }
+  std::vector<bool> locked(k);
 
   // Append the rows of one constraint (full Jacobian J_rows over cols, masked) to Jl / el.
   // Rows of the level being built: Jl.topRows(rcount), el.head(rcount) (capacity grows as needed).
@@ -427,6 +421,22 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
     }
   };
 
+  // Orthonormalise the rows of J (over free columns) against the basis Zbuf.leftCols(zc),
+  // appending the new directions.
+  Eigen::MatrixXd Zbuf;
+  Eigen::Index zc = 0;
+  auto extend_basis = [&](const Eigen::MatrixXd& J) {
+    for (Eigen::Index r = 0; r < J.rows(); ++r) {
+      Eigen::VectorXd v = J.row(r).transpose();
+      const double n0 = v.norm();
+      if (n0 < 1e-12) continue;
+      for (int pass = 0; pass < 2; ++pass) v -= Zbuf.leftCols(zc) * (Zbuf.leftCols(zc).transpose() * v);
+      const double nv = v.norm();
+      if (nv < 1e-8 * n0 || nv < 1e-12) continue;
+      Zbuf.col(zc++) = v / nv;
+    }
+  };
+
   // Step acceptance compares priority levels lexicographically: a level whose constraints are all
   // (nearly) met before and after counts as unchanged; otherwise the first level that changes
   // must improve.
@@ -467,14 +477,54 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
     return false;
   };
 
-  // The linearisation of every level (step) and, for the Gauss-Newton corrections of met levels,
-  // of those levels at the corrected pose (correction).
-  PrioritizedStep step, correction;
-  // One prioritised damped least-squares step of `solver` from the pose `from`, into dq.
-  auto compute_step = [&](PrioritizedStep& solver, const Eigen::VectorXd& from, double lambda2,
-                          std::size_t level_limit) {
-    for (int j = 0; j < k; ++j) q_cols[j] = from[cols[j]];
-    dq = solver.solve(lambda2, level_limit, q_cols, lo_cols, hi_cols);
+  std::vector<Eigen::MatrixXd> Js;
+  std::vector<Eigen::VectorXd> es;
+  // One prioritised damped least-squares step for the current linearisation (Js, es).
+  auto compute_step = [&](double lambda2, std::size_t level_limit) {
+    std::fill(locked.begin(), locked.end(), false);
+    Eigen::VectorXd fixed = Eigen::VectorXd::Zero(k);  // steps of pinned DOFs (to their limit)
+    Eigen::Index total_rows = 0;
+    for (const auto& J : Js) total_rows += J.rows();
+    if (Zbuf.rows() != k || Zbuf.cols() < total_rows) Zbuf.resize(k, std::max<Eigen::Index>(total_rows, 1));
+    Eigen::MatrixXd J, Jt, A;
+    for (int round = 0; round < 6; ++round) {
+      dq = fixed;
+      zc = 0;
+      const bool any_locked = std::find(locked.begin(), locked.end(), true) != locked.end();
+      for (std::size_t l = 0; l < Js.size() && l < level_limit; ++l) {
+        if (Js[l].rows() == 0) continue;
+        J = Js[l];
+        if (any_locked)
+          for (int j = 0; j < k; ++j)
+            if (locked[j]) J.col(j).setZero();
+        const Eigen::VectorXd rhs = es[l] - Js[l] * dq;
+        if (zc > 0)
+          Jt.noalias() = J - (J * Zbuf.leftCols(zc)) * Zbuf.leftCols(zc).transpose();
+        else
+          Jt = J;
+        A.noalias() = Jt * Jt.transpose();
+        A.diagonal().array() += lambda2;
+        dq.noalias() += Jt.transpose() * A.ldlt().solve(rhs);
+        if (l + 1 < Js.size() && l + 1 < level_limit) extend_basis(J);
+      }
+      // Pin DOFs whose step would cross a limit, and re-solve without them.
+      bool changed = false;
+      for (int j = 0; j < k; ++j) {
+        if (locked[j]) continue;
+        const int d = cols[j];
+        const double to = q[d] + dq[j];
+        if (to > figure.q_max()[d] + 1e-12) {
+          locked[j] = true;
+          fixed[j] = figure.q_max()[d] - q[d];
+          changed = true;
+        } else if (to < figure.q_min()[d] - 1e-12) {
+          locked[j] = true;
+          fixed[j] = figure.q_min()[d] - q[d];
+          changed = true;
+        }
+      }
+      if (!changed) break;
+    }
     const double biggest = dq.size() ? dq.cwiseAbs().maxCoeff() : 0.0;
     if (biggest > options.max_step) dq *= options.max_step / biggest;
   };
@@ -488,13 +538,14 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
   while (!converged && it < options.max_iterations && k > 0) {
     ++it;
     // Linearise all levels once per iteration.
-    step.reset(k);
+    Js.clear();
+    es.clear();
     for (auto& [prio, ids] : levels) {
       rcount = 0;
       for (int id : ids) linearise(prep[id]);
-      step.add_level(Jl.topRows(rcount), el.head(rcount));
+      Js.push_back(Jl.topRows(rcount));
+      es.push_back(el.head(rcount));
     }
-    const std::size_t level_total = step.level_count();
     // Levenberg-Marquardt style acceptance: if the full step does not improve the levels in
     // order, try correcting only the levels up to the first unmet one, then raise the damping.
     std::size_t first_unmet = 0;
@@ -504,10 +555,10 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
     bool accepted = false;
     double moved = 0.0;
     while (true) {
-      std::vector<std::size_t> limits{level_total};
-      if (first_unmet + 1 < level_total) limits.push_back(first_unmet + 1);
+      std::vector<std::size_t> limits{Js.size()};
+      if (first_unmet + 1 < Js.size()) limits.push_back(first_unmet + 1);
       for (std::size_t limit : limits) {
-        compute_step(step, q, lambda * lambda, limit);
+        compute_step(lambda * lambda, limit);
         Eigen::VectorXd q_new = q_old;
         for (int j = 0; j < k; ++j) q_new[cols[j]] += dq[j];
         q_new = figure.clamp(q_new);
@@ -515,19 +566,26 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
         forward_kinematics(figure, data, q_new);
         converged = evaluate();
         std::vector<LevelMerit> m = merit();
-        if (!converged && limit == level_total && first_unmet > 0 && !better(m, current)) {
+        if (!converged && limit == Js.size() && first_unmet > 0 && !better(m, current)) {
           // The step broke levels that were met (second-order drift): restore them with up to two
           // Gauss-Newton corrections of those levels only, then judge the corrected step.
+          auto saved_J = std::move(Js);
+          auto saved_e = std::move(es);
           for (int pass = 0; pass < 2; ++pass) {
-            correction.reset(k);
+            Js.clear();
+            es.clear();
             std::size_t l = 0;
             for (auto& [prio, ids] : levels) {
               if (l++ >= first_unmet) break;
               rcount = 0;
               for (int id : ids) linearise(prep[id]);
-              correction.add_level(Jl.topRows(rcount), el.head(rcount));
+              Js.push_back(Jl.topRows(rcount));
+              es.push_back(el.head(rcount));
             }
-            compute_step(correction, q_new, options.damping * options.damping, first_unmet);
+            const Eigen::VectorXd q_base = q;
+            q = q_new;  // compute_step measures limits from q
+            compute_step(options.damping * options.damping, first_unmet);
+            q = q_base;
             for (int j = 0; j < k; ++j) q_new[cols[j]] += dq[j];
             q_new = figure.clamp(q_new);
             forward_kinematics(figure, data, q_new);
@@ -535,6 +593,8 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
             m = merit();
             if (converged || better(m, current)) break;
           }
+          Js = std::move(saved_J);
+          es = std::move(saved_e);
           moved = (q_new - q_old).norm();
         }
         if (converged || better(m, current)) {
