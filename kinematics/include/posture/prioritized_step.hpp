@@ -1,5 +1,6 @@
 #pragma once
-// One step of prioritised damped least squares with joint limits (the inner solve of solve_ik).
+// One step of prioritised damped least squares with joint limits (written as the inner solve of
+// solve_ik; solve_ik does not use it yet, see docs/kinematics.md).
 //
 // Levels are added most important first; each has rows J (m_l x k, over k columns) and errors e.
 // Level l is solved in the null space of the (limit-masked) rows of the levels above it:
