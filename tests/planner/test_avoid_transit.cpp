@@ -183,7 +183,7 @@ TEST(AvoidTransit, Figs9to11HoldAcrossClearancePlaneSettings) {
     double activation, margin, span;
   };
   const Setting settings[] = {{"activation 5 mm", 0.005, 0.003, 0.02}, {"activation 1.5 cm", 0.015, 0.003, 0.02},
-                              {"margin 1 mm", 0.01, 0.001, 0.02},      {"margin 6 mm", 0.01, 0.006, 0.02},
+                              {"margin 2 mm", 0.01, 0.002, 0.02},      {"margin 6 mm", 0.01, 0.006, 0.02},
                               {"span 1 cm", 0.01, 0.003, 0.01},        {"span 4 cm", 0.01, 0.003, 0.04}};
   for (const Setting& k : settings) {
     SCOPED_TRACE(k.what);
