@@ -23,9 +23,9 @@ struct DistanceRequest {
   /// Iteration caps of GJK and EPA.
   int max_iterations = 128;
   /// Penetration depth in closed meshes (branch and bound, see distance() below). Off by default
-  /// for now: with it, a figure seated on the shipped chair sinks into the seat mesh by a few mm
-  /// and the planner's avoidance (tuned with 0 at crossing) loses balance in the Figs. 9-11
-  /// tests. Off: crossing surfaces report 0, a shape wholly inside minus its surface distance.
+  /// (the planner turns it on, with supports as allowed pairs and `depth_allowance` bounding
+  /// their query). Off: crossing surfaces report 0, a shape wholly inside minus its surface
+  /// distance.
   bool mesh_depth = false;
   /// Its certified absolute accuracy in metres, and the cap on distance-field evaluations.
   double mesh_depth_tolerance = 1e-4;

@@ -59,8 +59,9 @@ struct ProximityOptions {
   bool self_collision = true; // part–part terms
   /// Penetration depth in closed meshes (DistanceRequest::mesh_depth) for obstacle terms: the
   /// analytic term then measures the shape's deepest point inside a mesh obstacle; off, a shape
-  /// crossing a mesh surface reports 0 and no potential. Off by default until the planner treats
-  /// a seat as an allowed contact. (Sensors always use the depth of each sensor in the mesh.)
+  /// crossing a mesh surface reports 0 and no potential. Off by default here; the planner turns it
+  /// on (BodyProximityOptions::default_proximity), with the seat as an allowed obstacle pair
+  /// (set_allowances). (Sensors always use the depth of each sensor in the mesh.)
   bool mesh_depth = false;
   /// Analytic obstacle terms as the exact maximum of the obstacle's potential over the whole shape
   /// (body_potential.hpp: closed forms for sphere, capsule and most cylinder cases, otherwise a
