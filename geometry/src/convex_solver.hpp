@@ -103,13 +103,23 @@ ConvexResult gjk(const SA& sa, const SB& sb, Eigen::Vector3d guess, double tol, 
 /// stop_below > 0 it stops as soon as the depth is certified <= stop_below (a support plane of the
 /// Minkowski difference that close to the origin: the depth is at most its distance), with
 /// `within` set and distance = minus the nearest face's distance (a lower bound on the depth).
+/// Only live faces are kept (a face seen from the new vertex is swapped out), in buffers reused by
+/// the thread's next call: the scans per iteration are over the polytope's current faces.
 template <class SA, class SB>
 ConvexResult epa(const SA& sa, const SB& sb, Simplex s, double tol, int max_it, double stop_below = 0.0) {
   ConvexResult r;
   r.intersecting = true;
-  std::vector<SimplexVertex> verts;
+  struct Face {
+    int i, j, k;
+    Eigen::Vector3d n;
+    double d;
+  };
+  thread_local std::vector<SimplexVertex> verts;
+  thread_local std::vector<Face> faces;
+  thread_local std::vector<std::pair<int, int>> edges;
+  verts.clear();
+  faces.clear();
   for (int i = 0; i < s.n; ++i) verts.push_back(s.v[i]);
-  // Blow the simplex up to a tetrahedron.
   static const Eigen::Vector3d axes[6] = {Eigen::Vector3d::UnitX(),  -Eigen::Vector3d::UnitX(),
                                           Eigen::Vector3d::UnitY(),  -Eigen::Vector3d::UnitY(),
                                           Eigen::Vector3d::UnitZ(),  -Eigen::Vector3d::UnitZ()};
@@ -138,27 +148,19 @@ ConvexResult epa(const SA& sa, const SB& sb, Simplex s, double tol, int max_it, 
     if (std::abs(n.normalized().dot(w.w - verts[0].w)) < 1e-10) w = support_md(sa, sb, -n);
     verts.push_back(w);
   }
-  if (verts.size() < 4) {  // degenerate (a flat shape): touching
+  if (verts.size() < 4) {
     r.distance = 0.0;
     r.a = verts[0].a;
     r.b = verts[0].b;
     return r;
   }
-  struct Face {
-    int i, j, k;
-    Eigen::Vector3d n;
-    double d;
-    bool alive;
-  };
-  std::vector<Face> faces;
   const Eigen::Vector3d centroid = 0.25 * (verts[0].w + verts[1].w + verts[2].w + verts[3].w);
   auto make_face = [&](int i, int j, int k) {
-    Face f{i, j, k, (verts[j].w - verts[i].w).cross(verts[k].w - verts[i].w), 0.0, true};
+    Face f{i, j, k, (verts[j].w - verts[i].w).cross(verts[k].w - verts[i].w), 0.0};
     double nn = f.n.norm();
     if (nn < 1e-300) {
       f.n = Eigen::Vector3d::UnitX();
       f.d = 1e300;
-      f.alive = false;
       return f;
     }
     f.n /= nn;
@@ -169,19 +171,18 @@ ConvexResult epa(const SA& sa, const SB& sb, Simplex s, double tol, int max_it, 
     f.d = f.n.dot(verts[i].w);
     return f;
   };
-  faces.push_back(make_face(0, 1, 2));
-  faces.push_back(make_face(0, 1, 3));
-  faces.push_back(make_face(0, 2, 3));
-  faces.push_back(make_face(1, 2, 3));
+  for (const auto& [i, j, k] : {std::array<int, 3>{0, 1, 2}, {0, 1, 3}, {0, 2, 3}, {1, 2, 3}}) {
+    const Face f = make_face(i, j, k);
+    if (f.d < 1e300) faces.push_back(f);  // a degenerate face is left out
+  }
   int it = 0;
-  int best = -1;
-  std::vector<std::pair<int, int>> edges;
-  for (; it < max_it; ++it) {
-    best = -1;
-    for (std::size_t f = 0; f < faces.size(); ++f)
-      if (faces[f].alive && (best < 0 || faces[f].d < faces[std::size_t(best)].d)) best = int(f);
-    if (best < 0) break;
-    const Face F = faces[std::size_t(best)];
+  std::size_t created = faces.size();  // every face ever made, swapped-out ones too: the stop rule
+  Face F{};
+  for (; it < max_it && !faces.empty(); ++it) {
+    std::size_t best = 0;
+    for (std::size_t f = 1; f < faces.size(); ++f)
+      if (faces[f].d < faces[best].d) best = f;
+    F = faces[best];
     SimplexVertex w = support_md(sa, sb, F.n);
     const double sd = F.n.dot(w.w);
     if (sd - F.d <= tol) break;
@@ -201,33 +202,37 @@ ConvexResult epa(const SA& sa, const SB& sb, Simplex s, double tol, int max_it, 
         }
       edges.emplace_back(a, b);
     };
-    for (auto& f : faces) {
-      if (!f.alive) continue;
-      if (f.n.dot(w.w - verts[std::size_t(f.i)].w) > 1e-14) {
-        f.alive = false;
-        add_edge(f.i, f.j);
-        add_edge(f.j, f.k);
-        add_edge(f.k, f.i);
+    for (std::size_t f = 0; f < faces.size();) {
+      const Face& g = faces[f];
+      if (g.n.dot(w.w - verts[std::size_t(g.i)].w) > 1e-14) {
+        add_edge(g.i, g.j);
+        add_edge(g.j, g.k);
+        add_edge(g.k, g.i);
+        faces[f] = faces.back();
+        faces.pop_back();
+      } else {
+        ++f;
       }
     }
     for (const auto& e : edges) {
-      Face f{e.first, e.second, wi, Eigen::Vector3d::Zero(), 0.0, true};
+      Face f{e.first, e.second, wi, Eigen::Vector3d::Zero(), 0.0};
       f.n = (verts[std::size_t(f.j)].w - verts[std::size_t(f.i)].w).cross(verts[std::size_t(f.k)].w - verts[std::size_t(f.i)].w);
       const double nn = f.n.norm();
       if (nn < 1e-300) continue;
       f.n /= nn;
       f.d = f.n.dot(verts[std::size_t(f.i)].w);
       faces.push_back(f);
+      ++created;
     }
-    if (faces.size() > 20000) break;
+    // A polytope gone bad (rounding: a horizon that is not a loop) makes faces by the thousand;
+    // stop at 20 000 made, as the dead-face version did, or the face and edge scans explode.
+    if (faces.empty() || created > 20000) break;
   }
   r.iterations = it;
-  if (best < 0) {
+  if (faces.empty()) {
     r.distance = 0.0;
     return r;
   }
-  const Face& F = faces[std::size_t(best)];
-  // Barycentric coordinates of the origin's projection on the face.
   const Eigen::Vector3d p = F.d * F.n;
   const Eigen::Vector3d& A = verts[std::size_t(F.i)].w;
   const Eigen::Vector3d& B = verts[std::size_t(F.j)].w;
@@ -247,5 +252,4 @@ ConvexResult epa(const SA& sa, const SB& sb, Simplex s, double tol, int max_it, 
   r.normal = F.n;
   return r;
 }
-
 }  // namespace posture::detail
