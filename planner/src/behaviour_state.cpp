@@ -91,6 +91,7 @@ void build_constraints(const Figure& figure, const KinematicsData& data, const B
       k.target = c.planted[i];
       k.priority = kPriorityContacts;
       k.weight = kWeightSupport;
+      k.is_support = true;
       out.push_back(std::move(k));
     }
   }
@@ -99,6 +100,7 @@ void build_constraints(const Figure& figure, const KinematicsData& data, const B
     if (support.size() >= 3) {
       IkConstraint b = IkConstraint::balance(convex_hull_2d(support), state.balance_margin, JointSet::all(),
                                              kPriorityBalance, kWeightSupport);
+      b.is_support = true;
       if (b.support.size() >= 3) out.push_back(std::move(b));
     }
   }

@@ -75,6 +75,7 @@ struct IkConstraint {
   int priority = 0;
   JointSet joints;
   double tolerance = -1.0;                         // < 0: IkOptions::tolerance (or angle_tolerance)
+  bool is_support = false;                         // a planted contact or balance (what a collision filter must keep)
 
   // Builders (sites by name; throw std::out_of_range on unknown names).
   static IkConstraint point_to_point(const Figure& f, const std::string& site, const Eigen::Vector3d& goal,
