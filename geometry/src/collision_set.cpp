@@ -49,18 +49,16 @@ const std::vector<PairDistance>& CollisionSet::self_within(double margin, const 
 }
 
 bool CollisionSet::scene_pair(int i, const Shape& obstacle, int j, const DistanceRequest& req, DistanceResult& out) const {
-  const int g = groups_[std::size_t(i)];
-  const auto a = std::find_if(allowances_.begin(), allowances_.end(),
-                              [&](const ObstacleAllowance& x) { return x.group == g && x.obstacle == j; });
-  if (a == allowances_.end()) {
+  const double allowance = find_allowance(allowances_, groups_[std::size_t(i)], j);
+  if (allowance < 0) {
     out = distance(shapes_[std::size_t(i)], obstacle, req);
     return true;
   }
   DistanceRequest bounded = req;
   bounded.signed_distance = true;  // an allowed pair is judged by its depth, even in in_collision
-  bounded.depth_allowance = std::max(a->depth, 0.0);
+  bounded.depth_allowance = allowance;
   out = distance(shapes_[std::size_t(i)], obstacle, bounded);
-  return !(out.within_allowance || out.distance >= -bounded.depth_allowance);
+  return !is_within_allowance(out, allowance);
 }
 
 const std::vector<PairDistance>& CollisionSet::scene_within(const Scene& scene, double margin, bool include_floor,

@@ -32,17 +32,20 @@ bool ProximityModel::excluded_pair(int s, int t) const {
   return std::binary_search(excluded_.begin(), excluded_.end(), std::make_pair(std::min(a, b), std::max(a, b)));
 }
 
-double ProximityModel::allowance(int s, int j) const {
-  const int g = groups_[std::size_t(s)];
-  for (const ObstacleAllowance& a : allowances_)
-    if (a.group == g && a.obstacle == j) return std::max(a.depth, 0.0);
+double find_allowance(const std::vector<ObstacleAllowance>& list, int group, int obstacle) {
+  for (const ObstacleAllowance& a : list)
+    if (a.group == group && a.obstacle == obstacle) return std::max(a.depth, 0.0);
   return -1.0;
 }
 
 bool ProximityModel::allowed_obstacle_term(int s, const Shape& world_s, const Shape& obstacle, double allowance,
                                            ProximityTerm& term, Eigen::Vector3d& gradient) {
+  DistanceRequest req;
+  req.mesh_depth = true;
+  req.depth_allowance = allowance;
+  if (is_within_allowance(distance(world_s, obstacle, req), allowance)) return true;
   obstacle_term(s, world_s, obstacle, term, gradient);
-  return term.distance >= -allowance;
+  return false;
 }
 
 const ProximityReport& ProximityModel::evaluate(const std::vector<Shape>& world, const Scene* scene) {
@@ -77,7 +80,7 @@ const ProximityReport& ProximityModel::evaluate(const std::vector<Shape>& world,
       term.other = j;
       vec.setZero();
       const Shape& obstacle = scene->obstacles[std::size_t(j)].shape;
-      const double allowed = allowances_.empty() ? -1.0 : allowance(i, j);
+      const double allowed = allowances_.empty() ? -1.0 : find_allowance(allowances_, groups_[std::size_t(i)], j);
       ++r.narrow_phase_calls;
       if (allowed >= 0) {
         if (allowed_obstacle_term(i, world[std::size_t(i)], obstacle, allowed, term, vec)) continue;
@@ -148,7 +151,7 @@ bool AnalyticProximity::allowed_obstacle_term(int, const Shape& ws, const Shape&
   req.mesh_depth = options_.mesh_depth;
   req.depth_allowance = allowance;
   const DistanceResult d = distance(ws, obstacle, req);
-  if (d.within_allowance || d.distance >= -allowance) return true;
+  if (is_within_allowance(d, allowance)) return true;
   fill_obstacle_term(ws, obstacle, d, term, gradient);
   return false;
 }

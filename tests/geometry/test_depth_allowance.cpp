@@ -203,3 +203,61 @@ TEST(DepthAllowance, BoundedQueryAgreesWithTheFullDepthOnRandomPairs) {
   EXPECT_GT(deeper, 60);
   EXPECT_LT(bounded_evaluations, full_evaluations);
 }
+
+// Both proximity models give an allowed pair the same verdict: the exact bounded query's, not the
+// sensors' own depth (coarse 4 cm sensors, so that the deepest sensor is often shallower than the
+// shape's deepest point and measuring the sensors would keep fewer pairs). Random shapes of every
+// type in closed meshes and convex obstacles, allowances spread round each pair's exact depth: a
+// term is reported exactly when the full depth exceeds the allowance, by both models.
+TEST(DepthAllowance, SensorAndAnalyticModelsGiveTheSameVerdictsOnAllowedPairs) {
+  std::mt19937 rng(77);
+  const std::vector<Shape> meshes{Shape{Mesh{box_mesh(Eigen::Vector3d(0.8, 0.6, 0.5))}, random_pose(rng, 0.1)},
+                                  Shape{Mesh{l_shape_mesh(0.3, 0.4)}, random_pose(rng, 0.1)}};
+  std::uniform_real_distribution<double> share(0.0, 1.6);
+  ProximityOptions o;
+  o.mesh_depth = true;
+  o.horizon = 1.0;
+  o.include_floor = false;
+  int kept = 0, dropped = 0, sensors_alone_differ = 0;
+  for (int i = 0; i < 160; ++i) {
+    const Kind k = Kind(i % 6);
+    const bool mesh = i % 3 != 2;
+    Scene scene;
+    scene.floor_height.reset();
+    scene.obstacles.push_back(
+        {"obstacle", mesh ? meshes[std::size_t(i % 2)] : random_shape(rng, Kind((i / 3) % 6), 0.2)});
+    const std::vector<Shape> body{random_shape(rng, k, 0.4)};
+    const DistanceResult full = distance(body[0], scene.obstacles[0].shape, request(0.0));
+    if (full.distance >= 0) continue;
+    const double depth = -full.distance, tol = mesh ? 2 * kMeshTol : 1e-7;
+    const double allowance = std::max(1e-4, share(rng) * depth);
+    if (std::abs(depth - allowance) <= tol) continue;
+    SCOPED_TRACE(std::string(kind_name(k)) + " #" + std::to_string(i) + " depth " + std::to_string(depth) +
+                 " allowance " + std::to_string(allowance));
+    auto analytic = make_proximity_model("analytic", 0, body, {3}, {}, o);
+    auto sensor = make_proximity_model("sensor", 0.04, body, {3}, {}, o);
+    const ProximityReport plain = sensor->evaluate(body, &scene);  // the sensors' own measure
+    ASSERT_EQ(plain.terms.size(), 1u);
+    const bool deeper = depth > allowance;
+    if ((plain.terms[0].distance < -allowance) != deeper) ++sensors_alone_differ;
+    analytic->set_allowances({{3, 0, allowance}});
+    sensor->set_allowances({{3, 0, allowance}});
+    const bool analytic_term = !analytic->evaluate(body, &scene).terms.empty();
+    const ProximityReport& s = sensor->evaluate(body, &scene);
+    EXPECT_EQ(analytic_term, deeper);
+    EXPECT_EQ(!s.terms.empty(), deeper);
+    if (deeper) {  // measured by the sensors, as without the allowance
+      ++kept;
+      ASSERT_EQ(s.terms.size(), 1u);
+      EXPECT_EQ(s.terms[0].distance, plain.terms[0].distance);
+      EXPECT_EQ(s.potential, plain.potential);
+    } else {
+      ++dropped;
+    }
+  }
+  std::printf("allowed random pairs: %d kept, %d dropped by both models; the sensors' own depth would decide %d "
+              "differently\n", kept, dropped, sensors_alone_differ);
+  EXPECT_GT(kept, 20);
+  EXPECT_GT(dropped, 20);
+  EXPECT_GT(sensors_alone_differ, 0);  // the case the bounded query changes
+}

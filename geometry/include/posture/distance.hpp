@@ -55,6 +55,13 @@ struct DistanceResult {
   bool within_allowance = false;
 };
 
+/// Whether a pair asked with DistanceRequest::depth_allowance = `allowance` is within it: certified
+/// so by the bounded query, or measured no deeper (separated or touching pairs included, also with
+/// allowance 0). The one test of the proximity models and CollisionSet.
+inline bool is_within_allowance(const DistanceResult& r, double allowance) {
+  return r.within_allowance || r.distance >= -allowance;
+}
+
 /// Signed distance between two shapes. Convex pairs: exact up to request.tolerance, penetration
 /// by EPA. Pairs with a Mesh, separated: distance between the surfaces (exact up to tolerance).
 /// With request.mesh_depth, a shape overlapping the inside of a CLOSED mesh: minus the depth of the shape's deepest point

@@ -75,14 +75,21 @@ struct ProximityOptions {
 /// shapes of `group` penetrate obstacle `obstacle` (its index in the scene given to evaluate()) no
 /// deeper than `depth` (m), or do not touch it at all, the pair is no term at all: no potential, no
 /// force, no entry in terms, min_distance or shape_min_distance. Deeper, it is measured and counts
-/// in full, like any other pair. The analytic model only certifies "no deeper than `depth`"
-/// (DistanceRequest::depth_allowance) and never measures such a pair's depth: for a thigh resting
-/// in a seat mesh that is a few dozen distance-field evaluations instead of ~1000.
+/// in full, like any other pair. Both models only certify "no deeper than `depth`" by the exact
+/// bounded query (DistanceRequest::depth_allowance) and never measure such a pair (its depth or
+/// its sensors): for a thigh resting in a seat mesh that is a few dozen distance-field evaluations
+/// instead of ~1000. Both therefore give the same verdict on an allowed pair (the sensor model asks
+/// with mesh depth on whatever ProximityOptions::mesh_depth says, as its sensors measure depth in
+/// meshes); a deeper pair is then measured by the model's own method.
 struct ObstacleAllowance {
   int group = -1;
   int obstacle = -1;
   double depth = 0.0;
 };
+
+/// The allowance of `group` against obstacle `obstacle` in `list` (the first entry listed for the
+/// pair, at least 0), or a negative value if the pair has none.
+double find_allowance(const std::vector<ObstacleAllowance>& list, int group, int obstacle);
 
 struct ProximityForce {
   int shape = -1;                                   // body shape the point moves with
@@ -139,7 +146,9 @@ class ProximityModel {
                              Eigen::Vector3d& gradient) = 0;
   /// An allowed obstacle pair: returns true if the pair penetrates no deeper than `allowance`
   /// (then the term is dropped and its outputs are not read); otherwise fills the term as
-  /// obstacle_term does. The default measures the term in full and compares.
+  /// obstacle_term does. The verdict is the exact bounded query (DistanceRequest::depth_allowance,
+  /// never measuring a pair within it); the default asks it with mesh depth on (sensors measure
+  /// depth in meshes) and then measures a deeper pair with obstacle_term.
   virtual bool allowed_obstacle_term(int s, const Shape& world_s, const Shape& obstacle, double allowance,
                                      ProximityTerm& term, Eigen::Vector3d& gradient);
   /// Floor term (half-space z <= floor_height), same outputs.
@@ -157,8 +166,6 @@ class ProximityModel {
 
  private:
   bool excluded_pair(int s, int t) const;
-  /// The allowance of shape s against obstacle j, or a negative value if the pair has none.
-  double allowance(int s, int j) const;
   std::vector<std::pair<int, int>> excluded_;
   std::vector<ObstacleAllowance> allowances_;
   std::vector<Aabb> boxes_, obstacle_boxes_;
