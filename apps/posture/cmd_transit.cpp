@@ -88,10 +88,11 @@ std::function<int()> setup_transit(CLI::App& sub) {
       if (scene || avoid_options.mode != AvoidMode::Off)
         avoid = std::make_unique<CollisionFilter>(figure, scene ? &*scene : nullptr, avoid_options);
       traj = run_arcs(library, arcs, q_start, options, avoid.get(), &reports);
-      if (avoid && !traj.frames.empty()) {
-        // The first frame is the start pose, never proposed to the filter: measure it too.
+      if (avoid && !traj.frames.empty() && avoid->start_evaluation()) {
+        // The first frame is the start pose, never proposed to the filter: the filter measured it
+        // on the first frame it saw, with that frame's allowed touches.
         TrajectoryFrame& f0 = traj.frames.front();
-        const BodyEvaluation e = avoid->measure_start(f0.q);
+        const BodyEvaluation& e = *avoid->start_evaluation();
         f0.clearance = e.clearance;
         f0.potential = e.potential;
         f0.closest_pair = e.closest_pair;

@@ -43,16 +43,8 @@ void CollisionFilter::begin(const Figure& /*figure*/, const Eigen::VectorXd& /*q
   retry_at_.clear();
   last_t_ = 0.0;
   touches_.clear();
-  first_touches_.reset();
+  start_.reset();
   last_answer_ = {};
-}
-
-BodyEvaluation CollisionFilter::measure_start(const Eigen::VectorXd& q) {
-  const std::vector<AllowedTouch> now = body_.allowed_touches();
-  body_.set_allowed_touches(first_touches_.value_or(std::vector<AllowedTouch>{}));
-  const BodyEvaluation e = body_.evaluate(q);
-  body_.set_allowed_touches(now);
-  return e;
 }
 
 DescentResult CollisionFilter::escape(const Eigen::VectorXd& stuck, const Eigen::VectorXd& proposed,
@@ -119,7 +111,7 @@ std::vector<AllowedTouch> CollisionFilter::support_touches(const ProposedFrame& 
   const Scene* scene = body_.scene();
   if (!scene || !frame.constraints) return out;
   for (const IkConstraint& c : *frame.constraints) {
-    if (c.type != IkConstraint::Type::PointToPoint || c.weight < kWeightSupport || c.point.segment < 0) continue;
+    if (c.type != IkConstraint::Type::PointToPoint || !c.is_support || c.point.segment < 0) continue;
     // The contact's segment and its children rest on the support (the buttocks contact is on
     // the pelvis, the thighs carry the sitter's weight beside it).
     std::vector<int> resting{c.point.segment};
@@ -155,7 +147,10 @@ std::vector<AllowedTouch> CollisionFilter::frame_touches(const ProposedFrame& fr
 
 FrameVerdict CollisionFilter::accept(const ProposedFrame& frame) {
   body_.set_allowed_touches(frame_touches(frame));
-  if (!first_touches_) first_touches_ = body_.allowed_touches();
+  if (!start_ && frame.previous) {
+    start_ = body_.evaluate(*frame.previous);
+    ++stats_.evaluations;
+  }
   const int n = figure_->dof_count();
   std::vector<bool> mask(std::size_t(n), true);
   if (frame.free_dofs && frame.free_dofs->size() == std::size_t(n)) mask = *frame.free_dofs;
@@ -243,7 +238,7 @@ bool CollisionFilter::supports_hold(const Eigen::VectorXd& q, const std::vector<
   forward_kinematics(*figure_, ik_data_, q);
   for (std::size_t i = 0; i < count && i < constraints.size(); ++i) {
     const IkConstraint& c = constraints[i];
-    if (c.weight < kWeightSupport) continue;
+    if (!c.is_support) continue;
     const double limit = c.type == IkConstraint::Type::Balance ? c.margin + 1e-3 : options_.support_tolerance;
     if (constraint_residual(*figure_, ik_data_, c) > limit) return false;
   }
@@ -426,7 +421,7 @@ void CollisionFilter::watch_goals(const ProposedFrame& frame, const std::vector<
   };
   std::vector<Goal> goals;
   for (const IkConstraint& c : *frame.constraints) {
-    if (c.weight >= kWeightSupport || c.type != IkConstraint::Type::PointToPoint || c.point.segment < 0) continue;
+    if (c.is_support || c.type != IkConstraint::Type::PointToPoint || c.point.segment < 0) continue;
     std::vector<bool> d = c.joints.resolve(fig, c.point.segment);
     int count = 0;
     for (int i = 0; i < n; ++i) {

@@ -36,6 +36,7 @@ IkConstraint seat_contact(const Figure& f, const Eigen::VectorXd& q) {
   k.target = Eigen::Vector3d(d.world[std::size_t(k.point.segment)].translation().x(), 0.0, 0.45);
   k.point.local = d.world[std::size_t(k.point.segment)].inverse() * k.target;
   k.weight = kWeightSupport;
+  k.is_support = true;
   return k;
 }
 

@@ -138,8 +138,9 @@ class CollisionFilter final : public PoseFilter {
   const AvoidanceStats& stats() const { return stats_; }
   const AvoidanceOptions& options() const { return options_; }
   BodyProximity& body() { return body_; }
-  /// The run's start pose (never proposed) measured with the allowed touches of its first frame.
-  BodyEvaluation measure_start(const Eigen::VectorXd& q);
+  /// The run's start pose (the first frame's `previous`, never proposed itself) as measured on the
+  /// first frame, with that frame's allowed touches; null before the first frame of a run.
+  const BodyEvaluation* start_evaluation() const { return start_ ? &*start_ : nullptr; }
 
  private:
   /// The avoidance of one proposal over `mask` (the part of accept() after the escape bookkeeping).
@@ -149,7 +150,7 @@ class CollisionFilter final : public PoseFilter {
   /// The last free pose of the straight joint motion from -> to, if that motion collides
   /// (checked every motion_step, then bisected motion_bisections times; `from` and `to` are not checked).
   std::optional<Eigen::VectorXd> blocked_motion(const Eigen::VectorXd& from, const Eigen::VectorXd& to);
-  /// Whether q keeps the support-weighted constraints among the first `count` (planted contacts
+  /// Whether q keeps the support constraints (IkConstraint::is_support) among the first `count` (planted contacts
   /// within support_tolerance, the COM inside the support).
   bool supports_hold(const Eigen::VectorXd& q, const std::vector<IkConstraint>& constraints, std::size_t count);
   /// Whether q is free: the last answer's flag if q is that answer (the usual previous frame), else measured.
@@ -184,7 +185,7 @@ class CollisionFilter final : public PoseFilter {
     double until = 0.0;             // s: allowed until then
   };
   std::vector<Released> touches_;   // support touches of the last frame, with their expiry
-  std::optional<std::vector<AllowedTouch>> first_touches_;  // of the run's first frame
+  std::optional<BodyEvaluation> start_;  // the run's start pose, measured on its first frame
   /// This frame's touches: its supports', and released ones within support_release.
   std::vector<AllowedTouch> frame_touches(const ProposedFrame& frame);
   static AvoidanceOptions with_near_pairs(AvoidanceOptions o);
