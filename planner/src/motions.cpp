@@ -119,6 +119,7 @@ class ContactMotion final : public Motion {
     if (spec_.surface == "floor" && !spec_.to_seat_centre &&
         static_cast<std::size_t>(spec_.group) < ctx.state.landing.size())
       layout_ = ctx.state.landing[static_cast<std::size_t>(spec_.group)];
+    if (spec_.land_at.size() == g.points.size()) layout_ = spec_.land_at;
   }
   void apply(MotionContext& ctx, double u) override {
     ContactState& c = ctx.state.contacts[spec_.group];

@@ -59,6 +59,16 @@ void add_settling_goals(const Figure& figure, const BodyMap& body, const Posture
                     "settle: ", out);
 }
 
+// The per-frame IK's regulariser (IkOptions::regularization, on in TimelineOptions::default_ik)
+// pulls every joint toward the previous frame's pose: among the poses that meet the behaviours
+// equally well, the solve takes the nearest one, so the joints no behaviour decides keep a
+// unique, continuous answer instead of drifting wherever the iterations left them (a rounding
+// change of the inputs then changes the motion by rounding-sized amounts). It resists fast
+// motion a little (a goal lags by about regularization / (weight * sensitivity^2) of its
+// per-frame travel), so over the settling interval it fades to kSettleRegularization of its
+// value and the arc still ends in its posture.
+constexpr double kSettleRegularization = 0.1;
+
 struct RunningMotion {
   std::unique_ptr<Motion> motion;
   bool started = false, finished = false, pending_post = false;
@@ -106,6 +116,7 @@ Trajectory run_arcs(const MotionLibrary& lib, const std::vector<std::size_t>& ar
   rest.name = "settle: rest pose";
   double t0 = 0.0;
   std::ostringstream notes;
+  Stepper stepper(figure, body, options.stepping);
 
   auto record = [&](double t, const std::string& arc, std::vector<std::string> motions, const FrameVerdict* v) {
     TrajectoryFrame f;
@@ -177,7 +188,9 @@ Trajectory run_arcs(const MotionLibrary& lib, const std::vector<std::size_t>& ar
         rest.joint_target = settle_from + share * (*rest_pose - settle_from);
         constraints.push_back(rest);
       }
-      IkResult ik = solve_ik(figure, data, q_frame, constraints, options.ik, &free_dofs);
+      IkOptions ik_options = options.ik;
+      ik_options.regularization *= 1.0 - (1.0 - kSettleRegularization) * share;
+      IkResult ik = solve_ik(figure, data, q_frame, constraints, ik_options, &free_dofs);
       if (settling) constraints.pop_back();
       Eigen::VectorXd proposed = ik.q;
       FrameVerdict verdict;
@@ -194,7 +207,7 @@ Trajectory run_arcs(const MotionLibrary& lib, const std::vector<std::size_t>& ar
         verdict = hook.accept(pf);
         if (!verdict.changed || round + 1 == options.filter_rounds) break;
         if (settling) constraints.push_back(rest);
-        proposed = solve_ik(figure, data, verdict.q, constraints, options.ik, &free_dofs).q;  // behaviours again
+        proposed = solve_ik(figure, data, verdict.q, constraints, ik_options, &free_dofs).q;  // behaviours again
         if (settling) constraints.pop_back();
       }
       q = figure.clamp(verdict.q);
@@ -205,6 +218,15 @@ Trajectory run_arcs(const MotionLibrary& lib, const std::vector<std::size_t>& ar
           r.motion->postaction(ctx);
           r.pending_post = false;
         }
+      if (options.stepping.enabled) {
+        // Automatic stepping: a step starts at this frame's time and runs like the arc's motions.
+        const std::vector<bool> reserved = reserved_contacts(body, seq, t, t + options.stepping.duration);
+        if (t + options.stepping.duration <= seq.duration + 1e-9)
+          if (auto step = stepper.check(t0 + t, data, state, constraints, q_frame, options.ik, &free_dofs, reserved)) {
+            running.push_back({make_motion(stepper.motion(*step, t)), false, false, false});
+            ++report.steps;
+          }
+      }
       record(t0 + t, arc.letter, std::move(active), &verdict);
       ++report.frames;
       if (!traj.frames.back().balanced) ++report.unbalanced_frames;

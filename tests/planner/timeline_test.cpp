@@ -68,9 +68,12 @@ TEST(Timeline, TenthPostureEndToEnd) {
     }
 }
 
-// KNOWN FAILURE, disabled until fixed (issue 4): the same chained-arc drift; Stand -> Sit on
-// Heels ends with the pelvis 2.5 cm off its height. Run with --gtest_also_run_disabled_tests.
-TEST(Timeline, DISABLED_TenthPostureEndsInSitOnHeels) {
+// Stand -> Sit on Heels (a e k q) used to end with the pelvis 1.6 cm above its height: after e k
+// the right foot rests on its toes with the ankle dorsiflexed and at its inversion and adduction
+// limits (not as in Kneel on Both Knees' reference pose), the knee then meets its flexion limit
+// before the pelvis is down. Arc q now re-plants each foot on its toes, stretched, before sitting
+// back (data/motions/q_kneel_on_both_knees_to_sit_on_heels.json).
+TEST(Timeline, TenthPostureEndsInSitOnHeels) {
   auto& s = shipped();
   const auto arcs = path(s.graph, "Stand", "Sit on Heels");
   const Trajectory t = run_arcs(*s.library, arcs, s.library->reference_pose(0));
@@ -78,7 +81,9 @@ TEST(Timeline, DISABLED_TenthPostureEndsInSitOnHeels) {
   forward_kinematics(s.figure, d, t.frames.back().q);
   const std::size_t heels = *s.graph.find("Sit on Heels");
   const PostureCheck c = check_posture(s.figure, d, s.body, s.library->goal(heels), s.library->seat(), 0.0);
-  EXPECT_TRUE(c.ok()) << c.worst << " " << c.contact_error << " " << c.pelvis_error;
+  EXPECT_TRUE(c.ok()) << c.worst << " " << c.contact_error << " " << c.pelvis_error << " " << c.angle_error;
+  EXPECT_TRUE(t.goal_reached) << t.note;
+  for (const TrajectoryFrame& f : t.frames) EXPECT_TRUE(f.balanced) << "t = " << f.t;
 }
 
 namespace {

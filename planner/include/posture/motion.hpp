@@ -45,6 +45,8 @@ struct MotionSpec {
   double unload = 0.3;                 // fraction of the duration spent shifting weight off a planted contact
   bool to_seat_centre = false;         // contact: land on the seat's centre (offset by `shift` in seat frame)
   bool near_pelvis = false;            // contact: land beside the pelvis (offset by `shift`, arc frame)
+  std::vector<Eigen::Vector3d> land_at;  // contact: world landing point of every group point (automatic
+                                         // steps, stepping.hpp; not read from files); empty: as above
   // reach
   int arm = 0;                         // 0 left, 1 right
   std::string control = "hold relative location";  // then: "hold global location" / "release"

@@ -23,6 +23,7 @@
 #include "posture/ik.hpp"
 #include "posture/motion_library.hpp"
 #include "posture/pose_filter.hpp"
+#include "posture/stepping.hpp"
 #include "posture/trajectory.hpp"
 
 namespace posture {
@@ -39,10 +40,17 @@ struct TimelineOptions {
   /// Landing contacts of an arc's target posture go where its reference layout puts them
   /// relative to the contacts that stay planted (contact_layout.hpp). Off: where the data says.
   bool contact_layout = true;
+  /// Automatic stepping when balance cannot keep the COM over the feet (stepping.hpp);
+  /// stepping.enabled = false: the feet move only where a motion sequence says so.
+  SteppingOptions stepping;
   static IkOptions default_ik() {
     IkOptions o;
     o.max_iterations = 30;
     o.tolerance = 2e-4;
+    // Well-posed per-frame solves: a pull toward the previous frame's pose (timeline.cpp) and a
+    // solve to a stationary point (docs/kinematics.md, "Regularisation").
+    o.regularization = 1e-2;
+    o.step_tolerance = 1e-6;
     return o;
   }
 };
@@ -53,6 +61,7 @@ struct ArcReport {
   PostureCheck check;
   int frames = 0;
   int unbalanced_frames = 0;
+  int steps = 0;  // automatic steps taken in the arc (stepping.hpp)
 };
 
 /// Runs the arcs (indices into the library's graph, consecutive) starting from q_start, which
