@@ -47,10 +47,6 @@ struct TimelineOptions {
     IkOptions o;
     o.max_iterations = 30;
     o.tolerance = 2e-4;
-    // Well-posed per-frame solves: a pull toward the previous frame's pose (timeline.cpp) and a
-    // solve to a stationary point (docs/kinematics.md, "Regularisation").
-    o.regularization = 1e-2;
-    o.step_tolerance = 1e-6;
     return o;
   }
 };
