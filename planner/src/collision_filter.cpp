@@ -9,6 +9,7 @@
 #include "posture/behaviour_state.hpp"
 #include "posture/distance.hpp"
 #include "posture/local_minimum.hpp"
+#include "posture/support.hpp"
 
 namespace posture {
 
@@ -28,7 +29,29 @@ std::string to_string(AvoidMode m) {
 }
 
 CollisionFilter::CollisionFilter(const Figure& figure, const Scene* scene, AvoidanceOptions options)
-    : figure_(&figure), options_(with_near_pairs(std::move(options))), body_(figure, scene, options_.body), ik_data_(figure) {}
+    : figure_(&figure), options_(with_near_pairs(std::move(options))), body_(figure, scene, options_.body), ik_data_(figure) {
+  // Pose-independent reach of every segment's subtree from its joint origin: the farthest corner
+  // of its shapes' boxes (segment frame), and each child's offset plus the child's reach.
+  const int segs = figure.segment_count();
+  std::vector<double> reach(std::size_t(segs), 0.0);
+  for (int s = segs - 1; s >= 0; --s) {  // children come after their parents
+    const Segment& g = figure.segments[std::size_t(s)];
+    for (const Shape& sh : g.shapes) {
+      const Aabb b = world_aabb(sh);
+      reach[std::size_t(s)] = std::max(reach[std::size_t(s)], b.min.cwiseAbs().cwiseMax(b.max.cwiseAbs()).norm());
+    }
+    if (g.parent >= 0)
+      reach[std::size_t(g.parent)] =
+          std::max(reach[std::size_t(g.parent)], g.origin.translation().norm() + reach[std::size_t(s)]);
+  }
+  dof_reach_.assign(std::size_t(figure.dof_count()), 0.0);
+  for (int s = 0; s < segs; ++s) {
+    const Segment& g = figure.segments[std::size_t(s)];
+    for (int k = 0; k < g.dof_count(); ++k)
+      dof_reach_[std::size_t(g.first_dof + k)] =
+          g.joint.dofs[std::size_t(k)].type == Dof::Type::Prismatic ? 1.0 : reach[std::size_t(s)];
+  }
+}
 
 AvoidanceOptions CollisionFilter::with_near_pairs(AvoidanceOptions o) {
   o.body.near_within = std::max(o.body.near_within, o.clearance.activation);
@@ -206,12 +229,29 @@ bool passable(const BodyEvaluation& e, double tolerance) { return e.free || e.cl
 std::optional<Eigen::VectorXd> CollisionFilter::blocked_motion(const Eigen::VectorXd& from, const Eigen::VectorXd& to) {
   const double len = (to - from).lpNorm<Eigen::Infinity>();
   const int steps = options_.motion_step > 0 ? int(std::ceil(len / options_.motion_step - 1e-9)) : 1;
+  // Conservative advancement over the same samples: no body point moves farther than `speed`
+  // per unit of the motion's parameter (a part-part pair closes at most twice that), so from a
+  // sample with clearance c every sample within (c + tolerance) / speed is passable too and is
+  // skipped unmeasured. (Allowed touches are not in the clearance: their depth is not bounded.)
+  double speed = 0.0;
+  for (int k = 0; k < int(dof_reach_.size()) && k < from.size(); ++k)
+    speed += std::abs(to[k] - from[k]) * dof_reach_[std::size_t(k)];
+  speed *= 2.0;
+  const double tol = options_.body.penetration_tolerance;
   Eigen::VectorXd last = from;
   for (int i = 1; i < steps; ++i) {
     const Eigen::VectorXd q = from + (double(i) / steps) * (to - from);
     ++stats_.evaluations;
-    if (passable(body_.evaluate(q), options_.body.penetration_tolerance)) {
+    const BodyEvaluation e = body_.evaluate(q);
+    if (passable(e, tol)) {
       last = q;
+      if (speed > 0 && e.clearance + tol > 0) {
+        const int skip = int(std::floor(0.999 * (e.clearance + tol) / speed * steps));
+        if (skip > 0) {
+          i = std::min(steps - 1, i + skip);
+          last = from + (double(i) / steps) * (to - from);
+        }
+      }
       continue;
     }
     // Close in on where the motion first hits, so the pose returned lies next to what it hits

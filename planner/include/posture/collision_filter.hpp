@@ -150,6 +150,10 @@ class CollisionFilter final : public PoseFilter {
   /// The last free pose of the straight joint motion from -> to, if that motion collides
   /// (checked every motion_step, then bisected motion_bisections times; `from` and `to` are not checked).
   std::optional<Eigen::VectorXd> blocked_motion(const Eigen::VectorXd& from, const Eigen::VectorXd& to);
+  /// How far (m) any body point can move per unit of a joint motion's parameter, per DOF: the
+  /// farthest shape point of the segments it turns from its axis (pose-independent), 1 for a
+  /// translation. Bounds the motion in blocked_motion (conservative advancement).
+  std::vector<double> dof_reach_;
   /// Whether q keeps the support constraints (IkConstraint::is_support) among the first `count` (planted contacts
   /// within support_tolerance, the COM inside the support).
   bool supports_hold(const Eigen::VectorXd& q, const std::vector<IkConstraint>& constraints, std::size_t count);
