@@ -29,7 +29,23 @@ struct BenchArgs {
   double time_limit = 1.0;
   int checks = 0;
   std::string methods;  // comma-separated subset (escape, reach)
+  std::string problems;  // comma-separated problem indices
 };
+
+/// Splits "a,b,c" into its items; an empty item is refused naming `option` and an example.
+std::vector<std::string> split_list(const std::string& text, const std::string& option, const std::string& example) {
+  std::vector<std::string> out;
+  std::size_t from = 0;
+  for (;;) {
+    const auto comma = text.find(',', from);
+    const std::string item = text.substr(from, comma == std::string::npos ? std::string::npos : comma - from);
+    if (item.empty()) throw InputError("", option, "empty item in '" + text + "'; give e.g. " + example);
+    out.push_back(item);
+    if (comma == std::string::npos) break;
+    from = comma + 1;
+  }
+  return out;
+}
 
 std::string host_name() {
   char buf[256] = {0};
@@ -85,16 +101,21 @@ int run_suites(const BenchArgs& a) {
   if (!a.methods.empty()) {
     if (what != "escape" && what != "reach")
       throw InputError("", "--methods", "applies to the escape and reach suites only; drop it or name one of them");
-    std::size_t from = 0;
-    for (;;) {
-      const auto comma = a.methods.find(',', from);
-      const std::string m = a.methods.substr(from, comma == std::string::npos ? std::string::npos : comma - from);
-      if (m.empty()) throw InputError("", "--methods", "empty method name in '" + a.methods + "'; give e.g. full,RRTConnect");
-      o.methods.push_back(m);
-      if (comma == std::string::npos) break;
-      from = comma + 1;
-    }
+    o.methods = split_list(a.methods, "--methods", "full,RRTConnect");
   }
+  if (!a.problems.empty())
+    for (const std::string& item : split_list(a.problems, "--problems", "17,40,47")) {
+      std::size_t used = 0;
+      int index = -1;
+      try {
+        index = std::stoi(item, &used);
+      } catch (const std::logic_error&) {
+        used = 0;
+      }
+      if (used != item.size() || index < 0)
+        throw InputError("", "--problems", "'" + item + "' is not a problem index (0, 1, ...); give e.g. 17,40,47");
+      o.problems.push_back(index);
+    }
   bench::RunInfo info;
   info.suites = suites;
   info.seed = o.seed;
@@ -115,6 +136,11 @@ int run_suites(const BenchArgs& a) {
       if (o.methods.empty()) throw;
       throw InputError("", "--methods", e.what());
     }
+    for (int index : o.problems)
+      if (index >= suite->problem_count())
+        throw InputError("", "--problems", "problem " + std::to_string(index) + " is beyond the " + name + " suite's " +
+                                               std::to_string(suite->problem_count()) + " problems (0 to " +
+                                               std::to_string(suite->problem_count() - 1) + ")");
     info.setup.push_back(suite->describe());
     cli::Progress bar("bench " + name, 0);
     auto part = bench::run_suite(*suite, o, [&](std::size_t done, std::size_t total, const std::string& label) {
@@ -198,6 +224,8 @@ std::function<int()> setup_bench(CLI::App& sub) {
   sub.add_option("--checks", a->checks, "Collision-check budget per planning run (default 20000; quick 3000)");
   sub.add_option("--methods", a->methods,
                  "escape/reach: run only these methods, comma-separated (e.g. full,RRTConnect; default all)");
+  sub.add_option("--problems", a->problems,
+                 "Run only these problems, by index, comma-separated (e.g. 17,40,47; combined with --shard)");
   return [a] { return a->positional.at(0) == "merge" ? run_merge(*a) : run_suites(*a); };
 }
 

@@ -317,9 +317,23 @@ namespace {
 constexpr double kAStarWeight = 3.0;
 /// Checks a solved path's shortcutting may spend (on top of what planning used).
 constexpr long kShortcutChecks = 300;
-/// Rounds of random walks in `full` and `descent+walk` (each up to 8 walks): bounded, so that the
-/// walks do not spend the checks the search needs.
+/// Rounds of random walks in `full` and `descent+walk` (each up to 8 walks), and the checks all
+/// of them may spend together: bounded, so that the walks do not spend the checks the search
+/// needs (and, on the easy problems the walks seldom solve, the time; before 2026-12-14 the walks
+/// had no check limit of their own and cost 130-420 checks where the search then needed 50-250).
 constexpr int kWalkRounds = 2;
+constexpr long kWalkChecks = 200;
+/// The grid search's levels: cells per DOF and the share of the checks left that each may spend.
+/// The coarse level takes half (0.3 until 2026-12-14): a level that runs out of checks starts
+/// over at the next, finer one, and the shelf problems that 10 cells solve with 5000-7500 checks
+/// were lost at 0.3; the box problems that need the finer levels end the coarse ones early
+/// (no path at that resolution), so they keep their checks.
+constexpr std::pair<int, double> kLevels[] = {{10, 0.5}, {20, 0.5}, {40, 1.0}};
+/// The search tries the straight motion to the goal from every expanded cell that comes closer to
+/// it than any before, within this (max-norm, rad; 0.6 until 2026-12-14: 1.2 saves 5-8 % of the
+/// checks on easy problems, e.g. 351 -> 327, 275 -> 261, 226 -> 209, and changes none of the
+/// hard ones; 2.0 is no better).
+constexpr double kConnectRadius = 1.2;
 
 /// Joint-space step directions for the grid search (CSpaceProblem::step_directions): the motions
 /// of the searched DOFs that move the right palm along straight lines, by damped least squares on
@@ -467,14 +481,16 @@ void run_planning_method(const Figure& figure, const PlanningProblem& problem, c
       wopt.descent = dopt;
       // The walk's own path is the motion: every perturbation and descent step is checked at
       // the suite's 0.05 rad resolution as it is made.
+      const long walk_limit = std::min(budget.checks, checker.body.evaluations() + kWalkChecks);
+      auto walks_spent = [&] { return out_of_budget() || checker.body.evaluations() >= walk_limit; };
       wopt.motion_valid = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
-        return !out_of_budget() && segment_free(checker, sub(a, problem.dofs), sub(b, problem.dofs), 0.05, /*ends=*/false);
+        return !walks_spent() && segment_free(checker, sub(a, problem.dofs), sub(b, problem.dofs), 0.05, /*ends=*/false);
       };
-      wopt.exhausted = out_of_budget;
-      for (int round = 0; round < kWalkRounds && !solved && !out_of_budget(); ++round) {
+      wopt.exhausted = walks_spent;
+      for (int round = 0; round < kWalkRounds && !solved && !walks_spent(); ++round) {
         // A walk (perturbation, 8 descent iterations, their motion checks) costs some 30-50
-        // checks: no more walks than the budget left pays for.
-        wopt.max_walks = int(std::min<long>(8, (budget.checks - checker.body.evaluations()) / 50));
+        // checks: no more walks than the walks' checks left pay for.
+        wopt.max_walks = int(std::min<long>(8, (walk_limit - checker.body.evaluations()) / 50));
         if (wopt.max_walks < 1) break;
         while (path.size() > 1 && (path.back() - x_free).lpNorm<Eigen::Infinity>() > 1e-12) path.pop_back();
         x = x_free;  // walk from the last free pose
@@ -514,14 +530,14 @@ void run_planning_method(const Figure& figure, const PlanningProblem& problem, c
       // Multi-resolution: a coarse grid first (10 cells per DOF), then finer ones (20, 40) while
       // the budget lasts, each anchored at the search's start (so its first steps leave it by
       // one cell along one DOF) and trying the straight way to the goal from every cell that
-      // comes closer to it than any before (within 0.6 rad).
+      // comes closer to it than any before (within kConnectRadius).
       cells = grid_cells = cells_checked = 0;
-      for (const auto& [resolution, share] : {std::pair{10, 0.3}, std::pair{20, 0.5}, std::pair{40, 1.0}}) {
+      for (const auto& [resolution, share] : kLevels) {
         if (solved || checker.body.evaluations() >= budget.checks || elapsed() > budget.seconds) break;
         GridSearchOptions gopt;
         gopt.cells = resolution;
         gopt.anchor_at_start = true;
-        gopt.connect_radius = 0.6;
+        gopt.connect_radius = kConnectRadius;
         gopt.order = method == "astar" ? SearchOrder::AStar : SearchOrder::BestFirst;
         gopt.astar_weight = kAStarWeight;
         gopt.lazy = true;  // cells and steps checked when expanded
@@ -614,12 +630,18 @@ class PlanningSuite final : public Suite {
     }
     // Problems are generated on the run's threads (each from its own seed: the same problems
     // with any thread count).
+    // Only the problems this run selects (shard, --problems) are generated.
     problems_.resize(std::size_t(count_));
-    std::atomic<int> next{0};
+    std::vector<int> todo;
+    for (int i = 0; i < count_; ++i)
+      if (selected_problem(o, i)) todo.push_back(i);
+    generated_ = int(todo.size());
+    std::atomic<std::size_t> next{0};
     std::mutex mutex;
     std::exception_ptr error;
     auto generate = [&] {
-      for (int i; (i = next.fetch_add(1)) < count_;) {
+      for (std::size_t k; (k = next.fetch_add(1)) < todo.size();) {
+        const int i = todo[k];
         // Quick escape: the first two problems of each family at difficulties 0 and 3.
         const int index = escape && o.quick ? (i % 5) + 5 * (i < 5 ? 0 : 3) : i;
         const std::uint64_t s = derive_seed(o.seed, std::uint64_t(index), 0xe5c);
@@ -645,12 +667,13 @@ class PlanningSuite final : public Suite {
   std::string describe() const override {
     std::ostringstream o;
     int blocked = 0;
-    for (const auto& p : problems_) blocked += p.straight_line_blocked ? 1 : 0;
+    for (const auto& p : problems_) blocked += p.straight_line_blocked ? 1 : 0;  // not generated: false
     std::map<std::string, int> witnesses;
     for (const auto& p : problems_)
       if (!p.witness_kind.empty()) ++witnesses[p.witness_kind];
-    o << name_ << " suite: figure " << options_.figure << ", " << count_ << " problems (" << blocked
-      << " with the straight joint-space path blocked";
+    o << name_ << " suite: figure " << options_.figure << ", " << count_ << " problems (";
+    if (generated_ < count_) o << generated_ << " selected and generated, ";
+    o << blocked << " with the straight joint-space path blocked";
     if (!witnesses.empty()) {
       o << "; witness paths:";
       for (const auto& [kind, n] : witnesses) o << " " << kind << " " << n;
@@ -677,6 +700,7 @@ class PlanningSuite final : public Suite {
     row.seed = seed;
     row.dofs = int(prob.dofs.size());
     row.obstacles = double(prob.scene.obstacles.size());
+    row.witness = prob.witness_kind;
     run_planning_method(figure_, prob, row.method, seed, budget_, row);
     return row;
   }
@@ -688,7 +712,8 @@ class PlanningSuite final : public Suite {
   int count_ = 0;
   PlanningBudget budget_;
   std::vector<std::string> methods_;
-  std::vector<PlanningProblem> problems_;
+  std::vector<PlanningProblem> problems_;  // those not selected stay empty
+  int generated_ = 0;
 };
 
 }  // namespace

@@ -55,6 +55,63 @@ std::string planning_table(const std::vector<BenchRow>& rows, double time_limit,
   return o.str();
 }
 
+/// Success per witness source (escape): how each method fares on the problems proved solvable
+/// by the straight way, by via paths, or by a planner's long run (which leans towards it).
+std::string witness_table(const std::vector<BenchRow>& rows) {
+  std::map<std::string, std::vector<BenchRow>> by_source;
+  for (const auto& r : rows)
+    if (!r.witness.empty()) by_source[r.witness].push_back(r);
+  if (by_source.empty()) return "";
+  const auto methods = methods_of(rows);
+  std::ostringstream o;
+  o << "\nSolved per witness source (how the generator proved the problem solvable):\n\n| witness | problems |";
+  for (const auto& m : methods) o << " " << m << " |";
+  o << "\n|---|---|";
+  for (std::size_t i = 0; i < methods.size(); ++i) o << "---|";
+  o << "\n";
+  for (const auto& [source, part] : by_source) {
+    std::vector<int> ids;
+    for (const auto& r : part) ids.push_back(r.problem);
+    std::sort(ids.begin(), ids.end());
+    o << "| " << source << " | " << std::unique(ids.begin(), ids.end()) - ids.begin() << " |";
+    for (const auto& m : methods) o << " " << pct(success_rate(part, m)) << " |";
+    o << "\n";
+  }
+  return o.str();
+}
+
+/// Each method against `reference` on the problems both solve (run 0 of each): medians of time,
+/// checks and path length, and the share of those problems it solved faster.
+std::string versus_table(const std::vector<BenchRow>& rows, const std::string& reference) {
+  std::map<int, const BenchRow*> ref;
+  for (const auto& r : rows)
+    if (r.method == reference && r.run == 0 && r.solved) ref[r.problem] = &r;
+  if (ref.empty()) return "";
+  std::ostringstream o;
+  o << "\nAgainst " << reference << " on the problems both solve (medians; faster: share of those problems with the "
+       "lower time):\n\n| method | problems | time (s) | " << reference << " time (s) | faster | checks | " << reference
+    << " checks | path (rad) | " << reference << " path (rad) |\n|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& m : methods_of(rows)) {
+    if (m == reference) continue;
+    std::vector<double> t, tr, c, cr, l, lr;
+    int faster = 0;
+    for (const auto& r : rows) {
+      if (r.method != m || r.run != 0 || !r.solved) continue;
+      const auto it = ref.find(r.problem);
+      if (it == ref.end()) continue;
+      t.push_back(r.time_s), tr.push_back(it->second->time_s);
+      c.push_back(r.collision_checks), cr.push_back(it->second->collision_checks);
+      l.push_back(r.path_length), lr.push_back(it->second->path_length);
+      faster += r.time_s < it->second->time_s ? 1 : 0;
+    }
+    if (t.empty()) continue;
+    o << "| " << m << " | " << t.size() << " | " << fmt(median(t)) << " | " << fmt(median(tr)) << " | "
+      << pct(double(faster) / double(t.size())) << " | " << fmt(median(c), "%.0f") << " | " << fmt(median(cr), "%.0f")
+      << " | " << fmt(median(l)) << " | " << fmt(median(lr)) << " |\n";
+  }
+  return o.str();
+}
+
 std::string distance_table(const std::vector<BenchRow>& rows) {
   std::ostringstream o;
   o << "| method | evaluations | median time (ms) | p95 time (ms) | median potential error (m²) | p95 potential error "
@@ -161,6 +218,8 @@ std::string summary_markdown(const std::vector<BenchRow>& rows, const RunInfo& i
       o << "Budget per run: " << info.check_budget << " collision checks, wall-clock cap "
         << fmt(info.time_limit, "%g") << " s.\n\n";
       o << planning_table(r, info.time_limit, suite == "reach");
+      o << versus_table(r, "RRTConnect");
+      o << witness_table(r);
     } else {
       o << distance_table(r);
     }

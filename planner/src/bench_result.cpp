@@ -70,6 +70,7 @@ const std::vector<std::string>& csv_columns() {
   static const std::vector<std::string> columns = [] {
     std::vector<std::string> c(std::begin(kLeadColumns), std::end(kLeadColumns));
     for (const auto& d : kDoubleColumns) c.emplace_back(d.name);
+    c.emplace_back("witness");
     return c;
   }();
   return columns;
@@ -89,7 +90,7 @@ std::string to_csv(const std::vector<BenchRow>& rows, bool with_timing) {
       out << ',';
       if (with_timing || !is_timing_column(d.name)) out << format_number(r.*d.member);
     }
-    out << '\n';
+    out << ',' << r.witness << '\n';
   }
   return out.str();
 }
@@ -161,6 +162,7 @@ std::vector<BenchRow> parse_csv(const std::string& text, const std::string& file
       }
       ++c;
     }
+    r.witness = cells[c];
     rows.push_back(std::move(r));
   }
   return rows;

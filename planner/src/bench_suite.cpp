@@ -1,6 +1,7 @@
 // The suite runner: seeds, shards and a thread pool over problem × method × run jobs.
 #include "posture/bench_suite.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <exception>
 #include <mutex>
@@ -26,15 +27,23 @@ std::vector<int> shard_problems(int count, int k, int n) {
   return out;
 }
 
+bool selected_problem(const SuiteOptions& options, int index) {
+  if (options.shard_count > 1 && index % options.shard_count != options.shard_index) return false;
+  return options.problems.empty() ||
+         std::find(options.problems.begin(), options.problems.end(), index) != options.problems.end();
+}
+
 std::vector<BenchRow> run_suite(const Suite& suite, const SuiteOptions& options, const ProgressFn& progress) {
   struct Job {
     int problem, method, run;
   };
   std::vector<Job> jobs;
   const int methods = int(suite.methods().size());
-  for (int p : shard_problems(suite.problem_count(), options.shard_index, options.shard_count))
+  for (int p : shard_problems(suite.problem_count(), options.shard_index, options.shard_count)) {
+    if (!selected_problem(options, p)) continue;
     for (int r = 0; r < suite.runs(); ++r)
       for (int m = 0; m < methods; ++m) jobs.push_back({p, m, r});
+  }
   std::vector<BenchRow> rows(jobs.size());
   std::atomic<std::size_t> next{0};
   std::size_t done = 0;

@@ -218,8 +218,10 @@ TEST(BenchSeeds, ShardsPartitionTheProblemsAndSeedsDependOnProblemAndRunOnly) {
 
 TEST(BenchCsv, RoundTripsAndRejectsMalformedFilesNamingLineAndColumn) {
   std::vector<BenchRow> rows = {sample_row(0, "RRTConnect"), sample_row(1, "full")};
+  rows[1].witness = "via";
   const std::string text = to_csv(rows);
   EXPECT_EQ(to_csv(parse_csv(text, "r.csv")), text);
+  EXPECT_EQ(parse_csv(text, "r.csv")[1].witness, "via");
   const auto header_end = text.find('\n');
   EXPECT_EQ(text.substr(0, header_end).find("suite,problem,family,difficulty,method,run,seed"), 0u);
   // A bad number in a known column.
@@ -406,6 +408,26 @@ TEST_F(BenchCli, PlanningSuiteIsIdenticalOnTwoThreadsAndWhenShardedAndMerged) {
   EXPECT_EQ(read_ompl_log(slurp(one / "escape.log")).size(), methods.size());
   const std::string summary = slurp(merged / "summary.md");
   for (const auto& mth : methods) EXPECT_NE(summary.find("| " + mth + " |"), std::string::npos) << mth;
+  // Every escape row names its problem's witness source, the same for every method, and the
+  // summary gives success per source.
+  std::map<int, std::string> witness;
+  for (const auto& row : rows) {
+    EXPECT_TRUE(row.witness == "straight" || row.witness == "via" || row.witness == "RRTConnect") << row.witness;
+    const auto [it, fresh] = witness.emplace(row.problem, row.witness);
+    EXPECT_EQ(it->second, row.witness) << "problem " << row.problem;
+  }
+  EXPECT_NE(summary.find("Solved per witness source"), std::string::npos);
+  // --problems runs exactly those rows of the whole run (and generates only those problems).
+  const fs::path some = temp_dir("some");
+  const auto rs = test::posture_cli("--quiet " + args(some, "--threads 2 --problems 7,2"));
+  ASSERT_EQ(rs.code, 0) << rs.err;
+  std::vector<BenchRow> expected;
+  for (const auto& row : read_csv_file((one / "results.csv").string()))
+    if (row.problem == 2 || row.problem == 7) expected.push_back(row);
+  ASSERT_FALSE(expected.empty());
+  EXPECT_EQ(deterministic_csv(some), to_csv(expected, /*with_timing=*/false));
+  EXPECT_NE(read_manifest((some / "manifest.json").string()).setup.at(0).find("2 selected"), std::string::npos);
+  fs::remove_all(some);
   // Another seed gives other problems.
   ASSERT_EQ(test::posture_cli("--quiet bench escape --quick --checks 400 --seed 4 --out " + test::quote(other.string())).code, 0);
   EXPECT_NE(deterministic_csv(other), deterministic_csv(one));
@@ -418,6 +440,13 @@ TEST_F(BenchCli, BadInputGivesOneLineErrorsAndWritesNothing) {
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--shard"), std::string::npos) << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(fs::exists(out / "results.csv"));
+  r = test::posture_cli(args(out, "--problems 3,x"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--problems"), std::string::npos) << r.err;
+  r = test::posture_cli(args(out, "--problems 10"));  // the quick escape suite has problems 0-9
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("beyond"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(out / "results.csv"));
   r = test::posture_cli("bench nonsense --out " + test::quote(out.string()));
   EXPECT_EQ(r.code, 2);

@@ -39,9 +39,10 @@ struct BenchRow {
   double penetrating_pairs = kNaN;  // penetrating pairs the analytic method sees
   double pairs = kNaN;              // pairs measured (FCL: pairs both libraries handle)
   double reference_time_s = kNaN;   // FCL rows: our distance() time on the same pairs
+  std::string witness;      // escape: how the problem was proved solvable ("straight", "via", "RRTConnect")
 };
 
-/// Column names in CSV order.
+/// Column names in CSV order (the text column `witness` last).
 const std::vector<std::string>& csv_columns();
 /// Columns that hold wall-clock measurements (they differ between runs; everything else is
 /// determined by the seed).

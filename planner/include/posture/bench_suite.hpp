@@ -24,7 +24,11 @@ struct SuiteOptions {
   double time_limit = 1.0;     // planning: wall-clock budget per run (s)
   int check_budget = 0;        // planning: collision-check budget per run (0: the suite's default)
   std::vector<std::string> methods;  // planning: run only these methods (empty: all of the suite's)
+  std::vector<int> problems;   // run only these problem indices (empty: all; combined with the shard)
 };
+
+/// True if problem `index` is run under `options` (its shard, and its problem list if one is given).
+bool selected_problem(const SuiteOptions& options, int index);
 
 /// SplitMix64 mixing of (seed, a, b): the seed of problem a, run b.
 std::uint64_t derive_seed(std::uint64_t seed, std::uint64_t a, std::uint64_t b = 0);
