@@ -4,6 +4,9 @@
 // minimises its own error with damped least squares inside the null space of all higher levels
 // (an orthonormal basis Z of their Jacobian rows is kept, so the projection costs O(rows·n)).
 // DOFs that would cross a limit are pinned at the limit and the step is re-solved without them.
+// With IkOptions::regularization the last level also minimises the distance to a reference pose
+// (a prior in its step, as PrioritizedStep::set_prior), and the solve runs to a stationary point
+// instead of stopping at the first pose within the tolerances.
 #include "posture/ik.hpp"
 
 #include <Eigen/Cholesky>
@@ -421,6 +424,21 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
     }
   };
 
+  // The regulariser's target (IkOptions::regularization): options.reference, or where the solve starts.
+  const double mu = options.regularization;
+  const bool optimise = mu > 0.0;
+  if (optimise && options.reference.size() != 0 && options.reference.size() != n)
+    throw std::invalid_argument("solve_ik: options.reference has the wrong size");
+  const Eigen::VectorXd toward = optimise && options.reference.size() == n ? figure.clamp(options.reference) : q;
+  auto regulariser = [&]() {
+    if (!optimise) return 0.0;
+    double sum = 0.0;
+    for (int j = 0; j < k; ++j) sum += (data.q[cols[j]] - toward[cols[j]]) * (data.q[cols[j]] - toward[cols[j]]);
+    return mu * sum;
+  };
+  Eigen::VectorXd pull(k);
+  bool restoring = false;  // the Gauss-Newton restore of met levels has no prior
+
   // Orthonormalise the rows of J (over free columns) against the basis Zbuf.leftCols(zc),
   // appending the new directions.
   Eigen::MatrixXd Zbuf;
@@ -439,7 +457,7 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
 
   // Step acceptance compares priority levels lexicographically: a level whose constraints are all
   // (nearly) met before and after counts as unchanged; otherwise the first level that changes
-  // must improve.
+  // must improve. The regulariser belongs to the last level's merit (and is never "met").
   std::vector<int> level_of(prep.size(), 0);
   {
     int l = 0;
@@ -461,11 +479,12 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
       // steps taken for lower levels (it is corrected again by the next linearisation)
       m[level_of[i]].satisfied = m[level_of[i]].satisfied && result.residual[i] <= 10.0 * prep[i].tolerance;
     }
+    if (level_count > 0) m.back().value += regulariser();
     return m;
   };
   auto better = [&](const std::vector<LevelMerit>& now, const std::vector<LevelMerit>& before) {
     for (int l = 0; l < level_count; ++l) {
-      if (now[l].satisfied && before[l].satisfied) continue;
+      if (now[l].satisfied && before[l].satisfied && !(optimise && l + 1 == level_count)) continue;
       if (now[l].satisfied != before[l].satisfied) return now[l].satisfied;
       // An unmet level at its least-squares compromise changes only to second order when a lower
       // level moves in its null space: a relative change below kLevelSlack leaves the decision to
@@ -492,6 +511,16 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
       zc = 0;
       const bool any_locked = std::find(locked.begin(), locked.end(), true) != locked.end();
       for (std::size_t l = 0; l < Js.size() && l < level_limit; ++l) {
+        // The prior of the regulariser on the last level: its pull c toward the reference, in the
+        // null space of the levels above and 0 on pinned DOFs; the level then solves
+        // min |Jt x - r|^2 + lambda^2 |x|^2 + mu |x - d|^2 as x = c + Jt^T (Jt Jt^T + s I)^-1 (r - Jt c).
+        const bool prior = optimise && !restoring && l + 1 == Js.size();
+        const double s = prior ? lambda2 + mu : lambda2;
+        if (prior) {
+          for (int j = 0; j < k; ++j) pull[j] = locked[j] ? 0.0 : (mu / s) * (toward[cols[j]] - q[cols[j]] - dq[j]);
+          if (zc > 0) pull -= Zbuf.leftCols(zc) * (Zbuf.leftCols(zc).transpose() * pull);
+          dq += pull;
+        }
         if (Js[l].rows() == 0) continue;
         J = Js[l];
         if (any_locked)
@@ -503,7 +532,7 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
         else
           Jt = J;
         A.noalias() = Jt * Jt.transpose();
-        A.diagonal().array() += lambda2;
+        A.diagonal().array() += s;
         dq.noalias() += Jt.transpose() * A.ldlt().solve(rhs);
         if (l + 1 < Js.size() && l + 1 < level_limit) extend_basis(J);
       }
@@ -535,7 +564,7 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
   double lambda = options.damping;
   int slow = 0;
   const double lambda_max = 1e3;
-  while (!converged && it < options.max_iterations && k > 0) {
+  while ((optimise || !converged) && it < options.max_iterations && k > 0) {
     ++it;
     // Linearise all levels once per iteration.
     Js.clear();
@@ -566,7 +595,8 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
         forward_kinematics(figure, data, q_new);
         converged = evaluate();
         std::vector<LevelMerit> m = merit();
-        if (!converged && limit == Js.size() && first_unmet > 0 && !better(m, current)) {
+        const bool done = converged && !optimise;
+        if (!done && limit == Js.size() && first_unmet > 0 && !better(m, current)) {
           // The step broke levels that were met (second-order drift): restore them with up to two
           // Gauss-Newton corrections of those levels only, then judge the corrected step.
           auto saved_J = std::move(Js);
@@ -584,20 +614,22 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
             }
             const Eigen::VectorXd q_base = q;
             q = q_new;  // compute_step measures limits from q
+            restoring = true;
             compute_step(options.damping * options.damping, first_unmet);
+            restoring = false;
             q = q_base;
             for (int j = 0; j < k; ++j) q_new[cols[j]] += dq[j];
             q_new = figure.clamp(q_new);
             forward_kinematics(figure, data, q_new);
             converged = evaluate();
             m = merit();
-            if (converged || better(m, current)) break;
+            if ((converged && !optimise) || better(m, current)) break;
           }
           Js = std::move(saved_J);
           es = std::move(saved_e);
           moved = (q_new - q_old).norm();
         }
-        if (converged || better(m, current)) {
+        if ((converged && !optimise) || better(m, current)) {
           q = q_new;
           current = std::move(m);
           accepted = true;
@@ -618,10 +650,13 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
       break;
     }
     if (moved < options.stall_step) break;
-    // Stalled: no unmet level has improved by more than a relative 1e-8, three times running.
+    // Stationary: the accepted step moved no DOF by more than step_tolerance.
+    if ((q - q_old).cwiseAbs().maxCoeff() < options.step_tolerance) break;
+    // Stalled: no unmet level (nor the regularised last one) has improved by more than a
+    // relative 1e-8, three times running.
     bool progress = false;
     for (std::size_t l = 0; l < current.size(); ++l)
-      if (!before_step[l].satisfied || !current[l].satisfied)
+      if (!before_step[l].satisfied || !current[l].satisfied || (optimise && l + 1 == current.size()))
         progress = progress || before_step[l].value - current[l].value > 1e-8 * before_step[l].value;
     slow = progress ? 0 : slow + 1;
     if (slow >= 3) break;

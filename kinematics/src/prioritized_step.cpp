@@ -9,6 +9,14 @@ namespace posture {
 void PrioritizedStep::reset(Eigen::Index columns) {
   k_ = columns;
   used_ = 0;
+  mu_ = 0.0;
+}
+
+void PrioritizedStep::set_prior(double mu, const Eigen::Ref<const Eigen::VectorXd>& target) {
+  if (!(mu >= 0.0) || (mu > 0.0 && target.size() != k_))
+    throw std::invalid_argument("PrioritizedStep::set_prior: mu must be >= 0 and the target have one value per column");
+  mu_ = mu;
+  if (mu > 0.0) prior_ = target;
 }
 
 void PrioritizedStep::add_level(const Eigen::Ref<const Eigen::MatrixXd>& J, const Eigen::Ref<const Eigen::VectorXd>& e) {
@@ -68,8 +76,18 @@ const Eigen::VectorXd& PrioritizedStep::solve(double lambda2, std::size_t level_
     for (std::size_t l = 0; l < levels; ++l) {
       Level& level = levels_[l];
       const Eigen::Index m = level.J.rows();
+      // The prior's pull c (see the header), in the null space of the levels above, 0 on pinned columns.
+      const bool prior = mu_ > 0.0 && l + 1 == used_;
+      const double s = prior ? lambda2 + mu_ : lambda2;
+      if (prior) {
+        pull_ = (mu_ / s) * (prior_ - base - dq_);
+        for (Eigen::Index j : locked_list_) pull_[j] = 0.0;
+        if (zc_ > 0) pull_.noalias() -= Zbuf_.leftCols(zc_) * (Zbuf_.leftCols(zc_).transpose() * pull_);
+        if (m == 0) dq_ += pull_;
+      }
       if (m == 0) continue;
       const bool more = l + 1 < used_ && l + 1 < level_limit;
+      if (prior) dq_ += pull_;  // the rows below then correct what the pull does to this level
       back_.noalias() = level.J * dq_;
       rhs_ = level.e - back_;
       if (any_locked && (zc_ > 0 || more)) {
@@ -101,7 +119,7 @@ const Eigen::VectorXd& PrioritizedStep::solve(double lambda2, std::size_t level_
           }
           A_ = pinned_gram_;
         }
-        A_.diagonal().array() += lambda2;
+        A_.diagonal().array() += s;
         solve_spd();
         back_.noalias() = level.J.transpose() * y_;
         for (Eigen::Index j : locked_list_) back_[j] = 0.0;
@@ -110,7 +128,7 @@ const Eigen::VectorXd& PrioritizedStep::solve(double lambda2, std::size_t level_
         Jt_ = J;
         Jt_.noalias() -= (J * Zbuf_.leftCols(zc_)) * Zbuf_.leftCols(zc_).transpose();
         A_.noalias() = Jt_ * Jt_.transpose();
-        A_.diagonal().array() += lambda2;
+        A_.diagonal().array() += s;
         solve_spd();
         dq_.noalias() += Jt_.transpose() * y_;
       }

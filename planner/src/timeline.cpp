@@ -59,6 +59,16 @@ void add_settling_goals(const Figure& figure, const BodyMap& body, const Posture
                     "settle: ", out);
 }
 
+// The per-frame IK's regulariser (IkOptions::regularization, e.g. TimelineOptions::regularized_ik;
+// off in default_ik) pulls every joint toward the previous frame's pose: among the poses that
+// meet the behaviours equally well, the solve takes the nearest one, so the joints no behaviour decides keep a
+// unique, continuous answer instead of drifting wherever the iterations left them (a rounding
+// change of the inputs then changes the motion by rounding-sized amounts). It resists fast
+// motion a little (a goal lags by about regularization / (weight * sensitivity^2) of its
+// per-frame travel), so over the settling interval it fades to kSettleRegularization of its
+// value and the arc still ends in its posture.
+constexpr double kSettleRegularization = 0.1;
+
 struct RunningMotion {
   std::unique_ptr<Motion> motion;
   bool started = false, finished = false, pending_post = false;
@@ -178,7 +188,9 @@ Trajectory run_arcs(const MotionLibrary& lib, const std::vector<std::size_t>& ar
         rest.joint_target = settle_from + share * (*rest_pose - settle_from);
         constraints.push_back(rest);
       }
-      IkResult ik = solve_ik(figure, data, q_frame, constraints, options.ik, &free_dofs);
+      IkOptions ik_options = options.ik;
+      ik_options.regularization *= 1.0 - (1.0 - kSettleRegularization) * share;
+      IkResult ik = solve_ik(figure, data, q_frame, constraints, ik_options, &free_dofs);
       if (settling) constraints.pop_back();
       Eigen::VectorXd proposed = ik.q;
       FrameVerdict verdict;
@@ -195,7 +207,7 @@ Trajectory run_arcs(const MotionLibrary& lib, const std::vector<std::size_t>& ar
         verdict = hook.accept(pf);
         if (!verdict.changed || round + 1 == options.filter_rounds) break;
         if (settling) constraints.push_back(rest);
-        proposed = solve_ik(figure, data, verdict.q, constraints, options.ik, &free_dofs).q;  // behaviours again
+        proposed = solve_ik(figure, data, verdict.q, constraints, ik_options, &free_dofs).q;  // behaviours again
         if (settling) constraints.pop_back();
       }
       q = figure.clamp(verdict.q);

@@ -18,10 +18,15 @@ struct Problem {
   std::vector<Eigen::MatrixXd> J;
   std::vector<Eigen::VectorXd> e;
   Eigen::VectorXd base, lo, hi;
+  double mu = 0.0;         // the prior on the last level (0: none)
+  Eigen::VectorXd target;  // its target, within the limits
 };
 
 // The reference: for each round, level l solves (Jt^T Jt + lambda2 I) x = Jt^T (e - J dq) with
 // Jt = J_pinned P, P the projector onto the null space of the pinned rows of the levels above.
+// With a prior, the last level solves (Jt^T Jt + (lambda2 + mu) I) x = Jt^T (e - J dq) + mu P d,
+// d = target - base - dq (0 on pinned columns): the minimiser over the null space of
+// |Jt x - r|^2 + lambda2 |x|^2 + mu |x - d|^2.
 Eigen::VectorXd reference_step(const Problem& p, double lambda2, std::size_t level_limit, bool* limits_met) {
   const Eigen::Index k = p.k;
   std::vector<bool> locked(static_cast<std::size_t>(k), false);
@@ -45,8 +50,16 @@ Eigen::VectorXd reference_step(const Problem& p, double lambda2, std::size_t lev
       const Eigen::MatrixXd Jt = Jm * P;
       const Eigen::VectorXd r = p.e[l] - p.J[l] * dq;
       Eigen::MatrixXd N = Jt.transpose() * Jt;
-      N.diagonal().array() += lambda2;
-      dq += N.ldlt().solve(Jt.transpose() * r);
+      const bool prior = p.mu > 0.0 && l + 1 == p.J.size();
+      N.diagonal().array() += lambda2 + (prior ? p.mu : 0.0);
+      Eigen::VectorXd rhs = Jt.transpose() * r;
+      if (prior) {
+        Eigen::VectorXd d = p.target - p.base - dq;
+        for (Eigen::Index j = 0; j < k; ++j)
+          if (locked[static_cast<std::size_t>(j)]) d[j] = 0.0;
+        rhs += p.mu * (P * d);
+      }
+      dq += N.ldlt().solve(rhs);
       Eigen::MatrixXd grown(above.rows() + Jm.rows(), k);
       grown << above, Jm;
       above = grown;
@@ -103,18 +116,25 @@ Problem random_problem(std::mt19937& rng) {
                 : where < 0.33 ? p.hi[j] - 0.02 * unit(rng)
                                : p.lo[j] + (p.hi[j] - p.lo[j]) * unit(rng);
   }
+  if (unit(rng) < 0.5) {  // half the problems pull the last level toward a target pose
+    const double mus[] = {1e-4, 1e-2, 1.0};
+    p.mu = mus[std::uniform_int_distribution<int>(0, 2)(rng)];
+    p.target.resize(p.k);
+    for (Eigen::Index j = 0; j < p.k; ++j) p.target[j] = p.lo[j] + (p.hi[j] - p.lo[j]) * unit(rng);
+  }
   return p;
 }
 
 void load(PrioritizedStep& step, const Problem& p) {
   step.reset(p.k);
   for (std::size_t l = 0; l < p.J.size(); ++l) step.add_level(p.J[l], p.e[l]);
+  if (p.mu > 0.0) step.set_prior(p.mu, p.target);
 }
 
 TEST(PrioritizedStep, MatchesTheNormalEquationsReferenceOnRandomLevelsWithLimits) {
   std::mt19937 rng(2026);
   PrioritizedStep step;  // one solver reused for every problem, as solve_ik does
-  int pinned = 0, multi_level = 0;
+  int pinned = 0, multi_level = 0, with_prior = 0;
   const double dampings[] = {1e-6, 1e-3, 0.1, 1.0};
   for (int trial = 0; trial < 300; ++trial) {
     const Problem p = random_problem(rng);
@@ -139,11 +159,13 @@ TEST(PrioritizedStep, MatchesTheNormalEquationsReferenceOnRandomLevelsWithLimits
                             ((p.hi - p.base - got).array().abs() < 1e-12).any();
       pinned += at_limit;
       multi_level += limit > 1;
+      with_prior += p.mu > 0.0 && limit == p.J.size();
     }
   }
   // The random sets really exercise pinning and priorities.
   EXPECT_GT(pinned, 200);
   EXPECT_GT(multi_level, 200);
+  EXPECT_GT(with_prior, 200);
 }
 
 TEST(PrioritizedStep, LowerLevelLeavesAMetHigherLevelAlone) {
@@ -167,6 +189,28 @@ TEST(PrioritizedStep, LowerLevelLeavesAMetHigherLevelAlone) {
   EXPECT_LT((J0 * dq - e0).norm(), 1e-6);  // the conflict asks for 0.5 more
   // Level 1's other two rows are met (the null space of level 0 has 8 dimensions).
   EXPECT_LT((J1.bottomRows(2) * dq - e1.tail(2)).norm(), 1e-6);
+}
+
+TEST(PrioritizedStep, PriorDecidesOnlyWhatTheLevelsLeaveFree) {
+  // Level 0 fixes column 0, level 1 wants column 1 at 0.1, the prior pulls every column toward
+  // (1, 1, 0.5) with weight mu on the last level: column 0 stays level 0's (the pull is projected
+  // out of its row space), column 1 is the weighted compromise (0.1 + mu) / (1 + mu), column 2,
+  // which no level constrains, goes to the target.
+  const double mu = 1e-2, lambda2 = 0.0;
+  PrioritizedStep step;
+  step.reset(3);
+  step.add_level(Eigen::RowVector3d(1, 0, 0), Eigen::VectorXd::Constant(1, 0.2));
+  step.add_level(Eigen::RowVector3d(0, 1, 0), Eigen::VectorXd::Constant(1, 0.1));
+  step.set_prior(mu, Eigen::Vector3d(1, 1, 0.5));
+  const Eigen::VectorXd wide = Eigen::VectorXd::Constant(3, 100.0);
+  const Eigen::VectorXd dq = step.solve(lambda2, 2, Eigen::VectorXd::Zero(3), -wide, wide);
+  EXPECT_NEAR(dq[0], 0.2, 1e-12);
+  EXPECT_NEAR(dq[1], (0.1 + mu) / (1 + mu), 1e-12);
+  EXPECT_NEAR(dq[2], 0.5, 1e-12);
+  // A solve that stops above the last level has no prior: column 2 does not move.
+  EXPECT_EQ(step.solve(lambda2, 1, Eigen::VectorXd::Zero(3), -wide, wide)[2], 0.0);
+  EXPECT_THROW(step.set_prior(-1.0, Eigen::Vector3d::Zero()), std::invalid_argument);
+  EXPECT_THROW(step.set_prior(1.0, Eigen::Vector2d::Zero()), std::invalid_argument);
 }
 
 TEST(PrioritizedStep, RejectsMismatchedSizes) {

@@ -8,7 +8,8 @@
 // never runs past options.max_iterations. A step is kept only if it improves the levels in order
 // (a level whose constraints are all within 10x tolerance counts as met); otherwise met levels are
 // restored by Gauss-Newton corrections, or the damping is raised. With no improving step, or when
-// the first unmet level stalls, the solve stops and reports converged = false.
+// the first unmet level stalls, the solve stops and reports converged = false. An optional
+// regulariser (IkOptions::regularization) makes the solve well-posed: see IkOptions.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <string>
@@ -102,6 +103,16 @@ struct IkOptions {
   double max_step = 0.2;            // rad (or m): largest change of any DOF per iteration
   double max_task_step = 0.1;       // m: largest position error used per iteration
   double stall_step = 1e-9;         // stop (not converged) when the step norm falls below this
+  /// Regularisation (0: off). Adds regularization * |q - reference|^2 (over the DOFs the
+  /// constraints may move; rad^2, m^2 for the root's position) to the merit of the last (least
+  /// important) priority level. It decides what the constraints leave free (redundant joints
+  /// stay near the reference instead of wherever the iterations left them) and biases the
+  /// constraints of that level by its small weight only. With it on, a solve does not stop when
+  /// every constraint is within tolerance but when it is stationary (step_tolerance, stall
+  /// tests, max_iterations), so its answer is a continuous function of its inputs.
+  double regularization = 0.0;
+  Eigen::VectorXd reference;        // the regulariser's target (size dof_count); empty: q_start
+  double step_tolerance = 0.0;      // stop when an accepted step moves no DOF by more than this
 };
 
 struct IkResult {

@@ -12,6 +12,11 @@
 // them (at most 6 rounds). For a level with nothing above it, J J^T is formed once per set of
 // levels and reused by every solve (any damping, any level limit); pinned columns are subtracted
 // from it.
+//
+// An optional prior (set_prior) makes the last level a regularised one: it also minimises
+// mu |base + dq - target|^2 inside the null space of the levels above, i.e. level l's increment x
+// solves min |Jt x - r|^2 + lambda^2 |x|^2 + mu |x - d|^2, d = target - base - dq, x in that null
+// space: x = P c + Jt^T (Jt Jt^T + s I)^-1 (r - Jt c), s = lambda^2 + mu, c = (mu / s) d.
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <cstddef>
@@ -26,6 +31,9 @@ class PrioritizedStep {
   /// Appends the next (less important) level. J must have `columns` columns.
   void add_level(const Eigen::Ref<const Eigen::MatrixXd>& J, const Eigen::Ref<const Eigen::VectorXd>& e);
   std::size_t level_count() const { return used_; }
+  /// Regularises the last level toward `target` (absolute column values, size k) with weight mu
+  /// (0: no prior). Used by solves whose level_limit includes the last level; cleared by reset().
+  void set_prior(double mu, const Eigen::Ref<const Eigen::VectorXd>& target);
 
   /// The step for damping lambda2 (= lambda^2) over the first level_limit levels, keeping
   /// lo <= base + dq <= hi per column (base: the current values; lo, hi: the limits).
@@ -46,8 +54,10 @@ class PrioritizedStep {
   Eigen::Index k_ = 0;
   std::vector<Level> levels_;
   std::size_t used_ = 0;
+  double mu_ = 0.0;
+  Eigen::VectorXd prior_;
   // Work buffers, reused between solves.
-  Eigen::VectorXd dq_, fixed_, rhs_, y_, back_;
+  Eigen::VectorXd dq_, fixed_, rhs_, y_, back_, pull_;
   std::vector<char> locked_;
   std::vector<Eigen::Index> locked_list_;
   Eigen::MatrixXd Jm_, Jt_, A_, Zbuf_, Jp_, pinned_gram_;

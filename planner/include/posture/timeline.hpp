@@ -43,6 +43,16 @@ struct TimelineOptions {
   /// Automatic stepping when balance cannot keep the COM over the feet (stepping.hpp);
   /// stepping.enabled = false: the feet move only where a motion sequence says so.
   SteppingOptions stepping;
+  /// The well-posed per-frame IK (docs/kinematics.md, "Regularisation"): default_ik() with a
+  /// pull of weight 1e-2 toward the previous frame's pose (fading to a tenth over each arc's
+  /// settling, timeline.cpp) and a solve to a stationary point. Not the default yet: with it the
+  /// Figs. 9-11 avoidance runs have one frame off balance (docs/kinematics.md).
+  static IkOptions regularized_ik() {
+    IkOptions o = default_ik();
+    o.regularization = 1e-2;
+    o.step_tolerance = 1e-6;
+    return o;
+  }
   static IkOptions default_ik() {
     IkOptions o;
     o.max_iterations = 30;
