@@ -9,7 +9,7 @@ namespace posture {
 
 namespace {
 constexpr double kOffBalance = -1e-3;  // m: the timeline's "COM outside the support" threshold
-constexpr double kPressed = 2e-3;      // m: the COM this near the balance margin counts as held there
+constexpr double kPressed = 1e-2;      // m: the COM this near the balance margin counts as held there
 
 Eigen::Vector2d centroid(const std::vector<Eigen::Vector2d>& pts) {
   Eigen::Vector2d c = Eigen::Vector2d::Zero();
@@ -128,23 +128,32 @@ std::optional<StepPlan> Stepper::check(double t, const KinematicsData& data, con
     // Pressed against the margin: is balance what holds a goal back?
     std::vector<IkConstraint> without;
     std::vector<double> before;
+    double short_by = 0.0;  // the largest goal residual
+    bool goals = false;
     for (const IkConstraint& c : constraints)
       if (c.type != IkConstraint::Type::Balance) {
         without.push_back(c);
         before.push_back(c.is_support ? 0.0 : constraint_residual(*figure_, data, c));
+        short_by = std::max(short_by, before.back());
+        goals = goals || !c.is_support;
       }
-    double held = 0.0;
-    bool any_goal = false;
-    for (std::size_t i = 0; i < without.size(); ++i) any_goal = any_goal || (!without[i].is_support && before[i] > options_.held_back);
-    if (!any_goal) return std::nullopt;
-    const IkResult free = solve_ik(*figure_, scratch_, q_start, without, ik, free_dofs);
-    for (std::size_t i = 0; i < without.size(); ++i)
-      if (!without[i].is_support) held = std::max(held, before[i] - free.residual[i]);
-    if (held < options_.held_back) return std::nullopt;
-    const Eigen::Vector2d wanted = scratch_.com.head<2>();
-    if (polygon_inside_distance(convex_hull_2d(actual_support(*figure_, data, *body_, state)), wanted) >= 0.0)
-      return std::nullopt;
-    aim = wanted;
+    const auto support = convex_hull_2d(actual_support(*figure_, data, *body_, state));
+    if (!goals) {
+      // No goal to hold back, but the COM is carried out anyway (by what the IK may not move: a
+      // forward joint motion): step if it leaves the polygon within a step's time.
+      const Eigen::Vector2d ahead = com + options_.duration * velocity;
+      if (polygon_inside_distance(support, ahead) >= 0.0) return std::nullopt;
+      aim = ahead;
+    } else if (short_by > options_.held_back) {
+      const IkResult free = solve_ik(*figure_, scratch_, q_start, without, ik, free_dofs);
+      double held = 0.0;
+      for (std::size_t i = 0; i < without.size(); ++i)
+        if (!without[i].is_support) held = std::max(held, before[i] - free.residual[i]);
+      if (held < options_.held_back) return std::nullopt;
+      const Eigen::Vector2d wanted = scratch_.com.head<2>();
+      if (polygon_inside_distance(support, wanted) >= 0.0) return std::nullopt;
+      aim = wanted;
+    }
   }
   if (!aim) return std::nullopt;
   std::optional<StepPlan> plan = plan_step(state, *aim);

@@ -34,8 +34,8 @@ std::string letters(const PostureGraph& g, const std::vector<std::size_t>& arcs)
 // support, although each of their arcs passes alone (ArcTest). Chained arcs start from where the
 // previous arc left the body, not from the reference pose they were written for. Landing contacts
 // now go to the target posture's reference layout (contact_layout.hpp: 37 drifting paths became
-// these), but the joints no behaviour fixes still differ (e.g. e k q ends 1.5 cm under the Sit on
-// Heels height) and an arc without anchors (p, d) lays its contacts out as its data says. They are
+// these), but the joints no behaviour fixes still differ (e.g. g e k q ends 0.054 rad off the Sit on
+// Heels orientation) and an arc without anchors (p, d) lays its contacts out as its data says. They are
 // run and reported, not asserted; every other pair is. A path that starts passing is reported
 // too, so the list can only shrink.
 const std::set<std::string> kKnownDrift = {

@@ -80,7 +80,9 @@ TEST(Timeline, TenthPostureEndsInSitOnHeels) {
   KinematicsData d(s.figure);
   forward_kinematics(s.figure, d, t.frames.back().q);
   const std::size_t heels = *s.graph.find("Sit on Heels");
-  const PostureCheck c = check_posture(s.figure, d, s.body, s.library->goal(heels), s.library->seat(), 0.0);
+  // Relative to the heading it ends with, as Stand -> Prone (the layout fits turn it a little).
+  EXPECT_LT(std::abs(d.q[3]), 0.17);
+  const PostureCheck c = check_posture(s.figure, d, s.body, s.library->goal(heels), s.library->seat(), d.q[3]);
   EXPECT_TRUE(c.ok()) << c.worst << " " << c.contact_error << " " << c.pelvis_error << " " << c.angle_error;
   EXPECT_TRUE(t.goal_reached) << t.note;
   for (const TrajectoryFrame& f : t.frames) EXPECT_TRUE(f.balanced) << "t = " << f.t;

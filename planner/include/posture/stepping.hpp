@@ -6,9 +6,12 @@
 // looks at the pose the behaviours were solved into:
 //   - the centre of mass is off the support polygon (balance could not keep it: e.g. a forward
 //     joint motion leaning the body out), or
-//   - the COM is pressed against the balance margin while a motion goal is held back, and solving
+//   - the COM is pressed against the balance margin (within 1 cm) while a goal is held back, and solving
 //     the same frame without the balance behaviour (from the same start) takes that goal at least
-//     `held_back` nearer and the COM off the feet (a reach or a lean that carries the COM out).
+//     `held_back` nearer and the COM off the feet (a reach or a lean that carries the COM out), or
+//   - the COM is pressed against the margin with no goal active and its velocity carries it off
+//     the polygon within a step's time (what the IK may not move, a forward joint motion, leans
+//     the body out).
 // Then one foot steps toward where the COM is going (the COM, led by its velocity over half a
 // step, or where the unbalanced solve put it): the foot and the length are the smallest step along
 // that direction that makes the feet's new polygon hold that COM `clearance` inside, feet staying
