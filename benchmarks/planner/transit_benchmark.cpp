@@ -1,5 +1,6 @@
 // The motion system without collision checks: Stand -> Prone (arcs a e k m o, the longest path of
-// the paper's graph, 9 s of motion) at 30 frames per second, and one arc (Stand -> Squat).
+// the paper's graph, 9 s of motion) at 30 frames per second, and one arc (Stand -> Squat); and
+// Stand -> Prone with the regularised per-frame IK.
 // Reported counter: frames per second of computation (aim: >= 2000 on one core).
 #include <benchmark/benchmark.h>
 
@@ -21,13 +22,15 @@ Setup& setup() {
   return s;
 }
 
-void run(benchmark::State& state, const char* from, const char* to) {
+void run(benchmark::State& state, const char* from, const char* to, bool regularized = false) {
   auto& s = setup();
   const auto arcs = posture::transit(posture::TransitionMatrix(s.graph), s.graph.resolve(from, ""), s.graph.resolve(to, ""));
   const Eigen::VectorXd q0 = s.library.reference_pose(s.graph.resolve(from, ""));
+  posture::TimelineOptions options;
+  if (regularized) options.ik = posture::TimelineOptions::regularized_ik();
   std::size_t frames = 0;
   for (auto _ : state) {
-    posture::Trajectory t = posture::run_arcs(s.library, arcs, q0);
+    posture::Trajectory t = posture::run_arcs(s.library, arcs, q0, options);
     frames += t.frames.size();
     benchmark::DoNotOptimize(t.frames.back().q.data());
   }
@@ -36,8 +39,11 @@ void run(benchmark::State& state, const char* from, const char* to) {
 
 void BM_TransitStandToProne30fps(benchmark::State& state) { run(state, "Stand", "Prone"); }
 void BM_TransitStandToSquat30fps(benchmark::State& state) { run(state, "Stand", "Squat"); }
+// The same with the well-posed per-frame IK (TimelineOptions::regularized_ik).
+void BM_TransitStandToProne30fpsRegularized(benchmark::State& state) { run(state, "Stand", "Prone", true); }
 
 }  // namespace
 
 BENCHMARK(BM_TransitStandToProne30fps)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TransitStandToSquat30fps)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TransitStandToProne30fpsRegularized)->Unit(benchmark::kMillisecond);
