@@ -34,12 +34,11 @@ std::string letters(const PostureGraph& g, const std::vector<std::size_t>& arcs)
 // support, although each of their arcs passes alone (ArcTest). Chained arcs start from where the
 // previous arc left the body, not from the reference pose they were written for. Landing contacts
 // now go to the target posture's reference layout (contact_layout.hpp: 37 drifting paths became
-// these), but the joints no behaviour fixes still differ (e.g. g e k q ends 0.054 rad off the Sit on
-// Heels orientation) and an arc without anchors (p, d) lays its contacts out as its data says. They are
+// these), but the joints no behaviour fixes still differ (e.g. d after j) and an arc without anchors (p, d) lays its contacts out as its data says. They are
 // run and reported, not asserted; every other pair is. A path that starts passing is reported
 // too, so the list can only shrink.
 const std::set<std::string> kKnownDrift = {
-    "Sit on Ground>Sit on Heels", "Sit on Chair>Sit on Ground",
+    "Sit on Chair>Sit on Ground",
     "Sit on Chair>Supine", "Kneel on One Knee>Supine", "Supine>Prone", "Prone>Stand", "Prone>Squat",
     "Prone>Sit on Chair", "Prone>Sit on Ground", "Prone>Supine", "Prone>Kneel on One Knee",
     "Prone>Kneel on Both Knees", "Prone>Sit on Heels"};
