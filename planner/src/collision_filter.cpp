@@ -226,7 +226,8 @@ bool passable(const BodyEvaluation& e, double tolerance) { return e.free || e.cl
 
 }  // namespace
 
-std::optional<Eigen::VectorXd> CollisionFilter::blocked_motion(const Eigen::VectorXd& from, const Eigen::VectorXd& to) {
+std::optional<Eigen::VectorXd> CollisionFilter::blocked_motion(const Eigen::VectorXd& from, const Eigen::VectorXd& to,
+                                                               double to_clearance) {
   const double len = (to - from).lpNorm<Eigen::Infinity>();
   const int steps = options_.motion_step > 0 ? int(std::ceil(len / options_.motion_step - 1e-9)) : 1;
   // Conservative advancement over the same samples: no body point moves farther than `speed`
@@ -238,8 +239,15 @@ std::optional<Eigen::VectorXd> CollisionFilter::blocked_motion(const Eigen::Vect
     speed += std::abs(to[k] - from[k]) * dof_reach_[std::size_t(k)];
   speed *= 2.0;
   const double tol = options_.body.penetration_tolerance;
+  // Samples within (to_clearance + tolerance) / speed of `to` are passable too: the motion is
+  // free once it reaches them.
+  int end = steps;
+  if (speed > 0 && to_clearance + tol > 0)
+    end = std::max(1, steps - int(std::floor(0.999 * (to_clearance + tol) / speed * steps)));
+  else if (speed == 0)
+    end = 1;
   Eigen::VectorXd last = from;
-  for (int i = 1; i < steps; ++i) {
+  for (int i = 1; i < end; ++i) {
     const Eigen::VectorXd q = from + (double(i) / steps) * (to - from);
     ++stats_.evaluations;
     const BodyEvaluation e = body_.evaluate(q);
@@ -248,7 +256,7 @@ std::optional<Eigen::VectorXd> CollisionFilter::blocked_motion(const Eigen::Vect
       if (speed > 0 && e.clearance + tol > 0) {
         const int skip = int(std::floor(0.999 * (e.clearance + tol) / speed * steps));
         if (skip > 0) {
-          i = std::min(steps - 1, i + skip);
+          i = std::min(end - 1, i + skip);
           last = from + (double(i) / steps) * (to - from);
         }
       }
@@ -302,7 +310,7 @@ FrameVerdict CollisionFilter::avoid(const ProposedFrame& frame, const Eigen::Vec
   // Only a motion from a free pose is checked (from a colliding one every motion would fail).
   std::optional<Eigen::VectorXd> cut;
   if (options_.mode != AvoidMode::Off && e0.free && have_previous && was_free(*frame.previous))
-    cut = blocked_motion(*frame.previous, proposed);
+    cut = blocked_motion(*frame.previous, proposed, e0.clearance);
   if (options_.mode == AvoidMode::Off || (e0.free && !cut)) {
     if ((frame.round == 0 || e0.free) && e0.clearance < stats_.min_clearance) {
       stats_.min_clearance = e0.clearance;
@@ -405,7 +413,7 @@ FrameVerdict CollisionFilter::avoid(const ProposedFrame& frame, const Eigen::Vec
   // obstacle), else wait on the last accepted pose.
   if (previous_free && options_.mode != AvoidMode::Off && options_.sweep_retries >= 0 && chosen != &hold) {
     for (int attempt = 0; chosen != &hold; ++attempt) {
-      const std::optional<Eigen::VectorXd> hit = blocked_motion(previous, chosen->q);
+      const std::optional<Eigen::VectorXd> hit = blocked_motion(previous, chosen->q, chosen->e.clearance);
       if (!hit) break;
       if (attempt == 0 && frame.round == 0) ++stats_.answers_swept;
       const BodyEvaluation eh = body_.evaluate(*hit);

@@ -149,7 +149,9 @@ class CollisionFilter final : public PoseFilter {
   void watch_goals(const ProposedFrame& frame, const std::vector<bool>& mask, FrameVerdict& v);
   /// The last free pose of the straight joint motion from -> to, if that motion collides
   /// (checked every motion_step, then bisected motion_bisections times; `from` and `to` are not checked).
-  std::optional<Eigen::VectorXd> blocked_motion(const Eigen::VectorXd& from, const Eigen::VectorXd& to);
+  /// `to_clearance`: the clearance of `to` measured on this frame, if known (it bounds the samples near `to`).
+  std::optional<Eigen::VectorXd> blocked_motion(const Eigen::VectorXd& from, const Eigen::VectorXd& to,
+                                                double to_clearance = -std::numeric_limits<double>::infinity());
   /// How far (m) any body point can move per unit of a joint motion's parameter, per DOF: the
   /// farthest shape point of the segments it turns from its axis (pose-independent), 1 for a
   /// translation. Bounds the motion in blocked_motion (conservative advancement).
