@@ -1,5 +1,7 @@
 #include "mesh_bvh.hpp"
 
+#include "planar_faces.hpp"
+
 #include <map>
 #include <mutex>
 #include <numeric>
@@ -26,6 +28,7 @@ MeshBvh::MeshBvh(const TriangleMesh& mesh) : mesh_(&mesh) {
     }
   closed_ = !edges.empty();
   for (const auto& [e, c] : edges) closed_ = closed_ && c == 2;
+  faces_ = convex_planar_faces(mesh);
 }
 
 int MeshBvh::build(int first, int count, std::vector<Eigen::Vector3d>& centroids) {

@@ -17,7 +17,7 @@
 namespace posture::detail {
 
 MeshDepth mesh_penetration_depth(const MeshBvh& bvh, const Shape& s, double tolerance, int max_evaluations,
-                                 double floor) {
+                                 double floor, bool previous_search) {
   MeshDepth out;
   double best = 0.0;  // no point of the shape below the surface yet
   // Cells bounded by this are done: within the tolerance of the best point, or under the floor.
@@ -66,16 +66,23 @@ MeshDepth mesh_penetration_depth(const MeshBvh& bvh, const Shape& s, double tole
     } else if (fc + ds > best) {  // f(p) <= f(c) + |p - c|: evaluate only if it can improve
       consider(p);
     }
-    // Upper bounds of f over the cell: Lipschitz, and f(y) <= dist(y, T) for the triangle T
-    // nearest to c, a convex function of y, so its maximum over the box is at a corner.
+    // Upper bounds of f over the cell: Lipschitz, and f(y) <= dist(y, P) for the convex planar
+    // face P holding the triangle nearest to c (that triangle alone if its face is not convex), a
+    // convex function of y, so its maximum over the box is at a corner. The whole face, not the
+    // one triangle: across a rectangle's diagonal a corner is far from either triangle but not
+    // from the rectangle (a thigh through the chair seat: 233 evaluations instead of 1097).
     double ub = fc + h;
     if (tri >= 0) {
-      const Eigen::Vector3d A = bvh.vertex(tri, 0), B = bvh.vertex(tri, 1), C = bvh.vertex(tri, 2);
+      const std::vector<int> single{tri};
+      const std::vector<int>& face = previous_search ? single : bvh.planar_face(tri);
       double corner = 0;
       for (int k = 0; k < 8 && corner < ub; ++k) {
         const Eigen::Vector3d y = c + Eigen::Vector3d(k & 1 ? e.x() : -e.x(), k & 2 ? e.y() : -e.y(), k & 4 ? e.z() : -e.z());
-        double la, lb, lc;
-        corner = std::max(corner, (closest_point_triangle(y, A, B, C, la, lb, lc) - y).norm());
+        double to_face = 1e300, la, lb, lc;
+        for (int t : face)
+          to_face = std::min(to_face, (closest_point_triangle(y, bvh.vertex(t, 0), bvh.vertex(t, 1), bvh.vertex(t, 2),
+                                                              la, lb, lc) - y).norm());
+        corner = std::max(corner, to_face);
       }
       ub = std::min(ub, corner);
     }
@@ -86,24 +93,11 @@ MeshDepth mesh_penetration_depth(const MeshBvh& bvh, const Shape& s, double tole
     (g.array() + 0.25).cwiseProduct(e.array()).maxCoeff(&axis);
     heap.push({c, e, ub, axis});
   };
-  push(box.center(), 0.5 * (box.max - box.min));
-  while (!heap.empty() && heap.top().ub > threshold() && out.evaluations < max_evaluations) {
-    const Cell cell = heap.top();
-    heap.pop();
-    Eigen::Vector3d e = cell.e, d = Eigen::Vector3d::Zero();
-    e[cell.axis] *= 0.5;
-    d[cell.axis] = e[cell.axis];
-    push(cell.c - d, e);
-    push(cell.c + d, e);
-  }
-  out.bound = heap.empty() ? threshold() : std::max(heap.top().ub, threshold());
-  out.within = floor > 0 && best <= floor;
-
-  // Local refinement: projected ascent along the gradient (away from the nearest surface point).
-  if (best > 0 && !out.within) {
+  // Projected ascent along the gradient (away from the nearest surface point), from the best point.
+  auto ascend = [&](int steps) {
     Eigen::Vector3d x = out.deepest;
     double t = std::max(10 * tolerance, 1e-3 * box.max.cwiseMax(-box.min).norm());
-    for (int it = 0; it < 80 && t > 1e-13; ++it) {
+    for (int it = 0; it < steps && t > 1e-13; ++it) {
       const Eigen::Vector3d g = (x - out.surface).normalized();
       Eigen::Vector3d y = x + t * g, p;
       if (point_distance(s, y, &p) > 0) y = p;
@@ -114,7 +108,31 @@ MeshDepth mesh_penetration_depth(const MeshBvh& bvh, const Shape& s, double tole
         t *= 0.5;
       }
     }
+  };
+  double ascended_from = 0.0;
+  push(box.center(), 0.5 * (box.max - box.min));
+  while (!heap.empty() && heap.top().ub > threshold() && out.evaluations < max_evaluations) {
+    const Cell cell = heap.top();
+    heap.pop();
+    Eigen::Vector3d e = cell.e, d = Eigen::Vector3d::Zero();
+    e[cell.axis] *= 0.5;
+    d[cell.axis] = e[cell.axis];
+    push(cell.c - d, e);
+    push(cell.c + d, e);
+    // Each time the best point gains more than the tolerance (and is deeper than the floor), a
+    // short ascent from it: the best value then reaches the top of its ridge at once and prunes
+    // every cell bounded by it, instead of waiting for a cell centre to land there (a capsule
+    // 1 cm into a cube mesh: 57 evaluations instead of 3379 with the face bound alone).
+    if (!previous_search && best > ascended_from + tolerance && best > floor) {
+      ascend(20);
+      ascended_from = best;
+    }
   }
+  out.bound = heap.empty() ? threshold() : std::max(heap.top().ub, threshold());
+  out.within = floor > 0 && best <= floor;
+
+  // Local refinement: projected ascent from the best point.
+  if (best > 0 && !out.within) ascend(80);
   out.depth = best;
   out.bound = std::max(out.bound, best);
   return out;

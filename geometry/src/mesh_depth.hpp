@@ -24,7 +24,11 @@ struct MeshDepth {
 /// `max_evaluations` evaluations of f. With floor > 0 (a bounded query), cells whose bound is
 /// <= floor are not refined either: the search stops once every cell is bounded by the floor
 /// (`within`, no polish) or goes on to the exact depth once a point deeper than the floor is found.
+/// Each cell is bounded by the convex planar face (planar_faces.hpp) of the triangle nearest its
+/// centre, and a short ascent runs from the best point whenever it gains more than the tolerance.
+/// `previous_search` = true runs the search as it was before 2026-12-14 (the nearest triangle
+/// alone, the ascent only at the end), for the tests' comparison.
 MeshDepth mesh_penetration_depth(const MeshBvh& bvh, const Shape& s, double tolerance, int max_evaluations,
-                                 double floor = 0.0);
+                                 double floor = 0.0, bool previous_search = false);
 
 }  // namespace posture::detail

@@ -194,7 +194,13 @@ TEST(DepthAllowance, BoundedQueryAgreesWithTheFullDepthOnRandomPairs) {
     } else {
       ++deeper;
       EXPECT_NEAR(b.distance, full.distance, tol);
-      EXPECT_LE((b.point_a - full.point_a).norm() + (b.point_b - full.point_b).norm(), mesh ? 0.05 : 1e-5);
+      if (mesh) {  // the deepest point need not be unique (a ridge): the witness is one, as deep as reported
+        EXPECT_LE(point_distance(s, b.point_a), 1e-9);
+        EXPECT_NEAR(-point_distance(obstacle, b.point_a), -b.distance, 1e-9);
+        EXPECT_NEAR((b.point_a - b.point_b).norm(), -b.distance, 1e-9);
+      } else {
+        EXPECT_LE((b.point_a - full.point_a).norm() + (b.point_b - full.point_b).norm(), 1e-5);
+      }
     }
   }
   std::printf("random pairs: %d within their allowance, %d deeper; mesh evaluations full %d, bounded %d\n", within,
