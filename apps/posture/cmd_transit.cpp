@@ -23,6 +23,8 @@ struct TransitOptions {
   std::string avoid = "off", distance = "analytic";  // collision avoidance (issue 5)
   std::uint64_t seed = 1;
   std::string reference_cache;  // directory of solved reference poses ("" = memory only)
+  bool stepping = false;        // automatic stepping (stepping.hpp)
+  std::string ik = "default";   // per-frame IK: default or regularized (TimelineOptions)
 };
 
 std::function<int()> setup_transit(CLI::App& sub) {
@@ -40,6 +42,10 @@ std::function<int()> setup_transit(CLI::App& sub) {
   sub.add_option("--seed", o->seed, "Seed of the random-walk escape (same seed, same result)");
   sub.add_option("--reference-cache", o->reference_cache,
                  "Directory keeping solved reference poses between runs (each checked against its posture when loaded)");
+  sub.add_flag("--stepping", o->stepping,
+               "Automatic stepping: a foot steps when balance cannot keep the centre of mass over the feet");
+  sub.add_option("--ik", o->ik,
+                 "Per-frame IK: default, or regularized (a pull toward the previous frame; continuous in its inputs)");
   return [o] {
     using namespace posture;
     AvoidanceOptions avoid_options;
@@ -54,6 +60,7 @@ std::function<int()> setup_transit(CLI::App& sub) {
     // The chair and seat are obstacles; their planted supports are allowed touches (collision_filter.hpp).
     avoid_options.walk.seed = o->seed;
     if (!(o->fps > 0) || o->fps > 1000) throw InputError("", "--fps", "must be in (0, 1000]");
+    if (o->ik != "default" && o->ik != "regularized") throw InputError("", "--ik", "must be default or regularized");
     const Figure figure = load_figure(cli::data_path(o->figure));
     BodyMap body = load_body_map(figure, cli::data_path(o->body));
     const PostureGraph graph = load_posture_graph(cli::data_path(o->graph));
@@ -71,6 +78,8 @@ std::function<int()> setup_transit(CLI::App& sub) {
 
     TimelineOptions options;
     options.fps = o->fps;
+    options.stepping.enabled = o->stepping;
+    if (o->ik == "regularized") options.ik = TimelineOptions::regularized_ik();
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<ArcReport> reports;
     Trajectory traj;
@@ -132,7 +141,8 @@ std::function<int()> setup_transit(CLI::App& sub) {
       for (const ArcReport& r : reports)
         std::cout << "  arc " << r.arc << ": ends " << r.check.contact_error * 100 << " cm from its contacts, "
                   << r.check.pelvis_error * 100 << " cm from its pelvis height, " << r.check.angle_error
-                  << " rad from its orientation" << (r.check.ok() ? "" : "  (goal not met)") << "\n";
+                  << " rad from its orientation" << (r.check.ok() ? "" : "  (goal not met)")
+                  << (o->stepping ? ", " + std::to_string(r.steps) + " automatic steps" : std::string()) << "\n";
       std::cout << "seat: " << seat.source << "; wrote " << o->out << "\n";
       if (!traj.goal_reached) std::cout << "goal not reached: " << traj.note << "\n";
     }

@@ -38,3 +38,45 @@ TEST(TransitCli, UserGraphPostureUnknownToThePaperGraphIsBadInput) {
   EXPECT_NE(r.out.find("unknown posture 'Sit on Heels'"), std::string::npos) << r.out;
   EXPECT_FALSE(std::filesystem::exists(out));
 }
+
+// `--stepping` as a user runs it: the lean of data/graphs/reach_and_step.json carries the centre
+// of mass off the planted feet (frames off balance without stepping); with --stepping a foot steps
+// (recorded as an automatic step motion, the foot leaving the contacts) and every frame is balanced.
+TEST(TransitCli, SteppingSwitchCatchesTheLean) {
+  auto run = [](const std::string& extra, const std::string& name) {
+    const std::string out = ::testing::TempDir() + "/" + name + ".json";
+    std::filesystem::remove(out);
+    const auto r = posture::test::posture_cli_merged(
+        "transit --graph graphs/reach_and_step.json --from Stand --to \"Lean Forward\" " + extra + " --out " + out);
+    EXPECT_EQ(r.code, 0) << r.out;
+    return nlohmann::json::parse(std::ifstream(out));
+  };
+  auto count = [](const nlohmann::json& j, auto pred) {
+    int n = 0;
+    for (const auto& f : j["frames"]) n += pred(f) ? 1 : 0;
+    return n;
+  };
+  auto off_balance = [](const nlohmann::json& f) { return !f["balanced"].get<bool>(); };
+  auto stepping = [](const nlohmann::json& f) {
+    for (const auto& m : f["motions"])
+      if (m.get<std::string>().find("(automatic)") != std::string::npos) return true;
+    return false;
+  };
+  auto one_foot = [](const nlohmann::json& f) { return f["contacts"].size() == 1u; };
+  const nlohmann::json without = run("", "lean_no_step");
+  EXPECT_GT(count(without, off_balance), 0);
+  EXPECT_EQ(count(without, stepping), 0);
+  const nlohmann::json with = run("--stepping", "lean_step");
+  EXPECT_EQ(count(with, off_balance), 0);
+  EXPECT_GT(count(with, stepping), 0);
+  EXPECT_GT(count(with, one_foot), 0);  // a foot was in the air
+}
+
+TEST(TransitCli, IkOptionOtherThanDefaultOrRegularizedIsBadInput) {
+  const std::string out = ::testing::TempDir() + "/bad_ik.json";
+  std::filesystem::remove(out);
+  const auto r = posture::test::posture_cli_merged("transit --from Stand --to Squat --ik fast --out " + out);
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--ik"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
