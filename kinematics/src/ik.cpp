@@ -8,6 +8,7 @@
 // (a prior in its step, as PrioritizedStep::set_prior), and the solve runs to a stationary point
 // instead of stopping at the first pose within the tolerances.
 #include "posture/ik.hpp"
+#include "posture/prioritized_step.hpp"
 
 #include <Eigen/Cholesky>
 #include <algorithm>
@@ -439,21 +440,9 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
   Eigen::VectorXd pull(k);
   bool restoring = false;  // the Gauss-Newton restore of met levels has no prior
 
-  // Orthonormalise the rows of J (over free columns) against the basis Zbuf.leftCols(zc),
-  // appending the new directions.
+  // An orthonormal basis Zbuf.leftCols(zc) of the (free-column) rows of the levels solved so far.
   Eigen::MatrixXd Zbuf;
   Eigen::Index zc = 0;
-  auto extend_basis = [&](const Eigen::MatrixXd& J) {
-    for (Eigen::Index r = 0; r < J.rows(); ++r) {
-      Eigen::VectorXd v = J.row(r).transpose();
-      const double n0 = v.norm();
-      if (n0 < 1e-12) continue;
-      for (int pass = 0; pass < 2; ++pass) v -= Zbuf.leftCols(zc) * (Zbuf.leftCols(zc).transpose() * v);
-      const double nv = v.norm();
-      if (nv < 1e-8 * n0 || nv < 1e-12) continue;
-      Zbuf.col(zc++) = v / nv;
-    }
-  };
 
   // Step acceptance compares priority levels lexicographically: a level whose constraints are all
   // (nearly) met before and after counts as unchanged; otherwise the first level that changes
@@ -534,7 +523,7 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
         A.noalias() = Jt * Jt.transpose();
         A.diagonal().array() += s;
         dq.noalias() += Jt.transpose() * A.ldlt().solve(rhs);
-        if (l + 1 < Js.size() && l + 1 < level_limit) extend_basis(J);
+        if (l + 1 < Js.size() && l + 1 < level_limit) extend_orthonormal_basis(Zbuf, zc, J);
       }
       // Pin DOFs whose step would cross a limit, and re-solve without them.
       bool changed = false;

@@ -40,17 +40,15 @@ void PrioritizedStep::solve_spd() {
   }
 }
 
-// Orthonormalises the rows of J against the basis Zbuf_.leftCols(zc_) (two passes of classical
-// Gram-Schmidt) and appends the new directions; rows (nearly) inside the basis add nothing.
-void PrioritizedStep::extend_basis(const Eigen::MatrixXd& J) {
+void extend_orthonormal_basis(Eigen::MatrixXd& Z, Eigen::Index& count, const Eigen::MatrixXd& J) {
   for (Eigen::Index r = 0; r < J.rows(); ++r) {
     Eigen::VectorXd v = J.row(r).transpose();
     const double n0 = v.norm();
     if (n0 < 1e-12) continue;
-    for (int pass = 0; pass < 2; ++pass) v -= Zbuf_.leftCols(zc_) * (Zbuf_.leftCols(zc_).transpose() * v);
+    for (int pass = 0; pass < 2; ++pass) v -= Z.leftCols(count) * (Z.leftCols(count).transpose() * v);
     const double nv = v.norm();
     if (nv < 1e-8 * n0 || nv < 1e-12) continue;
-    Zbuf_.col(zc_++) = v / nv;
+    Z.col(count++) = v / nv;
   }
 }
 
@@ -132,7 +130,7 @@ const Eigen::VectorXd& PrioritizedStep::solve(double lambda2, std::size_t level_
         solve_spd();
         dq_.noalias() += Jt_.transpose() * y_;
       }
-      if (more) extend_basis(J);
+      if (more) extend_orthonormal_basis(Zbuf_, zc_, J);
     }
     // Pin columns whose step would cross a limit, and re-solve without them.
     bool changed = false;

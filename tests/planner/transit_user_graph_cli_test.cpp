@@ -29,14 +29,21 @@ TEST(TransitCli, UserGraphTenthPostureStandToSitOnHeels) {
   EXPECT_EQ(frames.back()["arc"].get<std::string>(), "q");
 }
 
+namespace {
+// `posture transit ARGS --out FILE` is bad input: exit 2, an error containing `message`, no file.
+void expect_bad_transit(const std::string& args, const std::string& file, const std::string& message) {
+  const std::string out = ::testing::TempDir() + "/" + file;
+  std::filesystem::remove(out);
+  const auto r = posture::test::posture_cli_merged("transit " + args + " --out " + out);
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find(message), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+}  // namespace
+
 TEST(TransitCli, UserGraphPostureUnknownToThePaperGraphIsBadInput) {
   // Without --graph the paper's graph has no Sit on Heels: a one-line error, exit 2, no file.
-  const std::string out = ::testing::TempDir() + "/never_heels.json";
-  std::filesystem::remove(out);
-  const auto r = posture::test::posture_cli_merged("transit --from Stand --to \"Sit on Heels\" --out " + out);
-  EXPECT_EQ(r.code, 2) << r.out;
-  EXPECT_NE(r.out.find("unknown posture 'Sit on Heels'"), std::string::npos) << r.out;
-  EXPECT_FALSE(std::filesystem::exists(out));
+  expect_bad_transit("--from Stand --to \"Sit on Heels\"", "never_heels.json", "unknown posture 'Sit on Heels'");
 }
 
 // `--stepping` as a user runs it: the lean of data/graphs/reach_and_step.json carries the centre
@@ -73,10 +80,5 @@ TEST(TransitCli, SteppingSwitchCatchesTheLean) {
 }
 
 TEST(TransitCli, IkOptionOtherThanDefaultOrRegularizedIsBadInput) {
-  const std::string out = ::testing::TempDir() + "/bad_ik.json";
-  std::filesystem::remove(out);
-  const auto r = posture::test::posture_cli_merged("transit --from Stand --to Squat --ik fast --out " + out);
-  EXPECT_EQ(r.code, 2) << r.out;
-  EXPECT_NE(r.out.find("--ik"), std::string::npos) << r.out;
-  EXPECT_FALSE(std::filesystem::exists(out));
+  expect_bad_transit("--from Stand --to Squat --ik fast", "bad_ik.json", "--ik");
 }

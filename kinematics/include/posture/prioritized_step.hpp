@@ -24,6 +24,11 @@
 
 namespace posture {
 
+/// Orthonormalises the rows of J against Z.leftCols(count) (two passes of classical Gram-Schmidt)
+/// and appends the new directions to Z, advancing count; rows (nearly) inside the basis add
+/// nothing. Z must have room for J.rows() more columns. Shared by solve_ik and PrioritizedStep.
+void extend_orthonormal_basis(Eigen::MatrixXd& Z, Eigen::Index& count, const Eigen::MatrixXd& J);
+
 class PrioritizedStep {
  public:
   /// Starts a new set of levels over k columns (keeps the allocated buffers).
@@ -48,7 +53,6 @@ class PrioritizedStep {
     Eigen::MatrixXd gram;  // lower triangle of J J^T (levels solved with no basis above them)
     bool gram_valid = false;
   };
-  void extend_basis(const Eigen::MatrixXd& J);
   void solve_spd();
 
   Eigen::Index k_ = 0;
