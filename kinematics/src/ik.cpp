@@ -300,6 +300,21 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
     for (int j = 0; j < k; ++j)
       if (p.mask[cols[j]]) p.columns.push_back(j);
 
+  // Constraints that may move only some of the columns (a chain, a DOF list) see the other
+  // columns' motion as a motion of their base: their step ignores it (zero Jacobian columns), so
+  // the regularised solve judges a step by what each constraint's own columns do to it (below).
+  struct PartialGroup {
+    std::vector<int> columns;  // the reduced columns of the group's mask
+    std::vector<int> ids;      // its constraints
+  };
+  std::vector<PartialGroup> partial;
+  for (std::size_t i = 0; i < prep.size(); ++i) {
+    if (static_cast<int>(prep[i].columns.size()) == k) continue;
+    auto g = std::find_if(partial.begin(), partial.end(), [&](const PartialGroup& x) { return x.columns == prep[i].columns; });
+    if (g == partial.end()) partial.push_back({prep[i].columns, {static_cast<int>(i)}});
+    else g->ids.push_back(static_cast<int>(i));
+  }
+
   std::map<int, std::vector<int>> levels;  // priority -> constraint indices
   for (std::size_t i = 0; i < prep.size(); ++i) levels[prep[i].c.priority].push_back(static_cast<int>(i));
 
@@ -473,8 +488,11 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
   };
   auto better = [&](const std::vector<LevelMerit>& now, const std::vector<LevelMerit>& before) {
     for (int l = 0; l < level_count; ++l) {
-      if (now[l].satisfied && before[l].satisfied && !(optimise && l + 1 == level_count)) continue;
-      if (now[l].satisfied != before[l].satisfied) return now[l].satisfied;
+      // The regularised last level is judged by its value alone (a threshold would make the
+      // answer jump where a residual crosses it).
+      const bool by_value = optimise && l + 1 == level_count;
+      if (now[l].satisfied && before[l].satisfied && !by_value) continue;
+      if (now[l].satisfied != before[l].satisfied && !by_value) return now[l].satisfied;
       // An unmet level at its least-squares compromise changes only to second order when a lower
       // level moves in its null space: a relative change below kLevelSlack leaves the decision to
       // the next level (otherwise a lower level never moves while a higher one cannot be met).
@@ -550,6 +568,35 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
   int it = 0;
   bool converged = evaluate();
   std::vector<LevelMerit> current = merit();
+  // A trial pose: data, result.residual and converged are left at q_new, and the merit returned
+  // is the one the step is judged by. Regularised, a constraint that may move only some columns
+  // counts with its residual at q_old moved by those columns alone: the step's linear model
+  // (zero Jacobian columns elsewhere) is then exact to first order, so a step is a descent
+  // direction of this merit and the solve converges to the point where each constraint is
+  // stationary in its own joints. (Judged by the plain merit instead, the steps predicted wrong
+  // by the other columns' motion of the constraint's base are rejected and the damping
+  // oscillates, never reaching a stationary point.)
+  std::vector<double> own(prep.size(), 0.0);
+  Eigen::VectorXd q_mix;
+  auto trial = [&](const Eigen::VectorXd& q_new, const Eigen::VectorXd& q_from) {
+    const bool split = optimise && !partial.empty();
+    if (split)
+      for (const PartialGroup& g : partial) {
+        q_mix = q_from;
+        for (int j : g.columns) q_mix[cols[j]] = q_new[cols[j]];
+        forward_kinematics(figure, data, q_mix);
+        for (int id : g.ids) own[id] = residual(figure, data, prep[id]);
+      }
+    forward_kinematics(figure, data, q_new);
+    converged = evaluate();
+    if (!split) return merit();
+    std::vector<double> actual = result.residual;
+    for (const PartialGroup& g : partial)
+      for (int id : g.ids) result.residual[id] = own[id];
+    std::vector<LevelMerit> judged = merit();
+    result.residual = std::move(actual);
+    return judged;
+  };
   double lambda = options.damping;
   int slow = 0;
   const double lambda_max = 1e3;
@@ -570,6 +617,9 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
     while (first_unmet < current.size() && current[first_unmet].satisfied) ++first_unmet;
     const Eigen::VectorXd q_old = q;
     const std::vector<LevelMerit> before_step = current;
+    const std::vector<double> residual_old = result.residual;
+    const std::size_t restore_levels = optimise ? std::min(first_unmet + 1, Js.size()) : first_unmet;
+    std::vector<LevelMerit> judged;  // the accepted step's merit as judged (trial)
     bool accepted = false;
     double moved = 0.0;
     while (true) {
@@ -581,13 +631,15 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
         for (int j = 0; j < k; ++j) q_new[cols[j]] += dq[j];
         q_new = figure.clamp(q_new);
         moved = (q_new - q_old).norm();
-        forward_kinematics(figure, data, q_new);
-        converged = evaluate();
-        std::vector<LevelMerit> m = merit();
+        std::vector<LevelMerit> m = trial(q_new, q_old);
         const bool done = converged && !optimise;
-        if (!done && limit == Js.size() && first_unmet > 0 && !better(m, current)) {
+        if (!done && limit == Js.size() && restore_levels > 0 && !better(m, current)) {
           // The step broke levels that were met (second-order drift): restore them with up to two
           // Gauss-Newton corrections of those levels only, then judge the corrected step.
+          // Regularised, the constraints met before the step in the first unmet level are restored
+          // too (a second-order correction: planted contacts in a closed chain, the balance edges
+          // a step pushes the COM across), so that a long step toward an unmet goal is kept
+          // instead of shortened by the damping until its drift no longer matters.
           auto saved_J = std::move(Js);
           auto saved_e = std::move(es);
           for (int pass = 0; pass < 2; ++pass) {
@@ -595,23 +647,23 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
             es.clear();
             std::size_t l = 0;
             for (auto& [prio, ids] : levels) {
-              if (l++ >= first_unmet) break;
+              if (l >= restore_levels) break;
               rcount = 0;
-              for (int id : ids) linearise(prep[id]);
+              for (int id : ids)
+                if (l < first_unmet || residual_old[id] <= 10.0 * prep[id].tolerance) linearise(prep[id]);
+              ++l;
               Js.push_back(Jl.topRows(rcount));
               es.push_back(el.head(rcount));
             }
             const Eigen::VectorXd q_base = q;
             q = q_new;  // compute_step measures limits from q
             restoring = true;
-            compute_step(options.damping * options.damping, first_unmet);
+            compute_step(options.damping * options.damping, restore_levels);
             restoring = false;
             q = q_base;
             for (int j = 0; j < k; ++j) q_new[cols[j]] += dq[j];
             q_new = figure.clamp(q_new);
-            forward_kinematics(figure, data, q_new);
-            converged = evaluate();
-            m = merit();
+            m = trial(q_new, q_old);
             if ((converged && !optimise) || better(m, current)) break;
           }
           Js = std::move(saved_J);
@@ -620,7 +672,8 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
         }
         if ((converged && !optimise) || better(m, current)) {
           q = q_new;
-          current = std::move(m);
+          judged = std::move(m);
+          current = optimise && !partial.empty() ? merit() : judged;  // data is at q_new
           accepted = true;
           break;
         }
@@ -646,7 +699,7 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
     bool progress = false;
     for (std::size_t l = 0; l < current.size(); ++l)
       if (!before_step[l].satisfied || !current[l].satisfied || (optimise && l + 1 == current.size()))
-        progress = progress || before_step[l].value - current[l].value > 1e-8 * before_step[l].value;
+        progress = progress || before_step[l].value - judged[l].value > 1e-8 * before_step[l].value;
     slow = progress ? 0 : slow + 1;
     if (slow >= 3) break;
   }
