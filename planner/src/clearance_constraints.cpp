@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <numbers>
 
 namespace posture {
@@ -73,28 +74,65 @@ void hold_part(const NearPart& part, const Eigen::Vector3d& witness, const Eigen
 
 }  // namespace
 
+namespace {
+
+// The planes of one near pair (none when it is a floor pair or not closer than the activation).
+int pair_planes(const NearPair& t, const ClearanceConstraintOptions& o, std::vector<Held>& scratch,
+                std::vector<IkConstraint>& out) {
+  int added = 0;
+  if (t.kind == ProximityTerm::Kind::Floor || !(t.distance < o.activation)) return 0;
+  // Unit direction in which the body point must move to get (further) out: away from the other
+  // witness when apart, towards it (the way out the measure found) when penetrating.
+  Eigen::Vector3d n = t.point - t.other_point;
+  const double len = n.norm();
+  if (len < 1e-9) return 0;
+  n /= len;
+  if (t.distance < 0) n = -n;
+  if (t.kind == ProximityTerm::Kind::Obstacle) {
+    hold_part(t.part, t.point, t.other_point + o.margin * n, n, o, "clearance", scratch, out, added);
+  } else {
+    const Eigen::Vector3d mid = 0.5 * (t.point + t.other_point);
+    hold_part(t.part, t.point, mid + 0.5 * o.margin * n, n, o, "clearance (self)", scratch, out, added);
+    hold_part(t.other, t.other_point, mid - 0.5 * o.margin * n, -n, o, "clearance (self)", scratch, out, added);
+  }
+  return added;
+}
+
+}  // namespace
+
 int append_clearance_constraints(const BodyEvaluation& evaluation, const ClearanceConstraintOptions& o,
                                  std::vector<IkConstraint>& out) {
   int added = 0;
   std::vector<Held> scratch;
-  for (const NearPair& t : evaluation.near) {
-    if (t.kind == ProximityTerm::Kind::Floor || !(t.distance < o.activation)) continue;
-    // Unit direction in which the body point must move to get (further) out: away from the other
-    // witness when apart, towards it (the way out the measure found) when penetrating.
-    Eigen::Vector3d n = t.point - t.other_point;
-    const double len = n.norm();
-    if (len < 1e-9) continue;
-    n /= len;
-    if (t.distance < 0) n = -n;
-    if (t.kind == ProximityTerm::Kind::Obstacle) {
-      hold_part(t.part, t.point, t.other_point + o.margin * n, n, o, "clearance", scratch, out, added);
-    } else {
-      const Eigen::Vector3d mid = 0.5 * (t.point + t.other_point);
-      hold_part(t.part, t.point, mid + 0.5 * o.margin * n, n, o, "clearance (self)", scratch, out, added);
-      hold_part(t.other, t.other_point, mid - 0.5 * o.margin * n, -n, o, "clearance (self)", scratch, out, added);
-    }
-  }
+  for (const NearPair& t : evaluation.near) added += pair_planes(t, o, scratch, out);
   return added;
+}
+
+int ClearancePlanes::update(const BodyEvaluation& evaluation) {
+  // The pairs of this evaluation, grouped by key: a key measured here replaces what it held.
+  std::map<Key, std::vector<IkConstraint>> fresh;
+  std::vector<Held> scratch;
+  int added = 0;
+  for (const NearPair& t : evaluation.near) {
+    std::vector<IkConstraint> rows;
+    if (pair_planes(t, options_, scratch, rows) == 0) continue;
+    const Key k{int(t.kind), t.part.segment, t.kind == ProximityTerm::Kind::Obstacle ? -1 : t.other.segment};
+    std::vector<IkConstraint>& f = fresh[k];
+    added += int(rows.size());
+    f.insert(f.end(), std::make_move_iterator(rows.begin()), std::make_move_iterator(rows.end()));
+  }
+  for (auto& [k, rows] : fresh) planes_[k] = std::move(rows);
+  return added;
+}
+
+void ClearancePlanes::append_to(std::vector<IkConstraint>& out) const {
+  for (const auto& [k, rows] : planes_) out.insert(out.end(), rows.begin(), rows.end());
+}
+
+std::size_t ClearancePlanes::rows() const {
+  std::size_t n = 0;
+  for (const auto& [k, r] : planes_) n += r.size();
+  return n;
 }
 
 }  // namespace posture

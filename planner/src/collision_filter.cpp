@@ -281,6 +281,34 @@ std::optional<Eigen::VectorXd> CollisionFilter::blocked_motion(const Eigen::Vect
   return std::nullopt;
 }
 
+ClearanceConstraintOptions CollisionFilter::clearance_options() const {
+  ClearanceConstraintOptions c = options_.clearance;
+  if (options_.rank_supports) c.priority = 1;  // below the supports' level 0, above every goal
+  return c;
+}
+
+std::vector<IkConstraint> CollisionFilter::ranked_for_resolve(const std::vector<IkConstraint>& behaviours) const {
+  std::vector<IkConstraint> out = behaviours;
+  if (!options_.rank_supports) return out;
+  // Supports in level 0, the clearance planes in level 1, then the goals' own levels in their
+  // order, each split into its position goals and (below them) its orientation goals.
+  std::vector<int> levels;
+  for (const IkConstraint& c : behaviours)
+    if (!c.is_support) levels.push_back(c.priority);
+  std::sort(levels.begin(), levels.end());
+  levels.erase(std::unique(levels.begin(), levels.end()), levels.end());
+  for (IkConstraint& c : out) {
+    if (c.is_support) {
+      c.priority = 0;
+      continue;
+    }
+    const int rank = int(std::lower_bound(levels.begin(), levels.end(), c.priority) - levels.begin());
+    const bool below = options_.rank_positions && c.type == IkConstraint::Type::Orientation;
+    c.priority = 2 + 2 * rank + (below ? 1 : 0);
+  }
+  return out;
+}
+
 bool CollisionFilter::supports_hold(const Eigen::VectorXd& q, const std::vector<IkConstraint>& constraints,
                                     std::size_t count) {
   forward_kinematics(*figure_, ik_data_, q);
@@ -321,10 +349,13 @@ FrameVerdict CollisionFilter::avoid(const ProposedFrame& frame, const Eigen::Vec
     return v;
   }
 
-  // The behaviours' constraints, then clearance planes that accumulate over the rounds.
+  // The behaviours' constraints (ranked for the re-solve), then one set of clearance planes per
+  // body pair, each pair's replaced by its newest measurement.
   const std::size_t behaviour_count = frame.constraints ? frame.constraints->size() : 0;
+  const std::vector<IkConstraint> behaviours =
+      frame.constraints ? ranked_for_resolve(*frame.constraints) : std::vector<IkConstraint>{};
+  ClearancePlanes planes(clearance_options());
   std::vector<IkConstraint> constraints;
-  if (frame.constraints) constraints = *frame.constraints;
   bool previous_free = false;
   Eigen::VectorXd previous;
   BodyEvaluation e_prev;
@@ -334,7 +365,7 @@ FrameVerdict CollisionFilter::avoid(const ProposedFrame& frame, const Eigen::Vec
     ++stats_.evaluations;
     previous_free = e_prev.free;
     // What was apart on the last accepted frame stays apart.
-    if (behaviour_count > 0) append_clearance_constraints(e_prev, options_.clearance, constraints);
+    if (behaviour_count > 0) planes.update(e_prev);
   }
 
   int iterations = 0;
@@ -379,16 +410,18 @@ FrameVerdict CollisionFilter::avoid(const ProposedFrame& frame, const Eigen::Vec
         return;
       }
       // 2. Back through the behaviours, keeping what the avoidance moved apart apart.
-      append_clearance_constraints(ed, options_.clearance, constraints);
+      planes.update(ed);
+      constraints = behaviours;
+      planes.append_to(constraints);
       const IkResult ik = solve_ik(*figure_, ik_data_, d.q, constraints, options_.ik, &mask);
       const BodyEvaluation e = body_.evaluate(ik.q);
       ++stats_.evaluations;
-      const bool kept = supports_hold(ik.q, constraints, behaviour_count);
+      const bool kept = supports_hold(ik.q, behaviours, behaviour_count);
       if (e.free && kept) met = {true, ik.q, e};
       else if (e.free) offer(free_only, ik.q, e);
       else offer(least, ik.q, e);
       // Planes for what came close or penetrates in the re-solved pose, for the next round.
-      append_clearance_constraints(e, options_.clearance, constraints);
+      planes.update(e);
       q = ik.q;
     }
   };
@@ -403,6 +436,23 @@ FrameVerdict CollisionFilter::avoid(const ProposedFrame& frame, const Eigen::Vec
     if (met.set) return &met;
     if (hold.set) return &hold;
     return free_only.set ? &free_only : &least;
+  };
+  // The supports and the clearance of `q` re-solved without the goals; the pose if it is free,
+  // keeps the supports and is reachable from the last accepted pose.
+  auto replant = [&](const Eigen::VectorXd& q, const BodyEvaluation& eq, const std::vector<IkConstraint>& all,
+                     ClearancePlanes held, const Eigen::VectorXd& from,
+                     const std::vector<bool>& dofs) -> std::optional<Candidate> {
+    std::vector<IkConstraint> keep;
+    for (const IkConstraint& c : all)
+      if (c.is_support) keep.push_back(c);
+    held.update(eq);
+    held.append_to(keep);
+    const IkResult ik = solve_ik(*figure_, ik_data_, q, keep, options_.ik, &dofs);
+    iterations += ik.iterations;
+    const BodyEvaluation e = body_.evaluate(ik.q);
+    ++stats_.evaluations;
+    if (!e.free || !supports_hold(ik.q, all, all.size()) || blocked_motion(from, ik.q, e.clearance)) return std::nullopt;
+    return Candidate{true, ik.q, e};
   };
   correct(cut ? *cut : proposed);
   const Candidate* chosen = choose();
@@ -421,14 +471,19 @@ FrameVerdict CollisionFilter::avoid(const ProposedFrame& frame, const Eigen::Vec
       if (attempt >= options_.sweep_retries) {
         met = free_only = least = {};
         // (mid-motion a planted foot may dip into the floor: then that pose is not free)
-        if (eh.free && (behaviour_count == 0 || supports_hold(*hit, constraints, behaviour_count))) met = {true, *hit, eh};
+        if (eh.free && (behaviour_count == 0 || supports_hold(*hit, behaviours, behaviour_count))) met = {true, *hit, eh};
         else if (eh.free) free_only = {true, *hit, eh};
         else least = {true, *hit, eh};
+        // Mid-motion the interpolated legs let the planted feet slide: re-plant them from there
+        // (the supports and the clearance only, no goals, so the pose stays where the motion got).
+        if (!met.set && behaviour_count > 0) {
+          if (const std::optional<Candidate> r = replant(*hit, eh, behaviours, planes, previous, mask)) met = *r;
+        }
         chosen = choose();
         if (frame.round == 0) ++stats_.answers_cut_back;
         break;
       }
-      if (behaviour_count > 0) append_clearance_constraints(eh, options_.clearance, constraints);
+      if (behaviour_count > 0) planes.update(eh);
       met = free_only = least = {};
       correct(*hit);
       chosen = choose();

@@ -133,11 +133,16 @@ void expect_avoided(const Outcome& r, const Outcome& off, const std::string& wha
   EXPECT_GE(r.min_head_beam, -1e-3) << "the head never enters the beam";
   EXPECT_EQ(r.unbalanced, 0) << "every frame balanced";
   EXPECT_LT(r.foot_drift, 5e-3) << "the feet stay planted";
-  // As straight as the beam allows: the head ends just under it (not ducked far below), and the
-  // body lowers by no more than the head must (the head is 11 cm into the beam without avoidance).
+  // As straight as the beam allows: the head ends just under it (not ducked far below), the
+  // pelvis ends within 2 cm of Stand's height (the clearance ranks below the supports and the
+  // pelvis height above the torso and head orientation, so the figure bends under the beam rather
+  // than stay low and upright), and the head top ends lower than standing upright puts it (the
+  // head is 12.5 cm into the beam without avoidance).
   EXPECT_LT(r.final_head_beam, 0.02) << "the head ends just under the beam";
-  EXPECT_GT(r.final_pelvis_z, off.final_pelvis_z - 0.13) << "not crouched lower than the beam forces";
-  EXPECT_LT(r.final_pelvis_z, off.final_pelvis_z - 0.02) << "the beam keeps it from standing fully";
+  EXPECT_GT(r.final_pelvis_z, off.final_pelvis_z - 0.02) << "the pelvis ends within 2 cm of Stand's height";
+  EXPECT_LT(r.final_head_top, off.final_head_top - 0.04) << "the beam keeps it from standing upright";
+  std::printf("%s: final pelvis %.4f m (Stand %.4f m), head top %.4f m (upright %.4f m)\n", what.c_str(),
+              r.final_pelvis_z, off.final_pelvis_z, r.final_head_top, off.final_head_top);
   // The Stand goal cannot be met exactly under the beam: exit 1, best result written and marked.
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_FALSE(r.goal_reached);
@@ -185,6 +190,7 @@ TEST(AvoidTransit, Figs9to11HoldAcrossClearancePlaneSettings) {
   const Setting settings[] = {{"activation 5 mm", 0.005, 0.003, 0.02}, {"activation 1.5 cm", 0.015, 0.003, 0.02},
                               {"margin 2 mm", 0.01, 0.002, 0.02},      {"margin 6 mm", 0.01, 0.006, 0.02},
                               {"span 1 cm", 0.01, 0.003, 0.01},        {"span 4 cm", 0.01, 0.003, 0.04}};
+  const Outcome off = run("--avoid off", "off4");
   for (const Setting& k : settings) {
     SCOPED_TRACE(k.what);
     ClearanceConstraintOptions c;
@@ -196,6 +202,7 @@ TEST(AvoidTransit, Figs9to11HoldAcrossClearancePlaneSettings) {
     EXPECT_EQ(r.blocked_moves, 0);
     EXPECT_GE(r.min_head_beam, -1e-3);
     EXPECT_LT(r.final_head_beam, 0.02) << "the head ends just under the beam";
+    EXPECT_GT(r.final_pelvis_z, off.final_pelvis_z - 0.02) << "the pelvis ends within 2 cm of Stand's";
     EXPECT_EQ(r.unbalanced, 0);
     EXPECT_LT(r.foot_drift, 5e-3);
     std::printf("%s: final pelvis %.4f m, final head-beam distance %.4f m\n", k.what, r.final_pelvis_z, r.final_head_beam);

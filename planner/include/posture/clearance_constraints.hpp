@@ -14,9 +14,12 @@
 // `span` of the nearest one are used. A part–part pair gives planes for both parts, on either
 // side of the pair's midpoint. The floor gives none (what rests on the floor is a contact).
 //
-// At the weight of the supports and in the same level, balance, planted contacts and clearance
-// all win over the motion's goals, so a goal that collision forbids (the pelvis height of Stand
-// under a low beam) is met as nearly as collision allows.
+// Above the motion's goals (by weight, or by priority level: the collision filter ranks them
+// below the supports and above the goals), clearance wins over the goals, so a goal that
+// collision forbids (the pelvis height of Stand under a low beam) is met as nearly as collision
+// allows.
+#include <array>
+#include <map>
 #include <vector>
 
 #include "posture/avoidance_model.hpp"
@@ -28,8 +31,8 @@ struct ClearanceConstraintOptions {
   double activation = 0.01;   // m: pairs closer than this get planes
   double margin = 0.003;      // m: the plane lies this far outside the other witness
   double span = 0.02;         // m: points of a part farther than this beyond its nearest are left out
-  double weight = 400.0;      // IK weight (kWeightSupport: as important as balance and contacts)
-  int priority = 0;
+  double weight = 400.0;      // IK weight (kWeightSupport)
+  int priority = 0;           // the collision filter puts them in level 1 (AvoidanceOptions::rank_supports)
 };
 
 /// Appends one-sided plane constraints for the pairs of `evaluation` (its `near` pairs: evaluate
@@ -37,5 +40,25 @@ struct ClearanceConstraintOptions {
 /// options.activation. Returns how many were appended.
 int append_clearance_constraints(const BodyEvaluation& evaluation, const ClearanceConstraintOptions& options,
                                  std::vector<IkConstraint>& out);
+
+/// The clearance planes of one re-solve, one set per body pair (segment and obstacle, or two
+/// segments): a pair measured again replaces its planes with the newest measurement's, so the
+/// planes of several rounds and retries do not pile up (each pair's rows appear once).
+class ClearancePlanes {
+ public:
+  explicit ClearancePlanes(ClearanceConstraintOptions options = {}) : options_(options) {}
+  /// Takes the planes of `evaluation`'s near pairs closer than the activation; each pair's planes
+  /// replace what an earlier evaluation gave that pair. Returns how many rows it took.
+  int update(const BodyEvaluation& evaluation);
+  /// Appends every pair's planes to `out`.
+  void append_to(std::vector<IkConstraint>& out) const;
+  std::size_t rows() const;
+  void clear() { planes_.clear(); }
+
+ private:
+  using Key = std::array<int, 3>;  // pair kind, segment, other segment (-1: an obstacle)
+  ClearanceConstraintOptions options_;
+  std::map<Key, std::vector<IkConstraint>> planes_;
+};
 
 }  // namespace posture

@@ -6,10 +6,13 @@
 // alternate until the pose is free and the constraints hold, or `rounds` runs out.
 //
 // The re-solve keeps what the avoidance moved apart apart: every pair the free pose (and the
-// last accepted pose) measured closer than clearance.activation becomes a one-sided plane
-// constraint weighted like the supports (clearance_constraints.hpp), so balance, planted
-// contacts and clearance are all kept and only the motion's goals give way: a goal that cannot
-// be met without collision is met as nearly as collision allows.
+// last accepted pose) measured closer than clearance.activation becomes one-sided plane
+// constraints (clearance_constraints.hpp; one set per body pair, the newest measurement's), in
+// a priority level below the supports and above the motion's goals (rank_supports), so balance
+// and planted contacts are kept exactly, then clearance, and only the goals give way: a goal
+// that cannot be met without collision is met as nearly as collision allows. A corrected answer
+// cut back to where its motion first hits gets its feet re-planted there (supports and
+// clearance re-solved without the goals).
 //
 // The answer, in order: a free pose that keeps the planted contacts and balance (within
 // support_tolerance); else the last accepted pose, if it was free (the figure waits a frame
@@ -62,7 +65,17 @@ struct AvoidanceOptions {
   RandomWalkOptions walk;           // seed: same seed, same result
   int rounds = 3;                   // descent <-> behaviours alternations per frame
   ClearanceConstraintOptions clearance;  // what the behaviour re-solve keeps apart
-  double motion_step = 0.05;       // rad (m for the root): the motion between frames is checked at this resolution
+  /// The re-solve ranks the supports (planted contacts, balance) in a priority level above the
+  /// clearance planes, and those above the motion's goals (solve_ik's strict levels, not weights):
+  /// however many planes hold the body apart, they cannot make a planted foot slide.
+  bool rank_supports = true;
+  /// Within the goals, the position goals (pelvis height, reaches, moving contacts) rank above the
+  /// orientation goals (torso, head): a figure the clearance keeps from standing upright raises its
+  /// pelvis as far as bending allows instead of staying low and upright.
+  bool rank_positions = true;
+  /// rad (m for the root): the motion between frames is checked at this resolution (samples a
+  /// conservative bound proves passable are skipped, so free space costs few of them).
+  double motion_step = 0.01;
   int motion_bisections = 4;        // a motion that hits is bisected this often to find its last free pose
   /// A corrected answer whose motion from the last accepted pose hits something is corrected again
   /// from that motion's last free pose this many times; then that pose itself is taken (if it
@@ -159,6 +172,10 @@ class CollisionFilter final : public PoseFilter {
   /// Whether q keeps the support constraints (IkConstraint::is_support) among the first `count` (planted contacts
   /// within support_tolerance, the COM inside the support).
   bool supports_hold(const Eigen::VectorXd& q, const std::vector<IkConstraint>& constraints, std::size_t count);
+  /// The behaviour constraints as the re-solve ranks them (rank_supports, rank_positions).
+  std::vector<IkConstraint> ranked_for_resolve(const std::vector<IkConstraint>& behaviours) const;
+  /// The clearance-plane options, at the level ranked_for_resolve leaves for them.
+  ClearanceConstraintOptions clearance_options() const;
   /// Whether q is free: the last answer's flag if q is that answer (the usual previous frame), else measured.
   bool was_free(const Eigen::VectorXd& q);
   struct Answer {
