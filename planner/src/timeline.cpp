@@ -143,6 +143,13 @@ Trajectory run_arcs(const MotionLibrary& lib, const std::vector<std::size_t>& ar
       throw std::invalid_argument("run_arcs: arcs are not consecutive");
     const MotionSequence& seq = lib.sequence(arcs[k]);
     init_behaviours(lib, lib.goal(arc.from), data, state);
+    // How the arc's contacts are turned at its start relative to its initial posture's reference
+    // pose: that is the arc's heading (the frame of its motion goals and of the settling), not the
+    // pelvis's yaw, which a chained arc may leave twisted against its supports; landing layouts
+    // with one anchor keep it too.
+    const std::optional<double> start_turn =
+        layout_turn(figure, body, lib.goal(arc.from), lib.reference_pose(arc.from), state);
+    if (start_turn) state.heading = lib.reference_pose(arc.from)[3] + *start_turn;
     if (k == 0) record(0.0, arc.letter, {}, nullptr);
 
     std::vector<RunningMotion> running;
@@ -165,7 +172,7 @@ Trajectory run_arcs(const MotionLibrary& lib, const std::vector<std::size_t>& ar
         if (!r.started) {
           if (options.contact_layout && spec.kind == MotionSpec::Kind::Contact)
             state.landing = landing_layout(figure, body, lib.goal(arc.to), lib.reference_pose(arc.to), seq, state,
-                                           spec.start);
+                                           spec.start, start_turn);
           r.motion->preaction(ctx);
           r.started = true;
         }
@@ -232,7 +239,9 @@ Trajectory run_arcs(const MotionLibrary& lib, const std::vector<std::size_t>& ar
       if (!traj.frames.back().balanced) ++report.unbalanced_frames;
     }
     t0 += seq.duration;
-    report.check = check_posture(figure, data, body, lib.goal(arc.to), lib.seat(), state.heading);
+    // The posture's pelvis and torso tilt are checked relative to the heading the arc ends with
+    // (which way a figure faces is not part of a posture).
+    report.check = check_posture(figure, data, body, lib.goal(arc.to), lib.seat(), q[3]);
     if (!report.check.ok()) {
       traj.goal_reached = false;
       notes << "arc " << arc.letter << " ends " << report.check.contact_error << " m (contacts, " << report.check.worst

@@ -1,17 +1,20 @@
 // Every path of the shipped graph (the paper's nine postures plus Sit on Heels: all 90 ordered
 // pairs of different postures), executed from the initial posture's reference pose: it must end
 // within 1 cm / 0.05 rad of the goal posture's constraints with the COM over the goal's support,
-// keep the COM over the support on every frame and never leave the joint limits (except the
-// known drifting paths listed below, which are run and reported).
+// keep the COM over the support on every frame and never leave the joint limits. All 90 are
+// asserted. Chained arcs start from where the previous arc left the body, not from the reference
+// pose they were written for; what makes them end in their postures anyway: landing contacts go to
+// the target posture's reference layout, fitted to the contacts that stay planted, and an arc's
+// heading is the turn of its contacts at its start (contact_layout.hpp); arc p walks the hands
+// back under the shoulders, so Crawl is laid out as n expects (it used to keep Prone's far-forward
+// hands, and n then lost balance sitting back).
 //
 // Paths that share a prefix of arcs share its frames: run_arcs over a path is the same as running
 // its arcs one after another, each from where the previous one ended (checked below for
 // Stand -> Prone), so each distinct prefix is run once. One test per initial posture.
 #include <gtest/gtest.h>
 
-#include <iostream>
 #include <map>
-#include <set>
 #include <sstream>
 
 #include "motion_fixture.hpp"
@@ -28,20 +31,6 @@ std::string letters(const PostureGraph& g, const std::vector<std::size_t>& arcs)
   for (std::size_t a : arcs) s += g.arcs()[a].letter;
   return s;
 }
-
-// KNOWN DRIFT (issue 4, measured 2026-12-13 with the default TimelineOptions): these paths end
-// more than 1 cm / 0.05 rad off their goal posture, or have a frame with the COM outside the
-// support, although each of their arcs passes alone (ArcTest). Chained arcs start from where the
-// previous arc left the body, not from the reference pose they were written for. Landing contacts
-// now go to the target posture's reference layout (contact_layout.hpp: 37 drifting paths became
-// these), but the joints no behaviour fixes still differ (e.g. d after j) and an arc without anchors (p, d) lays its contacts out as its data says. They are
-// run and reported, not asserted; every other pair is. A path that starts passing is reported
-// too, so the list can only shrink.
-const std::set<std::string> kKnownDrift = {
-    "Sit on Chair>Sit on Ground",
-    "Sit on Chair>Supine", "Kneel on One Knee>Supine", "Supine>Prone", "Prone>Stand", "Prone>Squat",
-    "Prone>Sit on Chair", "Prone>Sit on Ground", "Prone>Supine", "Prone>Kneel on One Knee",
-    "Prone>Kneel on Both Knees", "Prone>Sit on Heels"};
 
 struct PrefixEnd {
   Eigen::VectorXd q;
@@ -96,13 +85,8 @@ TEST_P(AllPaths, EveryPathEndsInItsGoalPostureBalancedWithinLimits) {
     what << where << ": ends " << c.contact_error << " m from the contacts (" << c.worst << "), " << c.pelvis_error
          << " m from the pelvis height, " << c.angle_error << " rad from the orientation, COM margin "
          << c.com_margin << " m; " << end.frame_problems;
-    const bool ok = c.ok() && end.frame_problems.empty();
-    if (kKnownDrift.count(key)) {
-      std::cout << (ok ? "[known drift, now PASSES: remove from kKnownDrift] " : "[known drift] ") << what.str() << "\n";
-      continue;
-    }
     ++checked;
-    EXPECT_TRUE(ok) << what.str();
+    EXPECT_TRUE(c.ok() && end.frame_problems.empty()) << what.str();
   }
   RecordProperty("paths_checked", checked);
 }
@@ -131,9 +115,9 @@ TEST(AllPaths, ArcByArcIsTheSameAsTheWholePath) {
 }
 
 TEST(AllPaths, RestPullBringsKneelOnBothKneesToSitOnGround) {
-  // Kneel on Both Knees -> Sit on Ground (l j d) drifts with the default options (kKnownDrift);
-  // with the rest-pose pull each arc settles nearer its posture's reference pose and the path
-  // ends in Sit on Ground, balanced on every frame.
+  // The rest-pose pull (off by default) changes every arc's settling: each arc settles nearer its
+  // posture's reference pose. Kneel on Both Knees -> Sit on Ground (l j d) still ends in Sit on
+  // Ground with it, balanced on every frame.
   auto& s = shipped();
   const TransitionMatrix m(s.graph);
   const std::size_t x = *s.graph.find("Kneel on Both Knees"), y = *s.graph.find("Sit on Ground");
