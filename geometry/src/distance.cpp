@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "capsule_sandwich.hpp"
 #include "convex_solver.hpp"
 #include "mesh_bvh.hpp"
 #include "mesh_depth.hpp"
@@ -60,11 +61,17 @@ DistanceResult from_convex(const ConvexResult& r) {
   return out;
 }
 
+constexpr double kTouching = 1e-10;  // m: a GJK distance this small may be a missed overlap
+
 template <class SA, class SB>
 DistanceResult convex_pair(const SA& sa, const SB& sb, const Eigen::Vector3d& guess, const DistanceRequest& req) {
   detail::Simplex simplex;
   ConvexResult r = detail::gjk(sa, sb, guess, req.tolerance, req.max_iterations, simplex);
-  if (!r.intersecting) return from_convex(r);
+  // A flat simplex through the origin (e.g. two cylinders with parallel axes, deep in each other)
+  // can leave GJK a rounding error from the origin without seeing the overlap: at that distance
+  // EPA decides (it reports 0 for shapes that only touch).
+  const bool touching = !r.intersecting && r.distance <= kTouching;
+  if (!r.intersecting && !touching) return from_convex(r);
   if (!req.signed_distance) {
     DistanceResult out;
     out.distance = 0.0;
@@ -76,6 +83,7 @@ DistanceResult convex_pair(const SA& sa, const SB& sb, const Eigen::Vector3d& gu
   }
   ConvexResult e = detail::epa(sa, sb, simplex, req.tolerance, std::max(8 * req.max_iterations, 1024),
                                req.depth_allowance);
+  if (touching && !(e.distance < 0)) return from_convex(r);
   DistanceResult out = from_convex(e);
   out.iterations += r.iterations;
   out.within_allowance = e.within;
@@ -104,7 +112,7 @@ DistanceResult swept_vs_convex(const Core& c, const Shape& sa, const Shape& b, c
   detail::Simplex simplex;
   ConvexResult r = detail::gjk(core, sb, 0.5 * (c.p0 + c.p1) - b.pose.translation(), req.tolerance * 0.5,
                                req.max_iterations, simplex);
-  if (!r.intersecting && r.distance > 1e-12) {
+  if (!r.intersecting && r.distance > kTouching) {
     out.distance = r.distance - c.radius;
     out.normal = r.normal;
     out.point_a = r.a + c.radius * r.normal;
@@ -283,6 +291,7 @@ DistanceResult unbounded_distance(const Shape& a, const Shape& b, const Distance
     if (!req.signed_distance && r.distance < 0) r.distance = 0;
     return r;
   }
+  if (DistanceResult r; req.closed_forms && detail::capsule_sandwich(a, b, req.signed_distance, r)) return r;
   const bool ma = std::holds_alternative<Mesh>(a.geometry), mb = std::holds_alternative<Mesh>(b.geometry);
   if (ma) return mesh_vs(a, b, req);
   if (mb) return swap_result(mesh_vs(b, a, req));

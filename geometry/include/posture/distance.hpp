@@ -38,6 +38,10 @@ struct DistanceRequest {
   /// bound once every cell is bounded by the allowance or a point deeper than it is found; EPA
   /// stops once a support plane within the allowance is found.
   double depth_allowance = 0.0;
+  /// Exact closed forms ahead of GJK/EPA where their preconditions hold: cylinder–cylinder and
+  /// cylinder–capsule pairs nearest (or deepest) side to side, between two capsules on each axis.
+  /// false: the general solvers for every such pair (the same answer to 1e-9; for comparisons).
+  bool closed_forms = true;
 };
 
 struct DistanceResult {

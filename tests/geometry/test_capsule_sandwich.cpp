@@ -1,0 +1,229 @@
+// The cylinder side-contact closed form (capsule_sandwich) against the general solvers (GJK/EPA
+// with DistanceRequest::closed_forms = false) and against oracles that share nothing with either:
+// FCL for separated pairs, bisection on the overlap test for the depth. Pairs are drawn with
+// their axes' common perpendicular given, so most meet side to side, with near-degenerate cases:
+// nearly parallel axes and closest points within a hair of a rim (or of the inner capsule's end).
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "posture/distance.hpp"
+
+#ifdef POSTURE_WITH_FCL
+#include "posture/fcl_geometry.hpp"
+#endif
+
+using namespace posture;
+
+namespace {
+
+struct Case {
+  Shape a, b;
+};
+
+Eigen::Vector3d any_perpendicular(const Eigen::Vector3d& v) {
+  return v.cross(std::abs(v.x()) < 0.6 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY()).normalized();
+}
+
+Pose axis_pose(const Eigen::Vector3d& centre, const Eigen::Vector3d& axis) {
+  Pose p = Pose::Identity();
+  const Eigen::Vector3d x = any_perpendicular(axis);
+  p.linear().col(0) = x;
+  p.linear().col(1) = axis.cross(x);
+  p.linear().col(2) = axis;
+  p.translation() = centre;
+  return p;
+}
+
+// a: cylinder; b: cylinder or capsule. Closest axis points at axial offsets za, zb (some near a
+// rim or the inner core's end), axes at angle `tilt` about their common perpendicular n.
+Case side_case(std::mt19937& rng, bool b_capsule) {
+  std::uniform_real_distribution<double> u(0.0, 1.0), r(0.05, 0.3), l(0.1, 1.0);
+  const double ra = r(rng), la = l(rng), rb = r(rng), lb = l(rng);
+  const double ha = 0.5 * la, hb = 0.5 * lb;
+  const Eigen::Vector3d aa = Eigen::Vector3d(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5).normalized();
+  const Eigen::Vector3d ca(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5);
+  Eigen::Vector3d n = any_perpendicular(aa);
+  n = Eigen::AngleAxisd(2 * M_PI * u(rng), aa) * n;
+  static const double tilts[] = {0.0, 1e-12, 1e-9, 1e-7, 1e-5, 1e-3};
+  const double tilt = u(rng) < 0.3 ? tilts[int(u(rng) * 6) % 6] : M_PI * u(rng);
+  const Eigen::Vector3d ab = Eigen::AngleAxisd(tilt, n) * aa;
+  const double gap = (u(rng) < 0.5 ? -0.9 * u(rng) : 0.3 * u(rng)) * (ra + rb);
+  // Axial offsets: uniform, or a hair either side of the rim / of the inner core's end.
+  auto offset = [&](double h, double radius) {
+    const double p = u(rng);
+    if (p < 0.6) return (2 * u(rng) - 1) * h;
+    static const double hairs[] = {-1e-6, -1e-8, -1e-10, 0.0, 1e-10, 1e-8, 1e-6};
+    const double end = p < 0.8 ? h : h - radius;
+    return (u(rng) < 0.5 ? -1 : 1) * (end + hairs[int(u(rng) * 7) % 7]);
+  };
+  const double za = std::clamp(offset(ha, ra), -ha, ha), zb = std::clamp(offset(hb, rb), -hb, hb);
+  const Eigen::Vector3d pa = ca + za * aa, pb = pa + (ra + rb + gap) * n;
+  Case c;
+  c.a = Shape{Cylinder{ra, la}, axis_pose(ca, aa)};
+  c.b = Shape{b_capsule ? ShapeGeometry(Capsule{rb, lb}) : ShapeGeometry(Cylinder{rb, lb}), axis_pose(pb - zb * ab, ab)};
+  return c;
+}
+
+DistanceRequest general() {
+  DistanceRequest r;
+  r.closed_forms = false;
+  return r;
+}
+
+// Shortest translation of b along u that separates the pair, by bisection on the overlap test.
+double separating(const Shape& a, const Shape& b, const Eigen::Vector3d& u) {
+  DistanceRequest overlap_only = general();
+  overlap_only.signed_distance = false;
+  double lo = 0, hi = 2.0;
+  for (int k = 0; k < 48; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    Shape m = b;
+    m.pose.translation() += mid * u;
+    (distance(a, m, overlap_only).distance > 0 ? hi : lo) = mid;
+  }
+  return hi;
+}
+
+#ifdef POSTURE_WITH_FCL
+double fcl_distance(const Shape& a, const Shape& b) {
+  fcl::CollisionObjectd oa(to_fcl(a.geometry), a.pose), ob(to_fcl(b.geometry), b.pose);
+  fcl::DistanceRequestd req;
+  req.gjk_solver_type = fcl::GST_INDEP;
+  req.distance_tolerance = 1e-12;
+  fcl::DistanceResultd res;
+  fcl::distance(&oa, &ob, req, res);
+  return res.min_distance;
+}
+#endif
+
+}  // namespace
+
+TEST(CapsuleSandwich, AgreesWithTheGeneralSolversOnTenThousandFastPairs) {
+  std::mt19937 rng(314159);
+  int fast = 0, fast_overlapping = 0, fast_separated = 0, general_wrong = 0;
+  double max_diff = 0, max_wrong_sine = 0;
+  for (int i = 0; i < 30000; ++i) {
+    const bool capsule = i % 3 == 2;
+    const Case c = side_case(rng, capsule);
+    const DistanceResult r = distance(c.a, c.b), g = distance(c.a, c.b, general());
+    const DistanceResult s = distance(c.b, c.a);  // the other order (capsule first for capsules)
+    SCOPED_TRACE("case " + std::to_string(i));
+    if (r.iterations != 0) continue;  // GJK/EPA answered: the preconditions failed
+    ++fast;
+    (r.distance < 0 ? fast_overlapping : fast_separated)++;
+    // The general solvers are certified within 1e-9, the closed form exact: rounding plus 1e-9.
+    // Except where EPA fails on a flat start (parallel axes, found by this test): there the
+    // bisection oracle decides, and it must be the closed form that is right.
+    if (std::abs(r.distance - g.distance) > 2e-9) {
+      ++general_wrong;
+      const double sine = c.a.pose.linear().col(2).cross(c.b.pose.linear().col(2)).norm();
+      max_wrong_sine = std::max(max_wrong_sine, sine);
+      if (r.distance < 0) {
+        ASSERT_NEAR(separating(c.a, c.b, r.normal), -r.distance, 1e-6) << "general " << g.distance << " sin " << sine;
+      } else {
+#ifdef POSTURE_WITH_FCL
+        ASSERT_NEAR(fcl_distance(c.a, c.b), r.distance, 1e-6) << "general " << g.distance << " sin " << sine;
+#endif
+      }
+    } else {
+      max_diff = std::max(max_diff, std::abs(r.distance - g.distance));
+    }
+    EXPECT_EQ(s.iterations, 0);
+    EXPECT_NEAR(s.distance, r.distance, 1e-12);
+    EXPECT_NEAR((s.normal + r.normal).norm(), 0.0, 1e-9);
+    // Witnesses on the surfaces, as far apart as reported, along the normal.
+    EXPECT_NEAR(point_distance(c.a, r.point_a), 0.0, 1e-12);
+    EXPECT_NEAR(point_distance(c.b, r.point_b), 0.0, 1e-12);
+    EXPECT_NEAR((r.point_b - r.point_a).norm(), std::abs(r.distance), 1e-10);
+    EXPECT_NEAR(r.normal.norm(), 1.0, 1e-12);
+    EXPECT_NEAR((r.point_b - r.point_a).dot(r.normal), r.distance, 1e-10);
+    if (r.distance < 0) {  // moving b along the normal by the depth -/+ 1e-5 still overlaps / separates
+      // (GJK's own overlap test is off by up to ~1e-6 for nearly parallel sides in contact.)
+      Shape m = c.b;
+      m.pose.translation() += (-r.distance - 1e-5) * r.normal;
+      EXPECT_LE(distance(c.a, m, general()).distance, 0.0);
+      m.pose.translation() += 2e-5 * r.normal;
+      EXPECT_GT(distance(c.a, m, general()).distance, 0.0);
+    }
+  }
+  // Most of these pairs meet side to side; the rest (a rim, a cap, a hair past an end, parallel
+  // axes through each other) went to GJK/EPA and agreed too.
+  EXPECT_GE(fast, 10000);
+  EXPECT_GT(fast_overlapping, 1500);
+  EXPECT_GT(fast_separated, 5000);
+  EXPECT_LT(general_wrong, fast / 50);
+  RecordProperty("fast", fast);
+  RecordProperty("general_wrong", general_wrong);
+  RecordProperty("general_wrong_max_sine_x1e6", int(max_wrong_sine * 1e6));
+  RecordProperty("max_diff_nm", int(max_diff * 1e9 * 1000));
+}
+
+TEST(CapsuleSandwich, DepthIsTheShortestSeparatingTranslation) {
+  // Independent of both solvers' depth: bisection on the overlap test. Along the normal it takes
+  // exactly the depth to separate, along any other direction at least that.
+  std::mt19937 rng(2718);
+  std::normal_distribution<double> g(0.0, 1.0);
+  int tested = 0;
+  for (int i = 0; tested < 300 && i < 5000; ++i) {
+    const Case c = side_case(rng, i % 2 == 1);
+    const DistanceResult r = distance(c.a, c.b);
+    if (r.iterations != 0 || r.distance > -1e-3) continue;
+    ++tested;
+    // (The oracle's overlap test is GJK's, which near contact is good to ~1e-7 for nearly
+    // parallel sides: 1e-6, as in DistanceRandom.PenetrationDepthIsTheShortestSeparatingTranslation.)
+    EXPECT_NEAR(separating(c.a, c.b, r.normal), -r.distance, 1e-6);
+    for (int k = 0; k < 10; ++k)
+      EXPECT_GE(separating(c.a, c.b, Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized()), -r.distance - 1e-6);
+  }
+  EXPECT_EQ(tested, 300);
+}
+
+TEST(CapsuleSandwich, ClosedFormsOfCrossingAndParallelCylinders) {
+  // Two unit-length cylinders of radius 0.1 crossing at right angles, axes 0.15 apart: depth 0.05
+  // along the common perpendicular; parallel at 0.3: 0.1 apart; a capsule of radius 0.05 lying
+  // across a cylinder's middle 0.12 from its axis: depth 0.03.
+  const Shape a{Cylinder{0.1, 1.0}, Pose::Identity()};
+  Pose p = Pose::Identity();
+  p.linear() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  p.translation() = Eigen::Vector3d(0.15, 0, 0.1);
+  const DistanceResult r = distance(a, Shape{Cylinder{0.1, 1.0}, p});
+  EXPECT_EQ(r.iterations, 0);
+  EXPECT_NEAR(r.distance, -0.05, 1e-15);
+  EXPECT_NEAR(r.normal.x(), 1.0, 1e-15);
+  EXPECT_NEAR(r.point_a.x(), 0.1, 1e-15);
+  EXPECT_NEAR(r.point_a.z(), 0.1, 1e-15);
+  Pose q = Pose::Identity();
+  q.translation() = Eigen::Vector3d(0, 0.3, 0.2);
+  const DistanceResult s = distance(a, Shape{Cylinder{0.1, 1.0}, q});
+  EXPECT_EQ(s.iterations, 0);
+  EXPECT_NEAR(s.distance, 0.1, 1e-15);
+  EXPECT_NEAR(s.normal.y(), 1.0, 1e-15);
+  Pose across = p;
+  across.translation() = Eigen::Vector3d(0.12, 0, 0);
+  const DistanceResult t = distance(Shape{Capsule{0.05, 2.0}, across}, a);
+  EXPECT_EQ(t.iterations, 0);
+  EXPECT_NEAR(t.distance, -0.03, 1e-15);
+  EXPECT_NEAR(t.normal.x(), -1.0, 1e-15);  // from the capsule to the cylinder
+  // Past the inner capsule's end (the overlap reaches the cap's rim): left to EPA, same answer.
+  Pose e = p;
+  e.translation() = Eigen::Vector3d(0.15, 0, 0.45);
+  const DistanceResult u = distance(a, Shape{Cylinder{0.1, 1.0}, e});
+  EXPECT_GT(u.iterations, 0);
+  EXPECT_NEAR(u.distance, distance(a, Shape{Cylinder{0.1, 1.0}, e}, general()).distance, 1e-15);
+}
+
+#ifdef POSTURE_WITH_FCL
+TEST(CapsuleSandwich, SeparatedPairsAgreeWithFcl) {
+  std::mt19937 rng(161803);
+  int tested = 0;
+  for (int i = 0; tested < 2000 && i < 20000; ++i) {
+    const Case c = side_case(rng, i % 2 == 1);
+    const DistanceResult r = distance(c.a, c.b);
+    if (r.iterations != 0 || r.distance < 1e-3) continue;
+    ++tested;
+    EXPECT_NEAR(fcl_distance(c.a, c.b), r.distance, 1e-6);
+  }
+  EXPECT_EQ(tested, 2000);
+}
+#endif
