@@ -195,6 +195,43 @@ TEST_F(IkTest, PrioritiesReachWhileFeetHoldAndBalance) {
   EXPECT_TRUE(within_limits(res.q));
 }
 
+TEST_F(IkTest, RegularisedSolveBecomesStationaryWithChainLimitedGoals) {
+  // One level, as the motion system builds it: the feet planted (weight 400, every joint: a closed
+  // chain through the legs), a pelvis height the legs cannot fully reach, the thorax upright moved
+  // by the spine only ("to waist") and the palm ahead moved by the arm only ("to shoulder"). The
+  // root's pitch turns the thorax and the arm without their rows seeing it; judged by the plain
+  // merit those steps were rejected and the damping swung between 0.1 and 0.9, and a 1e-9 change of
+  // the start moved the answer by 0.9 rad. Regularised, the solve must become stationary: another
+  // solve from its answer (same reference) stays put, and a 1e-9 change of the start changes the
+  // answer by less than 1e-4 rad (measured 1.2e-5: the stall test stops the solve a little early).
+  const Eigen::VectorXd q0 = f.neutral();
+  forward_kinematics(f, d, q0);
+  std::vector<IkConstraint> cs;
+  for (const char* s : {"left_sole", "left_heel", "right_sole", "right_heel"})
+    cs.push_back(IkConstraint::point_to_point(f, s, site_position(f, d, f.site_index(s)), JointSet::all(), 0, 400.0));
+  cs.push_back(IkConstraint::point_to_plane(f, "pelvis", Eigen::Vector3d(0, 0, 0.35), Eigen::Vector3d::UnitZ(),
+                                            JointSet::all(), 0));
+  cs.push_back(IkConstraint::orientation(f, "thorax_upper", Eigen::Matrix3d::Identity(),
+                                         JointSet::chain("lumbar_lower"), 0));
+  const Eigen::Vector3d palm = site_position(f, d, f.site_index("right_palm")) + Eigen::Vector3d(0.3, 0.0, 0.1);
+  cs.push_back(IkConstraint::point_to_point(f, "right_palm", palm, JointSet::chain("right_upper_arm"), 0));
+  IkOptions opt;
+  opt.max_iterations = 200;
+  opt.regularization = 1e-2;
+  opt.step_tolerance = 1e-8;
+  opt.reference = q0;
+  const IkResult a = solve_ik(f, d, q0, cs, opt);
+  EXPECT_LT(a.iterations, opt.max_iterations) << "the solve never became stationary";
+  EXPECT_GT(a.residual[4], 0.01) << "the pelvis height is meant to be a compromise";
+  EXPECT_TRUE(within_limits(a.q));
+  const IkResult again = solve_ik(f, d, a.q, cs, opt);
+  EXPECT_LT((again.q - a.q).cwiseAbs().maxCoeff(), 1e-5) << "solving again from the answer moves it";
+  Eigen::VectorXd q1 = q0;
+  for (Eigen::Index i = 0; i < q1.size(); ++i) q1[i] += i % 2 ? 1e-9 : -1e-9;
+  const IkResult b = solve_ik(f, d, q1, cs, opt);
+  EXPECT_LT((b.q - a.q).cwiseAbs().maxCoeff(), 1e-4) << "a 1e-9 change of the start changes the answer";
+}
+
 TEST_F(IkTest, HigherPriorityWinsAConflict) {
   // Two goals for the same site that cannot both hold: priority 0 is met exactly, priority 1 is not.
   forward_kinematics(f, d, f.neutral());
