@@ -38,16 +38,35 @@ std::vector<std::pair<Shape, Shape>> pairs(Kind a, Kind b) {
   return out;
 }
 
-void BM_Pair(benchmark::State& state) {
+// Counters: the mean GJK + EPA iterations per pair (0 for a closed form) and the share of pairs a
+// closed form answered.
+void pair_loop(benchmark::State& state, const DistanceRequest& req) {
   const auto ps = pairs(Kind(state.range(0)), Kind(state.range(1)));
   std::size_t i = 0;
+  long iterations = 0, closed = 0;
   for (auto _ : state) {
     const auto& p = ps[i++ & 255];
-    benchmark::DoNotOptimize(distance(p.first, p.second).distance);
+    const DistanceResult r = distance(p.first, p.second, req);
+    iterations += r.iterations;
+    closed += r.iterations == 0;
+    benchmark::DoNotOptimize(r.distance);
   }
+  state.counters["iterations"] = benchmark::Counter(double(iterations), benchmark::Counter::kAvgIterations);
+  state.counters["closed"] = benchmark::Counter(double(closed), benchmark::Counter::kAvgIterations);
   state.SetLabel(std::string(kNames[state.range(0)]) + "-" + kNames[state.range(1)]);
 }
+
+void BM_Pair(benchmark::State& state) { pair_loop(state, DistanceRequest{}); }
 BENCHMARK(BM_Pair)->ArgsProduct({{kSphere, kCylinder, kEllipse, kCapsule, kBox, kConvex}, {kSphere, kCylinder, kEllipse, kCapsule, kBox, kConvex}});
+
+// The same pairs without the closed forms of capsule_sandwich (GJK/EPA for every cylinder pair):
+// the A/B of the fast path in one run.
+void BM_PairGeneral(benchmark::State& state) {
+  DistanceRequest req;
+  req.closed_forms = false;
+  pair_loop(state, req);
+}
+BENCHMARK(BM_PairGeneral)->Args({kCylinder, kCylinder})->Args({kCylinder, kCapsule})->Args({kCapsule, kCylinder});
 
 // Separated pairs only (the common case in a planner frame).
 void BM_PairSeparated(benchmark::State& state) {

@@ -9,6 +9,7 @@
 #include "mesh_bvh.hpp"
 #include "mesh_depth.hpp"
 #include "posture/support.hpp"
+#include "straight_sides.hpp"
 
 namespace posture {
 
@@ -291,7 +292,9 @@ DistanceResult unbounded_distance(const Shape& a, const Shape& b, const Distance
     if (!req.signed_distance && r.distance < 0) r.distance = 0;
     return r;
   }
-  if (DistanceResult r; req.closed_forms && detail::capsule_sandwich(a, b, req.signed_distance, r)) return r;
+  if (DistanceResult r; req.closed_forms && (detail::capsule_sandwich(a, b, req.signed_distance, r) ||
+                                             detail::straight_sides(a, b, req.signed_distance, req.tolerance, r)))
+    return r;
   const bool ma = std::holds_alternative<Mesh>(a.geometry), mb = std::holds_alternative<Mesh>(b.geometry);
   if (ma) return mesh_vs(a, b, req);
   if (mb) return swap_result(mesh_vs(b, a, req));

@@ -41,7 +41,7 @@ double find_allowance(const std::vector<ObstacleAllowance>& list, int group, int
 bool ProximityModel::allowed_obstacle_term(int s, const Shape& world_s, const Shape& obstacle, double allowance,
                                            ProximityTerm& term, Eigen::Vector3d& gradient) {
   DistanceRequest req;
-  req.mesh_depth = true;
+  req.mesh_depth = options_.mesh_depth;  // as the analytic model asks: the same verdicts
   req.depth_allowance = allowance;
   if (is_within_allowance(distance(world_s, obstacle, req), allowance)) return true;
   obstacle_term(s, world_s, obstacle, term, gradient);

@@ -8,96 +8,10 @@
 #include <random>
 
 #include "posture/distance.hpp"
-
-#ifdef POSTURE_WITH_FCL
-#include "posture/fcl_geometry.hpp"
-#endif
+#include "side_pairs.hpp"
 
 using namespace posture;
-
-namespace {
-
-struct Case {
-  Shape a, b;
-};
-
-Eigen::Vector3d any_perpendicular(const Eigen::Vector3d& v) {
-  return v.cross(std::abs(v.x()) < 0.6 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY()).normalized();
-}
-
-Pose axis_pose(const Eigen::Vector3d& centre, const Eigen::Vector3d& axis) {
-  Pose p = Pose::Identity();
-  const Eigen::Vector3d x = any_perpendicular(axis);
-  p.linear().col(0) = x;
-  p.linear().col(1) = axis.cross(x);
-  p.linear().col(2) = axis;
-  p.translation() = centre;
-  return p;
-}
-
-// a: cylinder; b: cylinder or capsule. Closest axis points at axial offsets za, zb (some near a
-// rim or the inner core's end), axes at angle `tilt` about their common perpendicular n.
-Case side_case(std::mt19937& rng, bool b_capsule) {
-  std::uniform_real_distribution<double> u(0.0, 1.0), r(0.05, 0.3), l(0.1, 1.0);
-  const double ra = r(rng), la = l(rng), rb = r(rng), lb = l(rng);
-  const double ha = 0.5 * la, hb = 0.5 * lb;
-  const Eigen::Vector3d aa = Eigen::Vector3d(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5).normalized();
-  const Eigen::Vector3d ca(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5);
-  Eigen::Vector3d n = any_perpendicular(aa);
-  n = Eigen::AngleAxisd(2 * M_PI * u(rng), aa) * n;
-  static const double tilts[] = {0.0, 1e-12, 1e-9, 1e-7, 1e-5, 1e-3};
-  const double tilt = u(rng) < 0.3 ? tilts[int(u(rng) * 6) % 6] : M_PI * u(rng);
-  const Eigen::Vector3d ab = Eigen::AngleAxisd(tilt, n) * aa;
-  const double gap = (u(rng) < 0.5 ? -0.9 * u(rng) : 0.3 * u(rng)) * (ra + rb);
-  // Axial offsets: uniform, or a hair either side of the rim / of the inner core's end.
-  auto offset = [&](double h, double radius) {
-    const double p = u(rng);
-    if (p < 0.6) return (2 * u(rng) - 1) * h;
-    static const double hairs[] = {-1e-6, -1e-8, -1e-10, 0.0, 1e-10, 1e-8, 1e-6};
-    const double end = p < 0.8 ? h : h - radius;
-    return (u(rng) < 0.5 ? -1 : 1) * (end + hairs[int(u(rng) * 7) % 7]);
-  };
-  const double za = std::clamp(offset(ha, ra), -ha, ha), zb = std::clamp(offset(hb, rb), -hb, hb);
-  const Eigen::Vector3d pa = ca + za * aa, pb = pa + (ra + rb + gap) * n;
-  Case c;
-  c.a = Shape{Cylinder{ra, la}, axis_pose(ca, aa)};
-  c.b = Shape{b_capsule ? ShapeGeometry(Capsule{rb, lb}) : ShapeGeometry(Cylinder{rb, lb}), axis_pose(pb - zb * ab, ab)};
-  return c;
-}
-
-DistanceRequest general() {
-  DistanceRequest r;
-  r.closed_forms = false;
-  return r;
-}
-
-// Shortest translation of b along u that separates the pair, by bisection on the overlap test.
-double separating(const Shape& a, const Shape& b, const Eigen::Vector3d& u) {
-  DistanceRequest overlap_only = general();
-  overlap_only.signed_distance = false;
-  double lo = 0, hi = 2.0;
-  for (int k = 0; k < 48; ++k) {
-    const double mid = 0.5 * (lo + hi);
-    Shape m = b;
-    m.pose.translation() += mid * u;
-    (distance(a, m, overlap_only).distance > 0 ? hi : lo) = mid;
-  }
-  return hi;
-}
-
-#ifdef POSTURE_WITH_FCL
-double fcl_distance(const Shape& a, const Shape& b) {
-  fcl::CollisionObjectd oa(to_fcl(a.geometry), a.pose), ob(to_fcl(b.geometry), b.pose);
-  fcl::DistanceRequestd req;
-  req.gjk_solver_type = fcl::GST_INDEP;
-  req.distance_tolerance = 1e-12;
-  fcl::DistanceResultd res;
-  fcl::distance(&oa, &ob, req, res);
-  return res.min_distance;
-}
-#endif
-
-}  // namespace
+using namespace posture::test;
 
 TEST(CapsuleSandwich, AgreesWithTheGeneralSolversOnTenThousandFastPairs) {
   std::mt19937 rng(314159);
@@ -205,12 +119,14 @@ TEST(CapsuleSandwich, ClosedFormsOfCrossingAndParallelCylinders) {
   EXPECT_EQ(t.iterations, 0);
   EXPECT_NEAR(t.distance, -0.03, 1e-15);
   EXPECT_NEAR(t.normal.x(), -1.0, 1e-15);  // from the capsule to the cylinder
-  // Past the inner capsule's end (the overlap reaches the cap's rim): left to EPA, same answer.
+  // Past the inner capsule's end (0.45 of 0.5 up the axis): not this closed form's; the two-ball
+  // certificate of straight_sides answers it (a point of the side 0.05 deep in the other), as EPA.
   Pose e = p;
   e.translation() = Eigen::Vector3d(0.15, 0, 0.45);
-  const DistanceResult u = distance(a, Shape{Cylinder{0.1, 1.0}, e});
-  EXPECT_GT(u.iterations, 0);
-  EXPECT_NEAR(u.distance, distance(a, Shape{Cylinder{0.1, 1.0}, e}, general()).distance, 1e-15);
+  const Shape high{Cylinder{0.1, 1.0}, e};
+  const DistanceResult u = distance(a, high);
+  EXPECT_NEAR(u.distance, -0.05, 1e-9);
+  EXPECT_NEAR(u.distance, distance(a, high, general()).distance, 2e-9);
 }
 
 #ifdef POSTURE_WITH_FCL

@@ -132,6 +132,34 @@ TEST(DepthAllowance, ProximityModelDropsAPairWithinItsAllowanceAndKeepsADeeperOn
     }
 }
 
+TEST(DepthAllowance, BothModelsAskTheAllowanceQueryWithTheirMeshDepthOption) {
+  // A forearm 3 cm into a cube mesh, allowed 2.5 cm. With mesh depth on, both models find it
+  // deeper and keep the term; off, the surfaces only cross (distance 0, within), and both drop the
+  // pair: the sensor model too, though its sensors would have measured ~3 cm. A Box obstacle is
+  // measured by EPA either way: kept.
+  for (bool mesh_depth : {true, false})
+    for (bool mesh : {true, false})
+      for (const char* method : {"analytic", "sensor"}) {
+        SCOPED_TRACE(std::string(mesh_depth ? "mesh depth, " : "no mesh depth, ") + (mesh ? "mesh " : "box ") + method);
+        const Scene scene = scene_of(cube(mesh));
+        ProximityOptions o;
+        o.mesh_depth = mesh_depth;
+        o.horizon = 0.1;
+        const std::vector<Shape> body{forearm(0.03)};
+        auto model = make_proximity_model(method, 0.01, body, {7}, {}, o);
+        model->set_allowances({{7, 0, kAllowance}});
+        const ProximityReport& r = model->evaluate(body, &scene);
+        if (mesh && !mesh_depth) {
+          EXPECT_TRUE(r.terms.empty());
+          EXPECT_EQ(r.potential, 0.0);
+        } else {
+          ASSERT_EQ(r.terms.size(), 1u);
+          EXPECT_GT(r.potential, 0.0);
+          EXPECT_LT(r.terms[0].distance, -kAllowance);
+        }
+      }
+}
+
 TEST(DepthAllowance, CollisionSetLeavesOutAPairWithinItsAllowance) {
   for (bool mesh : {true, false}) {
     SCOPED_TRACE(mesh ? "mesh" : "box");
