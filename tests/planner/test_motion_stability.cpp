@@ -4,7 +4,7 @@
 // different choice of motion. Without it (default_ik), multiplying the head's mass by (1 + 1e-9)
 // changes Stand -> Prone joints by up to 2.9 rad, and in arc a (both feet planted, a left-right
 // symmetric squat) the centre of mass swings 12 cm sideways over the foot rounding chose.
-// Not yet covered: an asymmetric 1e-9 rad change of the start pose still grows to 0.06 rad in
+// Not yet covered: an asymmetric 1e-9 rad change of the start pose still grows to 0.05 rad in
 // arc a (docs/kinematics.md).
 #include <gtest/gtest.h>
 
