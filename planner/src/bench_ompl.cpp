@@ -8,13 +8,18 @@
 // the generator from the run's seed and then builds everything that draws a seed: the space, its
 // samplers, the planner and its samplers (allocated up front, so that solve() draws none). The
 // seeds a run's RNGs get then depend on the run's seed only, whatever other threads do.
+#include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
+#include <utility>
+#include <vector>
 #include <mutex>
 
 #include "posture/bench_planning.hpp"
 
 #ifdef POSTURE_WITH_OMPL
+#include <ompl/base/MotionValidator.h>
 #include <ompl/base/ProblemDefinition.h>
 #include <ompl/base/ScopedState.h>
 #include <ompl/base/SpaceInformation.h>
@@ -62,6 +67,65 @@ class SeededKPIECE : public og::KPIECE1 {
     rng_.setLocalSeed(seed32(seed));
     sampler_ = si_->allocStateSampler();
   }
+};
+
+/// Motion checks at the suite's resolution, measured as ours are: ceil(largest joint change /
+/// 0.05 rad) samples (OMPL's DiscreteMotionValidator counts by the state space's L2 distance, so
+/// it took up to sqrt(d) times as many samples as our motion checks on the same motion). The same
+/// order as DiscreteMotionValidator: the end state, then bisection; with lastValid, from the start
+/// on.
+class MaxNormMotionValidator : public ob::MotionValidator {
+ public:
+  MaxNormMotionValidator(const ob::SpaceInformationPtr& si, double resolution)
+      : ob::MotionValidator(si), resolution_(resolution) {}
+  bool checkMotion(const ob::State* s1, const ob::State* s2) const override {
+    if (!si_->isValid(s2)) {
+      ++invalid_;
+      return false;
+    }
+    const int n = samples(s1, s2);
+    ob::State* test = si_->allocState();
+    bool ok = true;
+    std::vector<std::pair<int, int>> spans{{0, n}};
+    for (std::size_t k = 0; ok && k < spans.size(); ++k) {
+      const auto [lo, hi] = spans[k];
+      if (hi - lo < 2) continue;
+      const int mid = (lo + hi) / 2;
+      si_->getStateSpace()->interpolate(s1, s2, double(mid) / n, test);
+      ok = si_->isValid(test);
+      spans.push_back({lo, mid});
+      spans.push_back({mid, hi});
+    }
+    si_->freeState(test);
+    ok ? ++valid_ : ++invalid_;
+    return ok;
+  }
+  bool checkMotion(const ob::State* s1, const ob::State* s2, std::pair<ob::State*, double>& last) const override {
+    const int n = samples(s1, s2);
+    ob::State* test = si_->allocState();
+    bool ok = true;
+    for (int j = 1; j <= n && ok; ++j) {
+      si_->getStateSpace()->interpolate(s1, s2, double(j) / n, test);
+      if (!si_->isValid(test)) {
+        ok = false;
+        if (last.first) si_->getStateSpace()->interpolate(s1, s2, double(j - 1) / n, last.first);
+        last.second = double(j - 1) / n;
+      }
+    }
+    si_->freeState(test);
+    ok ? ++valid_ : ++invalid_;
+    return ok;
+  }
+
+ private:
+  int samples(const ob::State* s1, const ob::State* s2) const {
+    const auto* a = s1->as<ob::RealVectorStateSpace::StateType>();
+    const auto* b = s2->as<ob::RealVectorStateSpace::StateType>();
+    double m = 0;
+    for (unsigned i = 0; i < si_->getStateDimension(); ++i) m = std::max(m, std::abs(b->values[i] - a->values[i]));
+    return std::max(1, int(std::ceil(m / resolution_)));
+  }
+  double resolution_;
 };
 
 /// PRM with the roadmap grown and checked in one thread: grow, expand, then look for a start–goal
@@ -163,6 +227,7 @@ OmplOutcome run_ompl(const std::string& planner, const Eigen::VectorXd& lower, c
     return valid(x);
   });
   si->setStateValidityCheckingResolution(0.05 / space->getMaximumExtent());
+  si->setMotionValidator(std::make_shared<MaxNormMotionValidator>(si, 0.05));
   si->setup();
   auto pdef = std::make_shared<ob::ProblemDefinition>(si);
   ob::ScopedState<ob::RealVectorStateSpace> s(space), g(space);

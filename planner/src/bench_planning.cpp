@@ -324,11 +324,17 @@ constexpr long kShortcutChecks = 300;
 constexpr int kWalkRounds = 2;
 constexpr long kWalkChecks = 200;
 /// The grid search's levels: cells per DOF and the share of the checks left that each may spend.
-/// The coarse level takes half (0.3 until 2026-12-14): a level that runs out of checks starts
-/// over at the next, finer one, and the shelf problems that 10 cells solve with 5000-7500 checks
-/// were lost at 0.3; the box problems that need the finer levels end the coarse ones early
-/// (no path at that resolution), so they keep their checks.
-constexpr std::pair<int, double> kLevels[] = {{10, 0.5}, {20, 0.5}, {40, 1.0}};
+/// Each level may spend all of them: the search goes on to a finer grid only when the coarser one
+/// has proved that it has no path (its open list drained), never because it ran out of its share
+/// while still improving (a finer level starts over and needs more checks; shelf 72 needed 14600
+/// checks at 10 cells and was lost with the shares 50 / 50 / 100 % of before 2026-12-14 session 7,
+/// 30 / 50 / 100 % before that). The box problems end the coarse levels early, with no path.
+constexpr std::pair<int, double> kLevels[] = {{10, 1.0}, {20, 1.0}, {40, 1.0}};
+/// Bidirectional search (best-first): the goal tree starts after this many expansions of the
+/// start tree in a row without coming closer to the goal. With 0 (both trees from the start) easy
+/// problems took about twice the checks (median 422 against 245 for descent+search); 20 keeps
+/// them at 228 and still solves shelf 47, whose start side is one basin under the board.
+constexpr long kGoalTreeAfter = 20;
 /// The search tries the straight motion to the goal from every expanded cell that comes closer to
 /// it than any before, within this (max-norm, rad; 0.6 until 2026-12-14: 1.2 saves 5-8 % of the
 /// checks on easy problems, e.g. 351 -> 327, 275 -> 261, 226 -> 209, and changes none of the
@@ -541,6 +547,10 @@ void run_planning_method(const Figure& figure, const PlanningProblem& problem, c
         gopt.order = method == "astar" ? SearchOrder::AStar : SearchOrder::BestFirst;
         gopt.astar_weight = kAStarWeight;
         gopt.lazy = true;  // cells and steps checked when expanded
+        // Best-first grows a goal tree too once the start side is stuck (A* does not: with it, on
+        // the full escape suite, A* lost box 45 and 95 and shelf 72).
+        gopt.bidirectional = method != "astar";
+        gopt.bidirectional_after = kGoalTreeAfter;
         level_limit = checker.body.evaluations() + std::max<long>(1, long(share * double(budget.checks - checker.body.evaluations())));
         gopt.termination.max_checks = level_limit - checker.body.evaluations();
         gopt.termination.max_expansions = 0;

@@ -45,6 +45,8 @@ struct Node {
   double g = 0.0;
   double goal_distance = 0.0;
   int record = -1;  // index into result.cells
+  int tree = 0;     // 0: grown from the start; 1: from the goal state (bidirectional)
+  bool step_ok = false;  // lazy: the step from the parent is already checked free
 };
 
 struct OpenEntry {
@@ -121,11 +123,13 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
   std::optional<std::vector<int>> goal_cell;
   if (p.goal_state) goal_cell = cell_of(*p.goal_state);
   auto comfort = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) { return p.comfort ? p.comfort(a, b) : 1.0; };
+  const std::vector<int> start_cell = cell_of(p.start);
   auto heuristic = [&](const Node& n) {
     if (goal_cell) {
+      const std::vector<int>& target = n.tree == 0 ? *goal_cell : start_cell;
       double s = 0;
       for (int i = 0; i < d; ++i) {
-        const double diff = n.idx[std::size_t(i)] - (*goal_cell)[std::size_t(i)];
+        const double diff = n.idx[std::size_t(i)] - target[std::size_t(i)];
         s += diff * diff;
       }
       return std::sqrt(s);
@@ -255,16 +259,69 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
   };
   int best = start_id;  // closest to the goal among expanded
   double best_connect = std::numeric_limits<double>::infinity();
-  while (!open.empty()) {
+
+  // Bidirectional: a second tree grows from the goal state towards the start, with the same
+  // ordering (its closeness measured to the start state). Each tree's cells are its own; a step
+  // of one tree into a cell the other has expanded joins them (the step checked), and every
+  // expanded cell that comes closer to the other tree's nearest expanded cell than any of its own
+  // tree before (within connect_radius) tries the straight motion to it.
+  const bool bidir = opt.bidirectional && p.goal_state && !greedy && cell_of(*p.goal_state) != start_cell &&
+                     goal_state_free();
+  std::priority_queue<OpenEntry> open_goal;
+  int goal_root = -1;
+  const double goal_start = p.goal_state ? (*p.goal_state - p.start).norm() : 0.0;
+  auto target_distance = [&](int tree, const Eigen::VectorXd& q) {
+    return tree == 0 ? p.goal_distance(q) : (q - p.start).norm();
+  };
+  if (bidir) {
+    goal_root = add_node(cell_of(*p.goal_state), true, &*p.goal_state);
+    Node& g = nodes[std::size_t(goal_root)];
+    g.tree = 1;
+    g.goal_distance = goal_start;
+    g.promise = 1.0;
+    r.cells[std::size_t(g.record)].promise = promising_index(opt.weights, true, 1.0, 0.0, 0.0);
+    open_goal.push({opt.order == SearchOrder::AStar ? -w_h * heuristic(g) : 1.0, order++, goal_root});
+  }
+  std::priority_queue<OpenEntry>* const opens[2] = {&open, &open_goal};
+  const int roots[2] = {start_id, goal_root};
+  const double root_distance[2] = {start_goal, goal_start};
+  std::vector<int> expanded_of[2];  // connection targets: each tree's expanded cells and root
+  if (nodes[0].free) expanded_of[0].push_back(start_id);
+  if (bidir) expanded_of[1].push_back(goal_root);
+  double tree_connect[2] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+  int meet[2] = {-1, -1};  // the joined nodes of tree 0 and tree 1
+  // The goal tree starts once the start tree has gone bidirectional_after expansions without
+  // coming closer to the goal (it is in a local minimum); before, it only holds the goal state.
+  bool goal_tree_on = opt.bidirectional_after <= 0;
+  long since_closer = 0;
+  while (!open.empty() || !open_goal.empty()) {
     if (!budget_left()) {
       budget_hit = true;
       break;
     }
-    const int cur = open.top().node;
-    open.pop();
+    int t = 0;  // the tree that expands now: the one whose best open cell has the higher key
+    if (bidir && !goal_tree_on && open.empty()) break;
+    if (bidir && goal_tree_on) {
+      if (opens[0]->empty() || opens[1]->empty()) {
+        // A tree that drained has searched its whole component: no path at this resolution.
+        break;
+      } else {
+        t = opens[1]->top().key > opens[0]->top().key ? 1 : 0;
+        // Neither starves: a tree with under a third of the other's expansions goes next.
+        if (expanded_of[t].size() > 8 + 3 * expanded_of[1 - t].size()) t = 1 - t;
+      }
+    } else if (open.empty()) {
+      break;
+    }
+    if (bidir && !goal_tree_on && t == 1) t = 0;
+    std::priority_queue<OpenEntry>& op = *opens[t];
+    const int root = roots[t];
+    const int cur = op.top().node;
+    op.pop();
     if (nodes[std::size_t(cur)].closed) continue;
-    if (cur != start_id && nodes[std::size_t(cur)].parent < 0) continue;  // lazy: a stale entry
-    if (opt.lazy && cur != start_id) {
+    if (cur != root && nodes[std::size_t(cur)].parent < 0) continue;  // lazy: a stale entry
+    if (nodes[std::size_t(cur)].tree != t) continue;                   // taken over by the other tree
+    if (opt.lazy && cur != root) {
       Node& n = nodes[std::size_t(cur)];
       if (!n.checked) {  // the cell itself, first
         n.checked = true;
@@ -276,7 +333,7 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
           continue;
         }
       }
-      if (p.motion_valid) {  // then the step into it from its parent
+      if (p.motion_valid && !n.step_ok) {  // then the step into it from its parent
         ++r.edge_checks;
         const int par = n.parent;
         if (!p.motion_valid(nodes[std::size_t(par)].q, n.q)) {
@@ -288,9 +345,36 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
     nodes[std::size_t(cur)].closed = true;
     r.cells[std::size_t(nodes[std::size_t(cur)].record)].expanded = true;
     ++r.cells_visited;
-    if (nodes[std::size_t(cur)].goal_distance < nodes[std::size_t(best)].goal_distance) best = cur;
+    if (t == 1) ++r.goal_tree_cells;
+    if (t == 0) {
+      if (nodes[std::size_t(cur)].goal_distance < nodes[std::size_t(best)].goal_distance) {
+        best = cur;
+        since_closer = 0;
+      } else if (++since_closer >= opt.bidirectional_after) {
+        goal_tree_on = true;
+      }
+    }
     const Eigen::VectorXd qc = nodes[std::size_t(cur)].q;
-    if (cur != start_id && is_goal(nodes[std::size_t(cur)])) {
+    if (bidir && p.motion_valid && opt.connect_radius > 0) {  // towards the other tree's nearest cell
+      int nearest = -1;
+      double nd = std::numeric_limits<double>::infinity();
+      for (int m : expanded_of[1 - t]) {
+        const double dist = (nodes[std::size_t(m)].q - qc).lpNorm<Eigen::Infinity>();
+        if (dist < nd) nd = dist, nearest = m;
+      }
+      if (nearest >= 0 && nd < tree_connect[t] && nd <= opt.connect_radius) {
+        tree_connect[t] = nd;
+        ++r.goal_connections;
+        ++r.edge_checks;
+        if (p.motion_valid(qc, nodes[std::size_t(nearest)].q)) {
+          meet[t] = cur;
+          meet[1 - t] = nearest;
+          break;
+        }
+      }
+    }
+    if (cur != roots[t]) expanded_of[t].push_back(cur);
+    if (t == 0 && cur != start_id && is_goal(nodes[std::size_t(cur)])) {
       if (nodes[std::size_t(cur)].goal_distance <= p.goal_tolerance || !p.goal_state ||
           (*p.goal_state - qc).norm() == 0) {
         found = cur;
@@ -308,7 +392,7 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
         break;
       }
     }
-    if (opt.connect_radius > 0 && p.goal_state && p.motion_valid && nodes[std::size_t(cur)].free) {
+    if (!bidir && opt.connect_radius > 0 && p.goal_state && p.motion_valid && nodes[std::size_t(cur)].free) {
       const double gd = (*p.goal_state - qc).lpNorm<Eigen::Infinity>();
       if (gd < best_connect && gd <= opt.connect_radius) {
         best_connect = gd;
@@ -325,6 +409,7 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
     // Greedy (the paper's "from the current pose ... the neighbour with the highest value is
     // chosen"): the newest expansion's neighbours come before all older ones.
     const double stamp = greedy ? 2.0 * double(r.cells_visited) : 0.0;
+    const double from_root = root_distance[t];
     for (const auto& [nidx, q_step] : steps_from(cur)) {
       if (!budget_left()) {
         budget_hit = true;
@@ -343,6 +428,55 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
         id = it->second;
       }
       const Eigen::VectorXd qn = nodes[std::size_t(id)].q;  // a cell keeps the state it was first reached at
+      if (bidir && nodes[std::size_t(id)].tree != t) {
+        const Node& o = nodes[std::size_t(id)];
+        if ((o.closed && o.free) || id == roots[1 - t]) {  // expanded by the other tree (or its root): join
+          bool joined = true;
+          if (p.motion_valid) {
+            ++r.edge_checks;
+            joined = p.motion_valid(qc, qn);
+          }
+          if (joined) {
+            meet[t] = cur;
+            meet[1 - t] = id;
+            break;
+          }
+          continue;
+        }
+        if (o.closed) continue;
+        if (o.parent >= 0) {  // the other tree's, not yet expanded: check it and its step now
+          Node& m = nodes[std::size_t(id)];
+          if (!m.checked) {
+            m.checked = true;
+            m.free = check(m.q);
+            r.cells[std::size_t(m.record)].free = m.free;
+            if (!m.free) {
+              r.cells[std::size_t(m.record)].promise = 0.0;
+              m.closed = true;
+              continue;
+            }
+          }
+          bool joined = true;
+          if (p.motion_valid) {
+            r.edge_checks += 2;
+            m.step_ok = p.motion_valid(nodes[std::size_t(m.parent)].q, m.q);
+            if (!m.step_ok) {
+              nodes[std::size_t(id)].parent = -1;  // unreached again: this tree may take it below
+              joined = false;
+            } else {
+              joined = p.motion_valid(qc, qn);
+              if (!joined) continue;
+            }
+          }
+          if (joined) {
+            meet[t] = cur;
+            meet[1 - t] = id;
+            break;
+          }
+        }
+        nodes[std::size_t(id)].tree = t;  // unreached again (its step collided): this tree takes it
+        r.cells[std::size_t(o.record)].promise = 0.0;  // scored again, for this tree
+      }
       if (nodes[std::size_t(id)].closed || !nodes[std::size_t(id)].free) continue;
       if (opt.order == SearchOrder::BestFirst && nodes[std::size_t(id)].parent >= 0) continue;
       if (greedy && nodes[std::size_t(id)].parent == cur) continue;
@@ -355,41 +489,47 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
       const double step_cost = 1.0 + (1.0 - cmf);
       const bool first_time = n.parent < 0 && id != start_id;
       const bool scored = n.record >= 0 && r.cells[std::size_t(n.record)].promise > 0;  // lazy re-entry
-      if (first_time && !scored) n.goal_distance = p.goal_distance(qn);
+      if (first_time && !scored) n.goal_distance = target_distance(t, qn);
+      n.tree = t;
       if (opt.order != SearchOrder::AStar) {
         if (greedy && !first_time) {  // greedy: the newest expansion takes it over (and its turn)
           n.parent = cur;
-          open.push({stamp + n.promise, order++, id});
+          n.step_ok = false;
+          op.push({stamp + n.promise, order++, id});
           continue;
         }
         if (!first_time) continue;  // scored once, by its first parent
         const double fs = opt.weights.free_space > 0 && !scored ? free_space(nidx) : 0.0;
         Node& nn = nodes[std::size_t(id)];  // free_space may grow the vector
         nn.parent = cur;
+        nn.step_ok = false;
         if (scored) {  // lazy: re-entered after its first parent's step collided
-          open.push({stamp + nn.promise, order++, id});
+          op.push({stamp + nn.promise, order++, id});
           continue;
         }
-        nn.promise = promising_index(opt.weights, true, cmf, closeness(nn.goal_distance, start_goal), fs);
+        nn.promise = promising_index(opt.weights, true, cmf, closeness(nn.goal_distance, from_root), fs);
         r.cells[std::size_t(nn.record)].promise = nn.promise;
-        open.push({stamp + nn.promise, order++, id});
+        op.push({stamp + nn.promise, order++, id});
       } else {
         const double g = nodes[std::size_t(cur)].g + step_cost;
         if (first_time || g < n.g) {
           n.g = g;
           n.parent = cur;
+          n.step_ok = false;
           const double fs = opt.weights.free_space > 0 && first_time && !scored ? free_space(nidx) : 0.0;
           Node& nn = nodes[std::size_t(id)];
           if (first_time && !scored) {
-            nn.promise = promising_index(opt.weights, true, cmf, closeness(nn.goal_distance, start_goal), fs);
+            nn.promise = promising_index(opt.weights, true, cmf, closeness(nn.goal_distance, from_root), fs);
             r.cells[std::size_t(nn.record)].promise = nn.promise;
           }
-          open.push({-(nn.g + w_h * heuristic(nn)), order++, id});
+          op.push({-(nn.g + w_h * heuristic(nn)), order++, id});
         }
       }
     }
+    if (meet[0] >= 0) break;
   }
 
+  if (meet[0] >= 0) found = meet[0];
   const int end = found >= 0 ? found : best;
   std::vector<int> chain;
   for (int n = end; n >= 0; n = nodes[std::size_t(n)].parent) {
@@ -398,6 +538,8 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
   }
   std::reverse(chain.begin(), chain.end());
   for (int n : chain) r.path.push_back(nodes[std::size_t(n)].q);
+  if (meet[1] >= 0)  // the goal tree's part: from where they joined back to the goal state
+    for (int n = meet[1]; n >= 0; n = nodes[std::size_t(n)].parent) r.path.push_back(nodes[std::size_t(n)].q);
   if (found >= 0) {
     r.status = GridSearchResult::Status::Solved;
     r.message = "reached the goal cell";

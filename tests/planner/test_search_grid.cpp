@@ -370,3 +370,115 @@ TEST(PromisingIndex, WeightsAndValues) {
   EXPECT_DOUBLE_EQ(closeness(0.25, 1.0), 0.75);
   EXPECT_DOUBLE_EQ(closeness(2.0, 1.0), 0.0);
 }
+
+namespace {
+
+// Unit square; the goal (0.8, 0.5) sits in a cup open to the right (walls on its left, top and
+// bottom), the start far to its left: the start side's way straight at the goal ends at the
+// cup's back wall. With `closed`, a fourth wall closes the cup. Checks counted; motions sampled
+// every 0.005.
+CSpaceProblem cup_problem(long* checks, bool closed) {
+  CSpaceProblem p;
+  p.lower = Eigen::Vector2d(0, 0);
+  p.upper = Eigen::Vector2d(1, 1);
+  p.start = Eigen::Vector2d(0.1, 0.5);
+  const Eigen::Vector2d goal(0.8, 0.5);
+  auto free_state = [closed](const Eigen::VectorXd& x) {
+    const bool back = x[0] >= 0.65 && x[0] <= 0.7 && x[1] >= 0.3 && x[1] <= 0.7;
+    const bool top = x[1] >= 0.65 && x[1] <= 0.7 && x[0] >= 0.65 && x[0] <= 0.95;
+    const bool bottom = x[1] >= 0.3 && x[1] <= 0.35 && x[0] >= 0.65 && x[0] <= 0.95;
+    const bool lid = closed && x[0] >= 0.9 && x[0] <= 0.95 && x[1] >= 0.3 && x[1] <= 0.7;
+    return !(back || top || bottom || lid);
+  };
+  p.valid = [checks, free_state](const Eigen::VectorXd& x) {
+    ++*checks;
+    return free_state(x);
+  };
+  p.motion_valid = [checks, free_state](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+    const int n = std::max(1, int(std::ceil((b - a).lpNorm<Eigen::Infinity>() / 0.005)));
+    for (int k = 1; k < n; ++k) {
+      ++*checks;
+      if (!free_state(a + (b - a) * (double(k) / n))) return false;
+    }
+    return true;
+  };
+  p.goal_distance = [goal](const Eigen::VectorXd& x) { return (x - goal).norm(); };
+  p.goal_state = Eigen::VectorXd(goal);
+  return p;
+}
+
+GridSearchOptions cup_options(bool bidirectional) {
+  GridSearchOptions o;
+  o.cells = 20;
+  o.weights = {0.0, 1.0, 0.0};
+  o.lazy = true;
+  o.anchor_at_start = true;
+  o.connect_radius = 0.3;
+  o.bidirectional = bidirectional;
+  return o;
+}
+
+}  // namespace
+
+TEST(SearchGrid, BidirectionalJoinsBothTreesIntoOneFreePathRoundTheCup) {
+  long uni_checks = 0, bi_checks = 0;
+  const CSpaceProblem pu = cup_problem(&uni_checks, false);
+  const GridSearchResult uni = grid_search(pu, cup_options(false));
+  const CSpaceProblem pb = cup_problem(&bi_checks, false);
+  const GridSearchResult bi = grid_search(pb, cup_options(true));
+  ASSERT_EQ(uni.status, GridSearchResult::Status::Solved) << uni.message;
+  ASSERT_EQ(bi.status, GridSearchResult::Status::Solved) << bi.message;
+  EXPECT_GT(bi.goal_tree_cells, 0);
+  EXPECT_EQ(uni.goal_tree_cells, 0);
+  // The joined path runs from the start state to the goal state, every pose and every straight
+  // motion between consecutive poses collision-free (checked by an uncounted copy).
+  long unused = 0;
+  const CSpaceProblem oracle = cup_problem(&unused, false);
+  ASSERT_GE(bi.path.size(), 3u);
+  EXPECT_EQ((bi.path.front() - pb.start).norm(), 0.0);
+  EXPECT_EQ((bi.path.back() - *pb.goal_state).norm(), 0.0);
+  for (std::size_t i = 0; i < bi.path.size(); ++i) {
+    EXPECT_TRUE(oracle.valid(bi.path[i])) << "pose " << i;
+    if (i > 0) {
+      EXPECT_TRUE(oracle.motion_valid(bi.path[i - 1], bi.path[i])) << "motion into pose " << i;
+    }
+  }
+  // It has to go round the cup: some pose right of the cup's walls (x > 0.95).
+  bool round = false;
+  for (const auto& x : bi.path) round |= x[0] > 0.95;
+  EXPECT_TRUE(round);
+}
+
+TEST(SearchGrid, BidirectionalProvesAnEnclosedGoalUnreachableFromItsSide) {
+  long uni_checks = 0, bi_checks = 0;
+  const CSpaceProblem pu = cup_problem(&uni_checks, true);
+  const GridSearchResult uni = grid_search(pu, cup_options(false));
+  const CSpaceProblem pb = cup_problem(&bi_checks, true);
+  const GridSearchResult bi = grid_search(pb, cup_options(true));
+  EXPECT_EQ(uni.status, GridSearchResult::Status::NoPath);
+  EXPECT_EQ(bi.status, GridSearchResult::Status::NoPath);
+  // One way, every cell outside the closed cup is searched; the goal tree drains inside it (at
+  // most the 4 x 6 cells between the walls) and that ends the search.
+  EXPECT_GT(uni.cells_visited, 250);
+  EXPECT_LT(bi.goal_tree_cells, 25);
+  EXPECT_LT(bi_checks, uni_checks);
+}
+
+TEST(SearchGrid, GoalTreeWaitsUntilTheStartTreeStopsComingCloser) {
+  // Open plane: the start tree comes closer with every expansion and reaches the goal alone.
+  long checks = 0;
+  CSpaceProblem p = cup_problem(&checks, false);
+  p.valid = [](const Eigen::VectorXd&) { return true; };
+  p.motion_valid = [](const Eigen::VectorXd&, const Eigen::VectorXd&) { return true; };
+  GridSearchOptions o = cup_options(true);
+  o.connect_radius = 0.0;  // no shortcut to the goal: it has to be reached by steps
+  o.bidirectional_after = 3;
+  const GridSearchResult later = grid_search(p, o);
+  ASSERT_EQ(later.status, GridSearchResult::Status::Solved);
+  EXPECT_EQ(later.goal_tree_cells, 0);
+  o.bidirectional_after = 0;  // both trees from the first expansion: they meet in the middle
+  const GridSearchResult at_once = grid_search(p, o);
+  ASSERT_EQ(at_once.status, GridSearchResult::Status::Solved);
+  EXPECT_GT(at_once.goal_tree_cells, 0);
+  EXPECT_EQ((at_once.path.back() - *p.goal_state).norm(), 0.0);
+}

@@ -59,6 +59,19 @@ struct GridSearchOptions {
   /// A*: the key is g + astar_weight · h (weighted A*; > 1 trades optimality, at most that
   /// factor, for far fewer expansions). Must be >= 1.
   double astar_weight = 1.0;
+  /// Bidirectional (BestFirst and AStar, with a free goal_state): a second tree grows from the
+  /// goal state towards the start, the two taking turns, each with the same ordering and
+  /// laziness (its closeness and heuristic measured to the start). The trees join when one steps
+  /// into a cell the other has expanded (that step checked), or when an expanded cell that comes
+  /// closer to the other tree's nearest expanded cell than any of its tree before, within
+  /// connect_radius, reaches it by a checked straight motion (this replaces the goal connection).
+  /// A local minimum on either side (a box around the start, a shelf over the goal) then costs
+  /// only the cells on its side up to where the trees meet.
+  bool bidirectional = false;
+  /// Bidirectional: the goal tree starts expanding only once the start tree has expanded this
+  /// many cells in a row without coming closer to the goal (0: from the first expansion). Until
+  /// then the goal state is the goal tree's only cell, and the start tree's connections go to it.
+  long bidirectional_after = 0;
 };
 
 struct SearchedCell {
@@ -77,7 +90,8 @@ struct GridSearchResult {
   long cells_visited = 0;              // cells expanded
   long cells_checked = 0;              // validity checks (grid cells plus an off-grid goal state)
   long grid_cells = 0;                 // cells^d (saturated at LONG_MAX)
-  long goal_connections = 0;           // straight motions to the goal state tried
+  long goal_connections = 0;           // straight motions to the goal state (or the other tree) tried
+  long goal_tree_cells = 0;            // of cells_visited, those expanded by the goal tree (bidirectional)
   long edge_checks = 0;                // motion_valid calls (steps between neighbouring cells)
   double best_goal_distance = 0.0;     // of the last path pose
   double seconds = 0.0;
