@@ -144,12 +144,9 @@ Trajectory run_arcs(const MotionLibrary& lib, const std::vector<std::size_t>& ar
     const MotionSequence& seq = lib.sequence(arcs[k]);
     init_behaviours(lib, lib.goal(arc.from), data, state);
     // How the arc's contacts are turned at its start relative to its initial posture's reference
-    // pose: that is the arc's heading (the frame of its motion goals and of the settling), not the
-    // pelvis's yaw, which a chained arc may leave twisted against its supports; landing layouts
-    // with one anchor keep it too.
+    // pose: landing layouts with a single anchor group keep it (contact_layout.hpp).
     const std::optional<double> start_turn =
         layout_turn(figure, body, lib.goal(arc.from), lib.reference_pose(arc.from), state);
-    if (start_turn) state.heading = lib.reference_pose(arc.from)[3] + *start_turn;
     if (k == 0) record(0.0, arc.letter, {}, nullptr);
 
     std::vector<RunningMotion> running;
