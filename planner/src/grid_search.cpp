@@ -294,6 +294,19 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
   // coming closer to the goal (it is in a local minimum); before, it only holds the goal state.
   bool goal_tree_on = opt.bidirectional_after <= 0;
   long since_closer = 0;
+  // Lazy: checks a cell's own state the first time it is needed; a colliding cell is closed.
+  auto cell_free = [&](Node& n) {
+    if (!n.checked) {
+      n.checked = true;
+      n.free = check(n.q);
+      r.cells[std::size_t(n.record)].free = n.free;
+      if (!n.free) {
+        r.cells[std::size_t(n.record)].promise = 0.0;
+        n.closed = true;
+      }
+    }
+    return n.free;
+  };
   while (!open.empty() || !open_goal.empty()) {
     if (!budget_left()) {
       budget_hit = true;
@@ -323,16 +336,7 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
     if (nodes[std::size_t(cur)].tree != t) continue;                   // taken over by the other tree
     if (opt.lazy && cur != root) {
       Node& n = nodes[std::size_t(cur)];
-      if (!n.checked) {  // the cell itself, first
-        n.checked = true;
-        n.free = check(n.q);
-        r.cells[std::size_t(n.record)].free = n.free;
-        if (!n.free) {
-          r.cells[std::size_t(n.record)].promise = 0.0;
-          n.closed = true;
-          continue;
-        }
-      }
+      if (!cell_free(n)) continue;  // the cell itself, first
       if (p.motion_valid && !n.step_ok) {  // then the step into it from its parent
         ++r.edge_checks;
         const int par = n.parent;
@@ -446,16 +450,7 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
         if (o.closed) continue;
         if (o.parent >= 0) {  // the other tree's, not yet expanded: check it and its step now
           Node& m = nodes[std::size_t(id)];
-          if (!m.checked) {
-            m.checked = true;
-            m.free = check(m.q);
-            r.cells[std::size_t(m.record)].free = m.free;
-            if (!m.free) {
-              r.cells[std::size_t(m.record)].promise = 0.0;
-              m.closed = true;
-              continue;
-            }
-          }
+          if (!cell_free(m)) continue;
           bool joined = true;
           if (p.motion_valid) {
             r.edge_checks += 2;

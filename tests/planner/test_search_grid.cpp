@@ -418,14 +418,24 @@ GridSearchOptions cup_options(bool bidirectional) {
   return o;
 }
 
+// The cup problem searched one way and bidirectionally, with the checks each spent.
+struct CupRuns {
+  long uni_checks = 0, bi_checks = 0;
+  GridSearchResult uni, bi;
+  CSpaceProblem pb;
+  explicit CupRuns(bool closed) : pb(cup_problem(&bi_checks, closed)) {
+    uni = grid_search(cup_problem(&uni_checks, closed), cup_options(false));
+    bi = grid_search(pb, cup_options(true));
+  }
+};
+
 }  // namespace
 
 TEST(SearchGrid, BidirectionalJoinsBothTreesIntoOneFreePathRoundTheCup) {
-  long uni_checks = 0, bi_checks = 0;
-  const CSpaceProblem pu = cup_problem(&uni_checks, false);
-  const GridSearchResult uni = grid_search(pu, cup_options(false));
-  const CSpaceProblem pb = cup_problem(&bi_checks, false);
-  const GridSearchResult bi = grid_search(pb, cup_options(true));
+  const CupRuns runs(false);
+  const GridSearchResult& uni = runs.uni;
+  const GridSearchResult& bi = runs.bi;
+  const CSpaceProblem& pb = runs.pb;
   ASSERT_EQ(uni.status, GridSearchResult::Status::Solved) << uni.message;
   ASSERT_EQ(bi.status, GridSearchResult::Status::Solved) << bi.message;
   EXPECT_GT(bi.goal_tree_cells, 0);
@@ -450,18 +460,16 @@ TEST(SearchGrid, BidirectionalJoinsBothTreesIntoOneFreePathRoundTheCup) {
 }
 
 TEST(SearchGrid, BidirectionalProvesAnEnclosedGoalUnreachableFromItsSide) {
-  long uni_checks = 0, bi_checks = 0;
-  const CSpaceProblem pu = cup_problem(&uni_checks, true);
-  const GridSearchResult uni = grid_search(pu, cup_options(false));
-  const CSpaceProblem pb = cup_problem(&bi_checks, true);
-  const GridSearchResult bi = grid_search(pb, cup_options(true));
+  const CupRuns runs(true);
+  const GridSearchResult& uni = runs.uni;
+  const GridSearchResult& bi = runs.bi;
   EXPECT_EQ(uni.status, GridSearchResult::Status::NoPath);
   EXPECT_EQ(bi.status, GridSearchResult::Status::NoPath);
   // One way, every cell outside the closed cup is searched; the goal tree drains inside it (at
   // most the 4 x 6 cells between the walls) and that ends the search.
   EXPECT_GT(uni.cells_visited, 250);
   EXPECT_LT(bi.goal_tree_cells, 25);
-  EXPECT_LT(bi_checks, uni_checks);
+  EXPECT_LT(runs.bi_checks, runs.uni_checks);
 }
 
 TEST(SearchGrid, GoalTreeWaitsUntilTheStartTreeStopsComingCloser) {
