@@ -66,7 +66,7 @@ void BM_PairGeneral(benchmark::State& state) {
   req.closed_forms = false;
   pair_loop(state, req);
 }
-BENCHMARK(BM_PairGeneral)->Args({kCylinder, kCylinder})->Args({kCylinder, kCapsule})->Args({kCapsule, kCylinder});
+BENCHMARK(BM_PairGeneral)->Args({kCylinder, kCylinder})->Args({kEllipse, kEllipse})->Args({kEllipse, kCylinder})->Args({kCylinder, kCapsule})->Args({kCapsule, kCylinder});
 
 // Separated pairs only (the common case in a planner frame).
 void BM_PairSeparated(benchmark::State& state) {

@@ -2,6 +2,8 @@
 // Random pairs of axial shapes meeting side to side (their axes' common perpendicular given), with
 // near-degenerate cases, and the oracles the side-contact tests share: the general solvers
 // (closed_forms = false), bisection on the overlap test, FCL.
+#include <gtest/gtest.h>
+
 #include <random>
 
 #include "posture/distance.hpp"
@@ -67,10 +69,10 @@ inline DistanceRequest general() {
 }
 
 // Shortest translation of b along u that separates the pair, by bisection on the overlap test.
-inline double separating(const Shape& a, const Shape& b, const Eigen::Vector3d& u) {
+inline double separating(const Shape& a, const Shape& b, const Eigen::Vector3d& u, double range = 2.0) {
   DistanceRequest overlap_only = general();
   overlap_only.signed_distance = false;
-  double lo = 0, hi = 2.0;
+  double lo = 0, hi = range;
   for (int k = 0; k < 48; ++k) {
     const double mid = 0.5 * (lo + hi);
     Shape m = b;
@@ -129,6 +131,43 @@ inline Case elliptical_side_case(std::mt19937& rng, bool b_circular) {
   c.a = Shape{EllipticalCylinder{rxa, rya, la}, pa_pose};
   c.b = Shape{b_circular ? ShapeGeometry(Cylinder{rxb, lb}) : ShapeGeometry(EllipticalCylinder{rxb, ryb, lb}), pb_pose};
   return c;
+}
+
+// A closed form's answer: witnesses on the surfaces, as far apart as reported, along the unit
+// normal; overlapping, moving b along it by the depth - 1e-5 still overlaps and by + 1e-5 parts
+// them (GJK's own overlap test is off by up to ~1e-6 for nearly parallel sides in contact).
+inline void expect_consistent_answer(const Case& c, const DistanceResult& r) {
+  EXPECT_NEAR(point_distance(c.a, r.point_a), 0.0, 1e-12);
+  EXPECT_NEAR(point_distance(c.b, r.point_b), 0.0, 1e-12);
+  EXPECT_NEAR((r.point_b - r.point_a).norm(), std::abs(r.distance), 1e-10);
+  EXPECT_NEAR(r.normal.norm(), 1.0, 1e-12);
+  EXPECT_NEAR((r.point_b - r.point_a).dot(r.normal), r.distance, 1e-10);
+  if (r.distance < 0) {
+    Shape m = c.b;
+    m.pose.translation() += (-r.distance - 1e-5) * r.normal;
+    EXPECT_LE(distance(c.a, m, general()).distance, 0.0);
+    m.pose.translation() += 2e-5 * r.normal;
+    EXPECT_GT(distance(c.a, m, general()).distance, 0.0);
+  }
+}
+
+// 300 overlapping pairs (at least 1 mm deep) from `draw` that a closed form answered: the depth is
+// the shortest separating translation, along the normal and no shorter along 10 random directions.
+// (The oracle's overlap test is GJK's, near contact good to ~1e-7 on nearly parallel sides: 1e-6.)
+template <class Draw>
+void expect_depth_is_shortest_translation(std::mt19937& rng, Draw draw) {
+  std::normal_distribution<double> g(0.0, 1.0);
+  int tested = 0;
+  for (int i = 0; tested < 300 && i < 5000; ++i) {
+    const Case c = draw(i);
+    const DistanceResult r = distance(c.a, c.b);
+    if (r.iterations != 0 || r.distance > -1e-3) continue;
+    ++tested;
+    EXPECT_NEAR(separating(c.a, c.b, r.normal), -r.distance, 1e-6);
+    for (int k = 0; k < 10; ++k)
+      EXPECT_GE(separating(c.a, c.b, Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized()), -r.distance - 1e-6);
+  }
+  EXPECT_EQ(tested, 300);
 }
 
 }  // namespace posture::test

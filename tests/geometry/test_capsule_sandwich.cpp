@@ -46,20 +46,7 @@ TEST(CapsuleSandwich, AgreesWithTheGeneralSolversOnTenThousandFastPairs) {
     EXPECT_EQ(s.iterations, 0);
     EXPECT_NEAR(s.distance, r.distance, 1e-12);
     EXPECT_NEAR((s.normal + r.normal).norm(), 0.0, 1e-9);
-    // Witnesses on the surfaces, as far apart as reported, along the normal.
-    EXPECT_NEAR(point_distance(c.a, r.point_a), 0.0, 1e-12);
-    EXPECT_NEAR(point_distance(c.b, r.point_b), 0.0, 1e-12);
-    EXPECT_NEAR((r.point_b - r.point_a).norm(), std::abs(r.distance), 1e-10);
-    EXPECT_NEAR(r.normal.norm(), 1.0, 1e-12);
-    EXPECT_NEAR((r.point_b - r.point_a).dot(r.normal), r.distance, 1e-10);
-    if (r.distance < 0) {  // moving b along the normal by the depth -/+ 1e-5 still overlaps / separates
-      // (GJK's own overlap test is off by up to ~1e-6 for nearly parallel sides in contact.)
-      Shape m = c.b;
-      m.pose.translation() += (-r.distance - 1e-5) * r.normal;
-      EXPECT_LE(distance(c.a, m, general()).distance, 0.0);
-      m.pose.translation() += 2e-5 * r.normal;
-      EXPECT_GT(distance(c.a, m, general()).distance, 0.0);
-    }
+    expect_consistent_answer(c, r);
   }
   // Most of these pairs meet side to side; the rest (a rim, a cap, a hair past an end, parallel
   // axes through each other) went to GJK/EPA and agreed too.
@@ -77,20 +64,7 @@ TEST(CapsuleSandwich, DepthIsTheShortestSeparatingTranslation) {
   // Independent of both solvers' depth: bisection on the overlap test. Along the normal it takes
   // exactly the depth to separate, along any other direction at least that.
   std::mt19937 rng(2718);
-  std::normal_distribution<double> g(0.0, 1.0);
-  int tested = 0;
-  for (int i = 0; tested < 300 && i < 5000; ++i) {
-    const Case c = side_case(rng, i % 2 == 1);
-    const DistanceResult r = distance(c.a, c.b);
-    if (r.iterations != 0 || r.distance > -1e-3) continue;
-    ++tested;
-    // (The oracle's overlap test is GJK's, which near contact is good to ~1e-7 for nearly
-    // parallel sides: 1e-6, as in DistanceRandom.PenetrationDepthIsTheShortestSeparatingTranslation.)
-    EXPECT_NEAR(separating(c.a, c.b, r.normal), -r.distance, 1e-6);
-    for (int k = 0; k < 10; ++k)
-      EXPECT_GE(separating(c.a, c.b, Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized()), -r.distance - 1e-6);
-  }
-  EXPECT_EQ(tested, 300);
+  expect_depth_is_shortest_translation(rng, [&](int i) { return side_case(rng, i % 2 == 1); });
 }
 
 TEST(CapsuleSandwich, ClosedFormsOfCrossingAndParallelCylinders) {

@@ -7,6 +7,7 @@
 #include "posture/distance.hpp"
 #include "posture/support.hpp"
 #include "random_shapes.hpp"
+#include "side_pairs.hpp"
 
 #ifdef POSTURE_WITH_FCL
 #include "posture/fcl_geometry.hpp"
@@ -96,8 +97,6 @@ TEST(DistanceRandom, PenetrationDepthIsTheShortestSeparatingTranslation) {
   // Independent check of EPA: along any direction u, the translation of b that separates the
   // shapes (found by bisection on GJK's overlap test) is never shorter than the reported depth,
   // and along the reported normal it equals it.
-  DistanceRequest overlap_only;
-  overlap_only.signed_distance = false;
   std::mt19937 rng(2024);
   std::normal_distribution<double> n(0.0, 1.0);
   for (Kind ka : kAll)
@@ -108,16 +107,7 @@ TEST(DistanceRandom, PenetrationDepthIsTheShortestSeparatingTranslation) {
         const DistanceResult r = distance(a, b);
         if (r.distance > -0.01) continue;
         ++tested;
-        auto separating = [&](const Eigen::Vector3d& u) {
-          double lo = 0, hi = 4.0;
-          for (int k = 0; k < 40; ++k) {
-            const double mid = 0.5 * (lo + hi);
-            Shape m = b;
-            m.pose.translation() += mid * u;
-            (distance(a, m, overlap_only).distance > 0 ? hi : lo) = mid;
-          }
-          return hi;
-        };
+        auto separating = [&](const Eigen::Vector3d& u) { return test::separating(a, b, u, 4.0); };
         SCOPED_TRACE(std::string(kind_name(ka)) + " vs " + kind_name(kb));
         {
           const Eigen::Vector3d w = support_world(a, r.normal) - support_world(b, -r.normal);

@@ -36,22 +36,10 @@ TEST(StraightSides, AgreesWithTheGeneralSolversOnTenThousandFastPairs) {
       if (r.distance < 0) {
         ASSERT_NEAR(separating(c.a, c.b, r.normal), -r.distance, 1e-6) << "general " << g.distance;
       } else {
-#ifdef POSTURE_WITH_FCL
         ASSERT_GT(g.distance, r.distance - 2e-9);  // ours is realised by two surface points
-#endif
       }
     }
-    EXPECT_NEAR(point_distance(c.a, r.point_a), 0.0, 1e-12);
-    EXPECT_NEAR(point_distance(c.b, r.point_b), 0.0, 1e-12);
-    EXPECT_NEAR((r.point_b - r.point_a).norm(), std::abs(r.distance), 1e-10);
-    EXPECT_NEAR((r.point_b - r.point_a).dot(r.normal), r.distance, 1e-10);
-    if (r.distance < 0) {  // the depth along the normal: still overlapping 1e-5 short, apart 1e-5 past
-      Shape m = c.b;
-      m.pose.translation() += (-r.distance - 1e-5) * r.normal;
-      EXPECT_LE(distance(c.a, m, general()).distance, 0.0);
-      m.pose.translation() += 2e-5 * r.normal;
-      EXPECT_GT(distance(c.a, m, general()).distance, 0.0);
-    }
+    expect_consistent_answer(c, r);
   }
   EXPECT_GE(fast, 10000);
   EXPECT_GT(fast_overlapping, 2000);
@@ -63,18 +51,7 @@ TEST(StraightSides, AgreesWithTheGeneralSolversOnTenThousandFastPairs) {
 
 TEST(StraightSides, DepthIsTheShortestSeparatingTranslation) {
   std::mt19937 rng(777);
-  std::normal_distribution<double> g(0.0, 1.0);
-  int tested = 0;
-  for (int i = 0; tested < 300 && i < 5000; ++i) {
-    const Case c = elliptical_side_case(rng, false);
-    const DistanceResult r = distance(c.a, c.b);
-    if (r.iterations != 0 || r.distance > -1e-3) continue;
-    ++tested;
-    EXPECT_NEAR(separating(c.a, c.b, r.normal), -r.distance, 1e-6);
-    for (int k = 0; k < 10; ++k)
-      EXPECT_GE(separating(c.a, c.b, Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized()), -r.distance - 1e-6);
-  }
-  EXPECT_EQ(tested, 300);
+  expect_depth_is_shortest_translation(rng, [&](int) { return elliptical_side_case(rng, false); });
 }
 
 TEST(StraightSides, CrossingEllipticalBeamsInClosedForm) {

@@ -61,7 +61,8 @@ struct ProximityOptions {
   /// analytic term then measures the shape's deepest point inside a mesh obstacle; off, a shape
   /// crossing a mesh surface reports 0 and no potential. Off by default here; the planner turns it
   /// on (BodyProximityOptions::default_proximity), with the seat as an allowed obstacle pair
-  /// (set_allowances). (Sensors always use the depth of each sensor in the mesh.)
+  /// (set_allowances). (Sensors always use the depth of each sensor in the mesh; the allowance
+  /// query of both models follows this flag: off, a shape crossing an allowed mesh is within.)
   bool mesh_depth = false;
   /// Analytic obstacle terms as the exact maximum of the obstacle's potential over the whole shape
   /// (body_potential.hpp: closed forms for sphere, capsule and most cylinder cases, otherwise a
@@ -78,9 +79,9 @@ struct ProximityOptions {
 /// in full, like any other pair. Both models only certify "no deeper than `depth`" by the exact
 /// bounded query (DistanceRequest::depth_allowance) and never measure such a pair (its depth or
 /// its sensors): for a thigh resting in a seat mesh that is a few dozen distance-field evaluations
-/// instead of ~1000. Both therefore give the same verdict on an allowed pair (the sensor model asks
-/// with mesh depth on whatever ProximityOptions::mesh_depth says, as its sensors measure depth in
-/// meshes); a deeper pair is then measured by the model's own method.
+/// instead of ~1000. Both therefore give the same verdict on an allowed pair (both ask with
+/// ProximityOptions::mesh_depth: off, a shape crossing an allowed mesh's surface is within);
+/// a deeper pair is then measured by the model's own method.
 struct ObstacleAllowance {
   int group = -1;
   int obstacle = -1;
@@ -147,8 +148,8 @@ class ProximityModel {
   /// An allowed obstacle pair: returns true if the pair penetrates no deeper than `allowance`
   /// (then the term is dropped and its outputs are not read); otherwise fills the term as
   /// obstacle_term does. The verdict is the exact bounded query (DistanceRequest::depth_allowance,
-  /// never measuring a pair within it); the default asks it with mesh depth on (sensors measure
-  /// depth in meshes) and then measures a deeper pair with obstacle_term.
+  /// never measuring a pair within it), with mesh depth as ProximityOptions::mesh_depth says;
+  /// the default then measures a deeper pair with obstacle_term.
   virtual bool allowed_obstacle_term(int s, const Shape& world_s, const Shape& obstacle, double allowance,
                                      ProximityTerm& term, Eigen::Vector3d& gradient);
   /// Floor term (half-space z <= floor_height), same outputs.
