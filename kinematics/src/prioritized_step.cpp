@@ -81,11 +81,10 @@ const Eigen::VectorXd& PrioritizedStep::solve(double lambda2, std::size_t level_
         pull_ = (mu_ / s) * (prior_ - base - dq_);
         for (Eigen::Index j : locked_list_) pull_[j] = 0.0;
         if (zc_ > 0) pull_.noalias() -= Zbuf_.leftCols(zc_) * (Zbuf_.leftCols(zc_).transpose() * pull_);
-        if (m == 0) dq_ += pull_;
+        dq_ += pull_;  // the rows below (if any) then correct what the pull does to this level
       }
       if (m == 0) continue;
       const bool more = l + 1 < used_ && l + 1 < level_limit;
-      if (prior) dq_ += pull_;  // the rows below then correct what the pull does to this level
       back_.noalias() = level.J * dq_;
       rhs_ = level.e - back_;
       if (any_locked && (zc_ > 0 || more)) {
