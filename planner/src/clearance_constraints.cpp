@@ -129,10 +129,4 @@ void ClearancePlanes::append_to(std::vector<IkConstraint>& out) const {
   for (const auto& [k, rows] : planes_) out.insert(out.end(), rows.begin(), rows.end());
 }
 
-std::size_t ClearancePlanes::rows() const {
-  std::size_t n = 0;
-  for (const auto& [k, r] : planes_) n += r.size();
-  return n;
-}
-
 }  // namespace posture

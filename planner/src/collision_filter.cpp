@@ -200,7 +200,7 @@ FrameVerdict CollisionFilter::accept(const ProposedFrame& frame) {
     rest[std::size_t(k)] = false;
   }
   if (frame.constraints && !frame.constraints->empty() &&
-      !supports_hold(proposed, *frame.constraints, frame.constraints->size()))
+      !supports_hold(proposed, *frame.constraints))
     proposed = solve_ik(*figure_, ik_data_, proposed, *frame.constraints, options_.ik, &rest).q;
   FrameVerdict v = avoid(frame, proposed, rest);
   v.escape = plan_.which;  // the frame's pose comes from that escape
@@ -241,9 +241,11 @@ std::optional<Eigen::VectorXd> CollisionFilter::blocked_motion(const Eigen::Vect
   const double tol = options_.body.penetration_tolerance;
   // Samples within (to_clearance + tolerance) / speed of `to` are passable too: the motion is
   // free once it reaches them.
+  // The samples passable beyond one with clearance c.
+  auto passable_after = [&](double c) { return int(std::floor(0.999 * (c + tol) / speed * steps)); };
   int end = steps;
   if (speed > 0 && to_clearance + tol > 0)
-    end = std::max(1, steps - int(std::floor(0.999 * (to_clearance + tol) / speed * steps)));
+    end = std::max(1, steps - passable_after(to_clearance));
   else if (speed == 0)
     end = 1;
   Eigen::VectorXd last = from;
@@ -254,7 +256,7 @@ std::optional<Eigen::VectorXd> CollisionFilter::blocked_motion(const Eigen::Vect
     if (passable(e, tol)) {
       last = q;
       if (speed > 0 && e.clearance + tol > 0) {
-        const int skip = int(std::floor(0.999 * (e.clearance + tol) / speed * steps));
+        const int skip = passable_after(e.clearance);
         if (skip > 0) {
           i = std::min(end - 1, i + skip);
           last = from + (double(i) / steps) * (to - from);
@@ -309,11 +311,9 @@ std::vector<IkConstraint> CollisionFilter::ranked_for_resolve(const std::vector<
   return out;
 }
 
-bool CollisionFilter::supports_hold(const Eigen::VectorXd& q, const std::vector<IkConstraint>& constraints,
-                                    std::size_t count) {
+bool CollisionFilter::supports_hold(const Eigen::VectorXd& q, const std::vector<IkConstraint>& constraints) {
   forward_kinematics(*figure_, ik_data_, q);
-  for (std::size_t i = 0; i < count && i < constraints.size(); ++i) {
-    const IkConstraint& c = constraints[i];
+  for (const IkConstraint& c : constraints) {
     if (!c.is_support) continue;
     const double limit = c.type == IkConstraint::Type::Balance ? c.margin + 1e-3 : options_.support_tolerance;
     if (constraint_residual(*figure_, ik_data_, c) > limit) return false;
@@ -416,7 +416,7 @@ FrameVerdict CollisionFilter::avoid(const ProposedFrame& frame, const Eigen::Vec
       const IkResult ik = solve_ik(*figure_, ik_data_, d.q, constraints, options_.ik, &mask);
       const BodyEvaluation e = body_.evaluate(ik.q);
       ++stats_.evaluations;
-      const bool kept = supports_hold(ik.q, behaviours, behaviour_count);
+      const bool kept = supports_hold(ik.q, behaviours);
       if (e.free && kept) met = {true, ik.q, e};
       else if (e.free) offer(free_only, ik.q, e);
       else offer(least, ik.q, e);
@@ -451,7 +451,7 @@ FrameVerdict CollisionFilter::avoid(const ProposedFrame& frame, const Eigen::Vec
     iterations += ik.iterations;
     const BodyEvaluation e = body_.evaluate(ik.q);
     ++stats_.evaluations;
-    if (!e.free || !supports_hold(ik.q, all, all.size()) || blocked_motion(from, ik.q, e.clearance)) return std::nullopt;
+    if (!e.free || !supports_hold(ik.q, all) || blocked_motion(from, ik.q, e.clearance)) return std::nullopt;
     return Candidate{true, ik.q, e};
   };
   correct(cut ? *cut : proposed);
@@ -471,7 +471,7 @@ FrameVerdict CollisionFilter::avoid(const ProposedFrame& frame, const Eigen::Vec
       if (attempt >= options_.sweep_retries) {
         met = free_only = least = {};
         // (mid-motion a planted foot may dip into the floor: then that pose is not free)
-        if (eh.free && (behaviour_count == 0 || supports_hold(*hit, behaviours, behaviour_count))) met = {true, *hit, eh};
+        if (eh.free && (behaviour_count == 0 || supports_hold(*hit, behaviours))) met = {true, *hit, eh};
         else if (eh.free) free_only = {true, *hit, eh};
         else least = {true, *hit, eh};
         // Mid-motion the interpolated legs let the planted feet slide: re-plant them from there

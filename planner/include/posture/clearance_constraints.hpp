@@ -52,8 +52,6 @@ class ClearancePlanes {
   int update(const BodyEvaluation& evaluation);
   /// Appends every pair's planes to `out`.
   void append_to(std::vector<IkConstraint>& out) const;
-  std::size_t rows() const;
-  void clear() { planes_.clear(); }
 
  private:
   using Key = std::array<int, 3>;  // pair kind, segment, other segment (-1: an obstacle)

@@ -169,9 +169,9 @@ class CollisionFilter final : public PoseFilter {
   /// farthest shape point of the segments it turns from its axis (pose-independent), 1 for a
   /// translation. Bounds the motion in blocked_motion (conservative advancement).
   std::vector<double> dof_reach_;
-  /// Whether q keeps the support constraints (IkConstraint::is_support) among the first `count` (planted contacts
+  /// Whether q keeps the support constraints (IkConstraint::is_support) of `constraints` (planted contacts
   /// within support_tolerance, the COM inside the support).
-  bool supports_hold(const Eigen::VectorXd& q, const std::vector<IkConstraint>& constraints, std::size_t count);
+  bool supports_hold(const Eigen::VectorXd& q, const std::vector<IkConstraint>& constraints);
   /// The behaviour constraints as the re-solve ranks them (rank_supports, rank_positions).
   std::vector<IkConstraint> ranked_for_resolve(const std::vector<IkConstraint>& behaviours) const;
   /// The clearance-plane options, at the level ranked_for_resolve leaves for them.
