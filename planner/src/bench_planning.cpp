@@ -323,13 +323,13 @@ constexpr long kShortcutChecks = 300;
 /// had no check limit of their own and cost 130-420 checks where the search then needed 50-250).
 constexpr int kWalkRounds = 2;
 constexpr long kWalkChecks = 200;
-/// The grid search's levels: cells per DOF and the share of the checks left that each may spend.
-/// Each level may spend all of them: the search goes on to a finer grid only when the coarser one
-/// has proved that it has no path (its open list drained), never because it ran out of its share
-/// while still improving (a finer level starts over and needs more checks; shelf 72 needed 14600
-/// checks at 10 cells and was lost with the shares 50 / 50 / 100 % of before 2026-12-14 session 7,
-/// 30 / 50 / 100 % before that). The box problems end the coarse levels early, with no path.
-constexpr std::pair<int, double> kLevels[] = {{10, 1.0}, {20, 1.0}, {40, 1.0}};
+/// The grid search's levels, cells per DOF. Each level may spend all the checks left: the search
+/// goes on to a finer grid only when the coarser one has proved that it has no path (its open
+/// list drained), never because it ran out of a share while still improving (a finer level starts
+/// over and needs more checks; shelf 72 needed 14600 checks at 10 cells and was lost with the
+/// shares 50 / 50 / 100 % of the checks left used before 2026-12-14 session 7, 30 / 50 / 100 %
+/// before that). The box problems end the coarse levels early, with no path.
+constexpr int kLevels[] = {10, 20, 40};
 /// Bidirectional search (best-first): the goal tree starts after this many expansions of the
 /// start tree in a row without coming closer to the goal. With 0 (both trees from the start) easy
 /// problems took about twice the checks (median 422 against 245 for descent+search); 20 keeps
@@ -522,8 +522,7 @@ void run_planning_method(const Figure& figure, const PlanningProblem& problem, c
       while (path.size() > 1 && (path.back() - x_free).lpNorm<Eigen::Infinity>() > 1e-12) path.pop_back();
       cp.start = x_free;
       // Past the budget every state is refused without a check, so the search stops within it.
-      long level_limit = budget.checks;  // the current resolution's share of the budget
-      auto in_budget = [&] { return checker.body.evaluations() < std::min(level_limit, budget.checks); };
+      auto in_budget = [&] { return checker.body.evaluations() < budget.checks; };
       cp.valid = [&](const Eigen::VectorXd& y) { return in_budget() && checker.valid(y); };
       cp.goal_distance = [&](const Eigen::VectorXd& y) { return (y - problem.goal).norm(); };
       cp.goal_tolerance = 0.0;
@@ -538,7 +537,7 @@ void run_planning_method(const Figure& figure, const PlanningProblem& problem, c
       // one cell along one DOF) and trying the straight way to the goal from every cell that
       // comes closer to it than any before (within kConnectRadius).
       cells = grid_cells = cells_checked = 0;
-      for (const auto& [resolution, share] : kLevels) {
+      for (const int resolution : kLevels) {
         if (solved || checker.body.evaluations() >= budget.checks || elapsed() > budget.seconds) break;
         GridSearchOptions gopt;
         gopt.cells = resolution;
@@ -551,8 +550,7 @@ void run_planning_method(const Figure& figure, const PlanningProblem& problem, c
         // the full escape suite, A* lost box 45 and 95 and shelf 72).
         gopt.bidirectional = method != "astar";
         gopt.bidirectional_after = kGoalTreeAfter;
-        level_limit = checker.body.evaluations() + std::max<long>(1, long(share * double(budget.checks - checker.body.evaluations())));
-        gopt.termination.max_checks = level_limit - checker.body.evaluations();
+        gopt.termination.max_checks = budget.checks - checker.body.evaluations();
         gopt.termination.max_expansions = 0;
         gopt.termination.max_seconds = std::max(1e-3, budget.seconds - elapsed());
         gopt.termination.exhausted = [&] { return !in_budget(); };  // checks spent in motion checks too

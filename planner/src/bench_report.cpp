@@ -29,6 +29,14 @@ std::string pct(double v) { return std::isnan(v) ? "–" : fmt(100.0 * v, "%.1f"
 
 bool is_planning(const std::string& suite) { return suite == "escape" || suite == "reach"; }
 
+// How many distinct problems `rows` cover.
+std::size_t distinct_problems(const std::vector<BenchRow>& rows) {
+  std::vector<int> ids;
+  for (const auto& r : rows) ids.push_back(r.problem);
+  std::sort(ids.begin(), ids.end());
+  return std::size_t(std::unique(ids.begin(), ids.end()) - ids.begin());
+}
+
 std::string planning_table(const std::vector<BenchRow>& rows, double time_limit, bool reach) {
   std::ostringstream o;
   o << "| method | runs | solved | solved ≤ " << fmt(time_limit, "%g")
@@ -70,10 +78,7 @@ std::string witness_table(const std::vector<BenchRow>& rows) {
   for (std::size_t i = 0; i < methods.size(); ++i) o << "---|";
   o << "\n";
   for (const auto& [source, part] : by_source) {
-    std::vector<int> ids;
-    for (const auto& r : part) ids.push_back(r.problem);
-    std::sort(ids.begin(), ids.end());
-    o << "| " << source << " | " << std::unique(ids.begin(), ids.end()) - ids.begin() << " |";
+    o << "| " << source << " | " << distinct_problems(part) << " |";
     for (const auto& m : methods) o << " " << pct(success_rate(part, m)) << " |";
     o << "\n";
   }
@@ -206,13 +211,7 @@ std::string summary_markdown(const std::vector<BenchRow>& rows, const RunInfo& i
   o << "; started " << info.started << " on " << info.host << "; " << fmt(info.total_seconds, "%.1f") << " s.\n";
   for (const auto& suite : info.suites) {
     const auto r = rows_of_suite(rows, suite);
-    std::size_t problems = 0;
-    {
-      std::vector<int> ids;
-      for (const auto& x : r) ids.push_back(x.problem);
-      std::sort(ids.begin(), ids.end());
-      problems = std::size_t(std::unique(ids.begin(), ids.end()) - ids.begin());
-    }
+    const std::size_t problems = distinct_problems(r);
     o << "\n## " << suite << " (" << problems << " problems, " << r.size() << " rows)\n\n";
     if (is_planning(suite)) {
       o << "Budget per run: " << info.check_budget << " collision checks, wall-clock cap "

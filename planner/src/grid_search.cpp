@@ -265,7 +265,7 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
   // of one tree into a cell the other has expanded joins them (the step checked), and every
   // expanded cell that comes closer to the other tree's nearest expanded cell than any of its own
   // tree before (within connect_radius) tries the straight motion to it.
-  const bool bidir = opt.bidirectional && p.goal_state && !greedy && cell_of(*p.goal_state) != start_cell &&
+  const bool bidir = opt.bidirectional && goal_cell && !greedy && *goal_cell != start_cell &&
                      goal_state_free();
   std::priority_queue<OpenEntry> open_goal;
   int goal_root = -1;
@@ -274,7 +274,7 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
     return tree == 0 ? p.goal_distance(q) : (q - p.start).norm();
   };
   if (bidir) {
-    goal_root = add_node(cell_of(*p.goal_state), true, &*p.goal_state);
+    goal_root = add_node(*goal_cell, true, &*p.goal_state);
     Node& g = nodes[std::size_t(goal_root)];
     g.tree = 1;
     g.goal_distance = goal_start;
