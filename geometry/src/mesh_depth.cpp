@@ -9,6 +9,7 @@
 #include "mesh_depth.hpp"
 
 #include <queue>
+#include <span>
 
 #include "aabb_clip.hpp"
 #include "posture/distance.hpp"
@@ -73,8 +74,8 @@ MeshDepth mesh_penetration_depth(const MeshBvh& bvh, const Shape& s, double tole
     // from the rectangle (a thigh through the chair seat: 233 evaluations instead of 1097).
     double ub = fc + h;
     if (tri >= 0) {
-      const std::vector<int> single{tri};
-      const std::vector<int>& face = previous_search ? single : bvh.planar_face(tri);
+      const std::span<const int> face =
+          previous_search ? std::span<const int>(&tri, 1) : std::span<const int>(bvh.planar_face(tri));
       double corner = 0;
       for (int k = 0; k < 8 && corner < ub; ++k) {
         const Eigen::Vector3d y = c + Eigen::Vector3d(k & 1 ? e.x() : -e.x(), k & 2 ? e.y() : -e.y(), k & 4 ? e.z() : -e.z());
