@@ -577,6 +577,7 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
   // by the other columns' motion of the constraint's base are rejected and the damping
   // oscillates, never reaching a stationary point.)
   std::vector<double> own(prep.size(), 0.0);
+  std::vector<double> actual;  // the true residuals while the judged ones are in result.residual
   Eigen::VectorXd q_mix;
   auto trial = [&](const Eigen::VectorXd& q_new, const Eigen::VectorXd& q_from) {
     const bool split = optimise && !partial.empty();
@@ -590,11 +591,11 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
     forward_kinematics(figure, data, q_new);
     converged = evaluate();
     if (!split) return merit();
-    std::vector<double> actual = result.residual;
+    actual.assign(result.residual.begin(), result.residual.end());
     for (const PartialGroup& g : partial)
       for (int id : g.ids) result.residual[id] = own[id];
     std::vector<LevelMerit> judged = merit();
-    result.residual = std::move(actual);
+    result.residual.swap(actual);
     return judged;
   };
   double lambda = options.damping;
