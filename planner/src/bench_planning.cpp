@@ -640,9 +640,7 @@ class PlanningSuite final : public Suite {
     // with any thread count).
     // Only the problems this run selects (shard, --problems) are generated.
     problems_.resize(std::size_t(count_));
-    std::vector<int> todo;
-    for (int i = 0; i < count_; ++i)
-      if (selected_problem(o, i)) todo.push_back(i);
+    const std::vector<int> todo = selected_problems(o, count_);
     generated_ = int(todo.size());
     std::atomic<std::size_t> next{0};
     std::mutex mutex;

@@ -27,10 +27,12 @@ std::vector<int> shard_problems(int count, int k, int n) {
   return out;
 }
 
-bool selected_problem(const SuiteOptions& options, int index) {
-  if (options.shard_count > 1 && index % options.shard_count != options.shard_index) return false;
-  return options.problems.empty() ||
-         std::find(options.problems.begin(), options.problems.end(), index) != options.problems.end();
+std::vector<int> selected_problems(const SuiteOptions& options, int count) {
+  std::vector<int> out;
+  for (int i : shard_problems(count, options.shard_index, options.shard_count))
+    if (options.problems.empty() || std::find(options.problems.begin(), options.problems.end(), i) != options.problems.end())
+      out.push_back(i);
+  return out;
 }
 
 std::vector<BenchRow> run_suite(const Suite& suite, const SuiteOptions& options, const ProgressFn& progress) {
@@ -39,8 +41,7 @@ std::vector<BenchRow> run_suite(const Suite& suite, const SuiteOptions& options,
   };
   std::vector<Job> jobs;
   const int methods = int(suite.methods().size());
-  for (int p : shard_problems(suite.problem_count(), options.shard_index, options.shard_count)) {
-    if (!selected_problem(options, p)) continue;
+  for (int p : selected_problems(options, suite.problem_count())) {
     for (int r = 0; r < suite.runs(); ++r)
       for (int m = 0; m < methods; ++m) jobs.push_back({p, m, r});
   }

@@ -227,19 +227,23 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
     return out;
   };
 
-  // Start node: the start state itself (it may be colliding: the search leaves it).
-  const int start_id = add_node(cell_of(p.start), true);
-  nodes[0].goal_distance = start_goal;
-  nodes[0].promise = 1.0;
-  r.cells[0].q = p.start;
-  nodes[0].q = p.start;
-  r.cells[0].free = p.valid(p.start);
-  ++r.cells_checked;
-  nodes[0].free = r.cells[0].free;
-  r.cells[0].promise = promising_index(opt.weights, true, 1.0, 0.0, 0.0);
   const double w_h = opt.astar_weight;
   const bool greedy = opt.order == SearchOrder::Greedy;
-  open.push({opt.order == SearchOrder::AStar ? -w_h * heuristic(nodes[0]) : 1.0, order++, start_id});
+  std::priority_queue<OpenEntry> open_goal;  // the goal tree's (bidirectional)
+  // A tree's root: its state as it is (not the cell centre), fully promising, opened first.
+  auto add_root = [&](int tree, const Eigen::VectorXd& q, double distance) {
+    const int id = add_node(cell_of(q), true, &q);
+    Node& n = nodes[std::size_t(id)];
+    n.tree = tree;
+    n.goal_distance = distance;
+    n.promise = 1.0;
+    r.cells[std::size_t(n.record)].promise = promising_index(opt.weights, true, 1.0, 0.0, 0.0);
+    (tree == 0 ? open : open_goal).push({opt.order == SearchOrder::AStar ? -w_h * heuristic(n) : 1.0, order++, id});
+    return id;
+  };
+  // Start node: the start state itself (it may be colliding: the search leaves it).
+  const int start_id = add_root(0, p.start, start_goal);
+  nodes[std::size_t(start_id)].free = r.cells[0].free = check(p.start);
 
   int found = -1;
   bool connected = false;  // found is linked to goal_state by a checked straight motion
@@ -267,21 +271,11 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
   // tree before (within connect_radius) tries the straight motion to it.
   const bool bidir = opt.bidirectional && goal_cell && !greedy && *goal_cell != start_cell &&
                      goal_state_free();
-  std::priority_queue<OpenEntry> open_goal;
-  int goal_root = -1;
   const double goal_start = p.goal_state ? (*p.goal_state - p.start).norm() : 0.0;
   auto target_distance = [&](int tree, const Eigen::VectorXd& q) {
     return tree == 0 ? p.goal_distance(q) : (q - p.start).norm();
   };
-  if (bidir) {
-    goal_root = add_node(*goal_cell, true, &*p.goal_state);
-    Node& g = nodes[std::size_t(goal_root)];
-    g.tree = 1;
-    g.goal_distance = goal_start;
-    g.promise = 1.0;
-    r.cells[std::size_t(g.record)].promise = promising_index(opt.weights, true, 1.0, 0.0, 0.0);
-    open_goal.push({opt.order == SearchOrder::AStar ? -w_h * heuristic(g) : 1.0, order++, goal_root});
-  }
+  const int goal_root = bidir ? add_root(1, *p.goal_state, goal_start) : -1;
   std::priority_queue<OpenEntry>* const opens[2] = {&open, &open_goal};
   const int roots[2] = {start_id, goal_root};
   const double root_distance[2] = {start_goal, goal_start};
@@ -294,6 +288,17 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
   // coming closer to the goal (it is in a local minimum); before, it only holds the goal state.
   bool goal_tree_on = opt.bidirectional_after <= 0;
   long since_closer = 0;
+  // Joins tree t's node `cur` to the other tree's node `other` when the straight motion between
+  // them is free (checked, with a motion validator).
+  auto join = [&](int t, int cur, int other) {
+    if (p.motion_valid) {
+      ++r.edge_checks;
+      if (!p.motion_valid(nodes[std::size_t(cur)].q, nodes[std::size_t(other)].q)) return false;
+    }
+    meet[t] = cur;
+    meet[1 - t] = other;
+    return true;
+  };
   // Lazy: checks a cell's own state the first time it is needed; a colliding cell is closed.
   auto cell_free = [&](Node& n) {
     if (!n.checked) {
@@ -313,20 +318,15 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
       break;
     }
     int t = 0;  // the tree that expands now: the one whose best open cell has the higher key
-    if (bidir && !goal_tree_on && open.empty()) break;
     if (bidir && goal_tree_on) {
-      if (opens[0]->empty() || opens[1]->empty()) {
-        // A tree that drained has searched its whole component: no path at this resolution.
-        break;
-      } else {
-        t = opens[1]->top().key > opens[0]->top().key ? 1 : 0;
-        // Neither starves: a tree with under a third of the other's expansions goes next.
-        if (expanded_of[t].size() > 8 + 3 * expanded_of[1 - t].size()) t = 1 - t;
-      }
+      // A tree that drained has searched its whole component: no path at this resolution.
+      if (opens[0]->empty() || opens[1]->empty()) break;
+      t = opens[1]->top().key > opens[0]->top().key ? 1 : 0;
+      // Neither starves: a tree with under a third of the other's expansions goes next.
+      if (expanded_of[t].size() > 8 + 3 * expanded_of[1 - t].size()) t = 1 - t;
     } else if (open.empty()) {
       break;
     }
-    if (bidir && !goal_tree_on && t == 1) t = 0;
     std::priority_queue<OpenEntry>& op = *opens[t];
     const int root = roots[t];
     const int cur = op.top().node;
@@ -369,12 +369,7 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
       if (nearest >= 0 && nd < tree_connect[t] && nd <= opt.connect_radius) {
         tree_connect[t] = nd;
         ++r.goal_connections;
-        ++r.edge_checks;
-        if (p.motion_valid(qc, nodes[std::size_t(nearest)].q)) {
-          meet[t] = cur;
-          meet[1 - t] = nearest;
-          break;
-        }
+        if (join(t, cur, nearest)) break;
       }
     }
     if (cur != roots[t]) expanded_of[t].push_back(cur);
@@ -435,39 +430,23 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
       if (bidir && nodes[std::size_t(id)].tree != t) {
         const Node& o = nodes[std::size_t(id)];
         if ((o.closed && o.free) || id == roots[1 - t]) {  // expanded by the other tree (or its root): join
-          bool joined = true;
-          if (p.motion_valid) {
-            ++r.edge_checks;
-            joined = p.motion_valid(qc, qn);
-          }
-          if (joined) {
-            meet[t] = cur;
-            meet[1 - t] = id;
-            break;
-          }
+          if (join(t, cur, id)) break;
           continue;
         }
         if (o.closed) continue;
         if (o.parent >= 0) {  // the other tree's, not yet expanded: check it and its step now
           Node& m = nodes[std::size_t(id)];
           if (!cell_free(m)) continue;
-          bool joined = true;
+          bool step_ok = true;
           if (p.motion_valid) {
-            r.edge_checks += 2;
-            m.step_ok = p.motion_valid(nodes[std::size_t(m.parent)].q, m.q);
-            if (!m.step_ok) {
-              nodes[std::size_t(id)].parent = -1;  // unreached again: this tree may take it below
-              joined = false;
-            } else {
-              joined = p.motion_valid(qc, qn);
-              if (!joined) continue;
-            }
+            ++r.edge_checks;
+            step_ok = m.step_ok = p.motion_valid(nodes[std::size_t(m.parent)].q, m.q);
           }
-          if (joined) {
-            meet[t] = cur;
-            meet[1 - t] = id;
-            break;
+          if (step_ok) {
+            if (join(t, cur, id)) break;
+            continue;
           }
+          m.parent = -1;  // unreached again: this tree may take it below
         }
         nodes[std::size_t(id)].tree = t;  // unreached again (its step collided): this tree takes it
         r.cells[std::size_t(o.record)].promise = 0.0;  // scored again, for this tree

@@ -27,8 +27,9 @@ struct SuiteOptions {
   std::vector<int> problems;   // run only these problem indices (empty: all; combined with the shard)
 };
 
-/// True if problem `index` is run under `options` (its shard, and its problem list if one is given).
-bool selected_problem(const SuiteOptions& options, int index);
+/// The indices of the `count` problems run under `options`: its shard (shard_problems), and of
+/// those the ones in its problem list if one is given. Throws std::invalid_argument on a bad shard.
+std::vector<int> selected_problems(const SuiteOptions& options, int count);
 
 /// SplitMix64 mixing of (seed, a, b): the seed of problem a, run b.
 std::uint64_t derive_seed(std::uint64_t seed, std::uint64_t a, std::uint64_t b = 0);
