@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include "side_contact_limits.hpp"
+
 namespace posture::detail {
 
 namespace {
@@ -30,8 +32,7 @@ bool axial_of(const Shape& s, Axial& x) {
   return true;
 }
 
-constexpr double kMargin = 1e-9;  // m: closest points this near an end are left to GJK/EPA
-constexpr double kParallel = 1e-12, kCrossing = 1e-5;  // sin of the angle between the axes
+constexpr double kParallel = 1e-12;  // sin of the angle between the axes below which they are parallel
 
 // Whether the closest axis point at axial offset z is where the argument needs it: inside the
 // segment (separated) or on the inner capsule's core (overlapping). A capsule needs nothing.

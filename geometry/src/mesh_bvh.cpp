@@ -19,16 +19,10 @@ MeshBvh::MeshBvh(const TriangleMesh& mesh) : mesh_(&mesh) {
   nodes_.reserve(2 * nt / 4 + 4);
   if (nt > 0) build(0, int(nt), centroids);
   // Closed iff every undirected edge is shared by exactly two triangles.
-  std::map<std::pair<int, int>, int> edges;
-  for (const auto& t : mesh.triangles)
-    for (int k = 0; k < 3; ++k) {
-      int a = t[std::size_t(k)], b = t[std::size_t((k + 1) % 3)];
-      if (a > b) std::swap(a, b);
-      ++edges[{a, b}];
-    }
+  const EdgeTriangles edges = edge_triangles(mesh);
   closed_ = !edges.empty();
-  for (const auto& [e, c] : edges) closed_ = closed_ && c == 2;
-  faces_ = convex_planar_faces(mesh);
+  for (const auto& [e, ts] : edges) closed_ = closed_ && ts.size() == 2;
+  faces_ = convex_planar_faces(mesh, edges);
 }
 
 int MeshBvh::build(int first, int count, std::vector<Eigen::Vector3d>& centroids) {

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "convex_solver.hpp"
+#include "planar_faces.hpp"
 #include "posture/shapes.hpp"
 #include "posture/support.hpp"
 
@@ -36,14 +37,14 @@ class MeshBvh {
   const std::vector<int>& order() const { return order_; }
   Eigen::Vector3d vertex(int tri, int k) const { return mesh_->vertices[std::size_t(mesh_->triangles[std::size_t(tri)][std::size_t(k)])]; }
   /// The convex planar face holding triangle `tri` (planar_faces.hpp): its triangles.
-  const std::vector<int>& planar_face(int tri) const { return faces_[std::size_t(tri)]; }
+  std::span<const int> planar_face(int tri) const { return faces_.of(tri); }
 
  private:
   int build(int first, int count, std::vector<Eigen::Vector3d>& centroids);
   const TriangleMesh* mesh_;
   std::vector<Node> nodes_;
   std::vector<int> order_;
-  std::vector<std::vector<int>> faces_;
+  PlanarFaces faces_;
   bool closed_ = false;
 };
 

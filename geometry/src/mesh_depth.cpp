@@ -75,7 +75,7 @@ MeshDepth mesh_penetration_depth(const MeshBvh& bvh, const Shape& s, double tole
     double ub = fc + h;
     if (tri >= 0) {
       const std::span<const int> face =
-          previous_search ? std::span<const int>(&tri, 1) : std::span<const int>(bvh.planar_face(tri));
+          previous_search ? std::span<const int>(&tri, 1) : bvh.planar_face(tri);
       double corner = 0;
       for (int k = 0; k < 8 && corner < ub; ++k) {
         const Eigen::Vector3d y = c + Eigen::Vector3d(k & 1 ? e.x() : -e.x(), k & 2 ? e.y() : -e.y(), k & 4 ? e.z() : -e.z());

@@ -39,7 +39,18 @@ double hull_area(std::vector<Eigen::Vector2d> p) {
 
 }  // namespace
 
-std::vector<std::vector<int>> convex_planar_faces(const TriangleMesh& mesh, std::size_t max_triangles) {
+EdgeTriangles edge_triangles(const TriangleMesh& mesh) {
+  EdgeTriangles edges;
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      int a = mesh.triangles[t][std::size_t(k)], b = mesh.triangles[t][std::size_t((k + 1) % 3)];
+      if (a > b) std::swap(a, b);
+      edges[{a, b}].push_back(int(t));
+    }
+  return edges;
+}
+
+PlanarFaces convex_planar_faces(const TriangleMesh& mesh, const EdgeTriangles& edges, std::size_t max_triangles) {
   const std::size_t nt = mesh.triangles.size();
   auto V = [&](std::size_t t, int k) -> const Eigen::Vector3d& {
     return mesh.vertices[std::size_t(mesh.triangles[t][std::size_t(k)])];
@@ -52,13 +63,6 @@ std::vector<std::vector<int>> convex_planar_faces(const TriangleMesh& mesh, std:
     normal[t] = area[t] > 0 ? Eigen::Vector3d(n.normalized()) : Eigen::Vector3d::Zero();
     scale[t] = std::max({(V(t, 1) - V(t, 0)).norm(), (V(t, 2) - V(t, 0)).norm(), (V(t, 2) - V(t, 1)).norm()});
   }
-  std::map<std::pair<int, int>, std::vector<int>> edges;
-  for (std::size_t t = 0; t < nt; ++t)
-    for (int k = 0; k < 3; ++k) {
-      int a = mesh.triangles[t][std::size_t(k)], b = mesh.triangles[t][std::size_t((k + 1) % 3)];
-      if (a > b) std::swap(a, b);
-      edges[{a, b}].push_back(int(t));
-    }
   std::vector<int> parent(nt);
   std::iota(parent.begin(), parent.end(), 0);
   for (const auto& [e, ts] : edges) {
@@ -71,10 +75,20 @@ std::vector<std::vector<int>> convex_planar_faces(const TriangleMesh& mesh, std:
   }
   std::map<int, std::vector<int>> groups;
   for (std::size_t t = 0; t < nt; ++t) groups[find_root(parent, int(t))].push_back(int(t));
-  std::vector<std::vector<int>> faces(nt);
-  for (std::size_t t = 0; t < nt; ++t) faces[t] = {int(t)};
+  PlanarFaces out;
+  out.face_of.assign(nt, -1);
   for (const auto& [root, ts] : groups) {
-    if (ts.size() < 2 || ts.size() > max_triangles) continue;
+    // A group too large or not convex: each of its triangles is a face alone.
+    auto alone = [&] {
+      for (int t : ts) {
+        out.face_of[std::size_t(t)] = int(out.faces.size());
+        out.faces.push_back({t});
+      }
+    };
+    if (ts.size() < 2 || ts.size() > max_triangles) {
+      alone();
+      continue;
+    }
     const Eigen::Vector3d n = normal[std::size_t(ts[0])];
     const Eigen::Vector3d u = n.unitOrthogonal(), w = n.cross(u);
     std::vector<Eigen::Vector2d> pts;
@@ -83,10 +97,14 @@ std::vector<std::vector<int>> convex_planar_faces(const TriangleMesh& mesh, std:
       total += area[std::size_t(t)];
       for (int k = 0; k < 3; ++k) pts.emplace_back(u.dot(V(std::size_t(t), k)), w.dot(V(std::size_t(t), k)));
     }
-    if (std::abs(hull_area(pts) - total) > 1e-9 * total) continue;  // not convex: triangles alone
-    for (int t : ts) faces[std::size_t(t)] = ts;
+    if (std::abs(hull_area(pts) - total) > 1e-9 * total) {  // not convex: triangles alone
+      alone();
+      continue;
+    }
+    for (int t : ts) out.face_of[std::size_t(t)] = int(out.faces.size());
+    out.faces.push_back(ts);
   }
-  return faces;
+  return out;
 }
 
 }  // namespace posture::detail

@@ -3,6 +3,9 @@
 
 #include <cmath>
 
+#include "posture/support.hpp"
+#include "side_contact_limits.hpp"
+
 namespace posture::detail {
 
 namespace {
@@ -33,13 +36,9 @@ bool side_of(const Shape& s, Side& out) {
 // Offset of the cross-section's support point in direction n (perpendicular to the axis), and
 // the support value of the ellipse, n·offset.
 Eigen::Vector3d ellipse_offset(const Side& s, const Eigen::Vector3d& n, double& value) {
-  const double ux = s.rx * s.x.dot(n), uy = s.ry * s.y.dot(n);
-  value = std::sqrt(ux * ux + uy * uy);
-  return (s.rx * ux / value) * s.x + (s.ry * uy / value) * s.y;
+  const Eigen::Vector2d e = ellipse_support(s.rx, s.ry, s.x.dot(n), s.y.dot(n), &value);
+  return e.x() * s.x + e.y() * s.y;
 }
-
-constexpr double kMargin = 1e-9;   // m from a segment end
-constexpr double kCrossing = 1e-5;  // least sine of the angle between the axes
 
 }  // namespace
 

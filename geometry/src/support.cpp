@@ -6,14 +6,6 @@ namespace posture {
 
 namespace {
 
-// Support of the ellipse x²/a² + y²/b² <= 1 in direction (dx, dy).
-inline Eigen::Vector2d ellipse_support(double a, double b, double dx, double dy) {
-  const double ax = a * dx, by = b * dy;
-  const double n = std::sqrt(ax * ax + by * by);
-  if (n < 1e-300) return {0.0, 0.0};
-  return {a * ax / n, b * by / n};
-}
-
 struct LocalSupport {
   const Eigen::Vector3d& d;
   Eigen::Vector3d operator()(const Sphere& s) const {

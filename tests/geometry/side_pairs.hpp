@@ -83,10 +83,13 @@ inline double separating(const Shape& a, const Shape& b, const Eigen::Vector3d& 
 }
 
 #ifdef POSTURE_WITH_FCL
-inline double fcl_distance(const Shape& a, const Shape& b) {
+// FCL's distance (its signed distance, by libccd's EPA, when asked).
+inline double fcl_distance(const Shape& a, const Shape& b, bool signed_distance = false) {
   fcl::CollisionObjectd oa(to_fcl(a.geometry), a.pose), ob(to_fcl(b.geometry), b.pose);
   fcl::DistanceRequestd req;
-  req.gjk_solver_type = fcl::GST_INDEP;
+  req.enable_nearest_points = true;
+  req.enable_signed_distance = signed_distance;
+  req.gjk_solver_type = signed_distance ? fcl::GST_LIBCCD : fcl::GST_INDEP;
   req.distance_tolerance = 1e-12;
   fcl::DistanceResultd res;
   fcl::distance(&oa, &ob, req, res);

@@ -123,20 +123,6 @@ TEST(DistanceRandom, PenetrationDepthIsTheShortestSeparatingTranslation) {
 }
 
 #ifdef POSTURE_WITH_FCL
-namespace {
-double fcl_distance(const Shape& a, const Shape& b, bool signed_distance) {
-  fcl::CollisionObjectd oa(to_fcl(a.geometry), a.pose), ob(to_fcl(b.geometry), b.pose);
-  fcl::DistanceRequestd req;
-  req.enable_nearest_points = true;
-  req.enable_signed_distance = signed_distance;
-  req.gjk_solver_type = signed_distance ? fcl::GST_LIBCCD : fcl::GST_INDEP;
-  req.distance_tolerance = 1e-12;
-  fcl::DistanceResultd res;
-  fcl::distance(&oa, &ob, req, res);
-  return res.min_distance;
-}
-}  // namespace
-
 TEST(DistanceRandom, AgreesWithFclOnSeparatedPairs) {
   const Kind fcl_kinds[] = {Kind::Sphere, Kind::Cylinder, Kind::Capsule, Kind::Box, Kind::Convex};
   for (Kind ka : fcl_kinds)

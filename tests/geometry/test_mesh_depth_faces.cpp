@@ -24,17 +24,24 @@ namespace {
 
 std::shared_ptr<const TriangleMesh> chair() { return load_mesh(std::string(POSTURE_DATA_DIR) + "/meshes/chair.obj"); }
 
-// The triangles of a face lie in one plane and share it with no triangle outside the face.
-void expect_faces_planar(const TriangleMesh& m, const std::vector<std::vector<int>>& faces) {
-  ASSERT_EQ(faces.size(), m.triangles.size());
+// Every triangle is in exactly one face, the face its index names; the triangles of a face lie in
+// one plane.
+void expect_faces_planar(const TriangleMesh& m, const detail::PlanarFaces& faces) {
+  ASSERT_EQ(faces.face_of.size(), m.triangles.size());
   auto V = [&](int t, int k) { return m.vertices[std::size_t(m.triangles[std::size_t(t)][std::size_t(k)])]; };
-  for (std::size_t t = 0; t < faces.size(); ++t) {
-    EXPECT_NE(std::find(faces[t].begin(), faces[t].end(), int(t)), faces[t].end());
-    const Eigen::Vector3d n = (V(int(t), 1) - V(int(t), 0)).cross(V(int(t), 2) - V(int(t), 0)).normalized();
-    for (int u : faces[t]) {
-      EXPECT_EQ(faces[std::size_t(u)], faces[t]);  // the same face from each of its triangles
-      for (int k = 0; k < 3; ++k) EXPECT_NEAR(n.dot(V(u, k) - V(int(t), 0)), 0.0, 1e-12);
+  std::vector<int> seen(m.triangles.size(), 0);
+  for (std::size_t f = 0; f < faces.faces.size(); ++f)
+    for (int u : faces.faces[f]) {
+      ++seen[std::size_t(u)];
+      EXPECT_EQ(faces.face_of[std::size_t(u)], int(f));
     }
+  for (std::size_t t = 0; t < m.triangles.size(); ++t) {
+    EXPECT_EQ(seen[t], 1);
+    const std::span<const int> face = faces.of(int(t));
+    EXPECT_NE(std::find(face.begin(), face.end(), int(t)), face.end());
+    const Eigen::Vector3d n = (V(int(t), 1) - V(int(t), 0)).cross(V(int(t), 2) - V(int(t), 0)).normalized();
+    for (int u : face)
+      for (int k = 0; k < 3; ++k) EXPECT_NEAR(n.dot(V(u, k) - V(int(t), 0)), 0.0, 1e-12);
   }
 }
 
@@ -44,21 +51,22 @@ TEST(MeshDepthFaces, BoxFacesAreRectanglesAndLCapsAreLeftAsTriangles) {
   const auto box = box_mesh(Eigen::Vector3d(0.8, 0.6, 0.5));
   const auto faces = detail::convex_planar_faces(*box);
   expect_faces_planar(*box, faces);
-  for (const auto& f : faces) EXPECT_EQ(f.size(), 2u);  // 12 triangles, six rectangles
+  EXPECT_EQ(faces.faces.size(), 6u);  // 12 triangles, six rectangles
+  for (const auto& f : faces.faces) EXPECT_EQ(f.size(), 2u);
   // The L-shaped prism: its side walls are rectangles; its two L-shaped caps are not convex, so
   // their triangles stay alone (the distance to an L is not convex).
   const auto l = l_shape_mesh(0.3, 0.4);
   const auto lf = detail::convex_planar_faces(*l);
   expect_faces_planar(*l, lf);
   int alone = 0, paired = 0;
-  for (const auto& f : lf) (f.size() == 1 ? alone : paired) += 1;
+  for (std::size_t t = 0; t < l->triangles.size(); ++t) (lf.of(int(t)).size() == 1 ? alone : paired) += 1;
   EXPECT_GT(alone, 0);
   EXPECT_GT(paired, 0);
   const auto c = chair();
   const auto cf = detail::convex_planar_faces(*c);
   expect_faces_planar(*c, cf);
   std::size_t grouped = 0;
-  for (const auto& f : cf) grouped += f.size() > 1;
+  for (std::size_t t = 0; t < c->triangles.size(); ++t) grouped += cf.of(int(t)).size() > 1;
   EXPECT_GT(grouped, c->triangles.size() / 2);
 }
 

@@ -2,6 +2,7 @@
 // Support functions and bounding boxes of the shapes: the primitive that the convex distance
 // solver (GJK/EPA) and the broad phase are built on. All in metres.
 #include <Eigen/Core>
+#include <cmath>
 
 #include "posture/shapes.hpp"
 
@@ -10,6 +11,16 @@ namespace posture {
 /// Support point of a shape in its LOCAL frame: argmax over the shape of p . dir (dir need not be
 /// unit; a zero dir returns some point of the shape). Meshes use their vertices (their hull).
 Eigen::Vector3d support_local(const ShapeGeometry& g, const Eigen::Vector3d& dir);
+
+/// Support point of the ellipse x²/a² + y²/b² <= 1 in direction (dx, dy); `value`, if given, gets
+/// |(a dx, b dy)|, the support value of a unit direction (0 and the centre for a zero direction).
+inline Eigen::Vector2d ellipse_support(double a, double b, double dx, double dy, double* value = nullptr) {
+  const double ax = a * dx, by = b * dy;
+  const double n = std::sqrt(ax * ax + by * by);
+  if (value) *value = n;
+  if (n < 1e-300) return {0.0, 0.0};
+  return {a * ax / n, b * by / n};
+}
 
 /// Support point in the world frame (the shape's pose applied).
 Eigen::Vector3d support_world(const Shape& s, const Eigen::Vector3d& dir);
