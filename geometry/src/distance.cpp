@@ -6,6 +6,7 @@
 
 #include "capsule_sandwich.hpp"
 #include "convex_solver.hpp"
+#include "depth_polish.hpp"
 #include "mesh_bvh.hpp"
 #include "mesh_depth.hpp"
 #include "posture/support.hpp"
@@ -64,8 +65,41 @@ DistanceResult from_convex(const ConvexResult& r) {
 
 constexpr double kTouching = 1e-10;  // m: a GJK distance this small may be a missed overlap
 
+// EPA's certified gap for pairs of axial shapes whose normal is then polished (depth_polish.hpp):
+// 1e-7 takes 18.6 EPA iterations on the benchmark's overlapping cylinder pairs instead of 22.7 at
+// 1e-9 (2026-12-14), and the polish brings the depth to within 1e-11 where it wins.
+constexpr double kPolishedEpaTolerance = 1e-7;
+
+bool polish_axis(const Shape& s, detail::PolishAxis& out) {
+  const bool capsule = std::holds_alternative<Capsule>(s.geometry);
+  if (!capsule && !std::holds_alternative<Cylinder>(s.geometry) && !std::holds_alternative<EllipticalCylinder>(s.geometry))
+    return false;
+  out.axis = s.pose.linear().col(2);
+  out.flat = !capsule;
+  return true;
+}
+
+// The polished normal's depth and witnesses replace EPA's when the polish found a smaller upper
+// bound (not below EPA's certified lower bound) and its witnesses are on the surfaces; returns
+// whether they did.
 template <class SA, class SB>
-DistanceResult convex_pair(const SA& sa, const SB& sb, const Eigen::Vector3d& guess, const DistanceRequest& req) {
+bool polish_epa_depth(const SA& sa, const SB& sb, const Shape& a, const Shape& b, const detail::PolishAxis& A,
+                      const detail::PolishAxis& B, double tolerance, ConvexResult& e) {
+  const double upper = e.normal.dot(detail::support_md(sa, sb, e.normal).w);
+  const detail::PolishResult p = detail::polish_depth(sa, sb, A, B, e.normal);
+  if (!(p.depth < upper) || !(p.depth >= -e.distance - tolerance)) return false;
+  if (!(std::abs(point_distance(a, p.a)) <= tolerance) || !(std::abs(point_distance(b, p.b)) <= tolerance)) return false;
+  e.distance = -p.depth;
+  e.normal = p.normal;
+  e.a = p.a;
+  e.b = p.b;
+  return true;
+}
+
+// `shapes` (both or neither): the shapes behind sa and sb, for the polish of an axial pair's depth.
+template <class SA, class SB>
+DistanceResult convex_pair(const SA& sa, const SB& sb, const Eigen::Vector3d& guess, const DistanceRequest& req,
+                           const Shape* shape_a = nullptr, const Shape* shape_b = nullptr) {
   detail::Simplex simplex;
   ConvexResult r = detail::gjk(sa, sb, guess, req.tolerance, req.max_iterations, simplex);
   // A flat simplex through the origin (e.g. two cylinders with parallel axes, deep in each other)
@@ -82,9 +116,17 @@ DistanceResult convex_pair(const SA& sa, const SB& sb, const Eigen::Vector3d& gu
     out.iterations = r.iterations;
     return out;
   }
-  ConvexResult e = detail::epa(sa, sb, simplex, req.tolerance, std::max(8 * req.max_iterations, 1024),
+  // Axial pairs (with the closed forms on): EPA certified to kPolishedEpaTolerance, then the
+  // normal polished on the support functions' structure.
+  detail::PolishAxis A, B;
+  const bool polish = req.closed_forms && shape_a && shape_b && polish_axis(*shape_a, A) && polish_axis(*shape_b, B);
+  const double epa_tolerance = polish ? std::max(req.tolerance, kPolishedEpaTolerance) : req.tolerance;
+  ConvexResult e = detail::epa(sa, sb, simplex, epa_tolerance, std::max(8 * req.max_iterations, 1024),
                                req.depth_allowance);
   if (touching && !(e.distance < 0)) return from_convex(r);
+  // Not polished: EPA again at `tolerance`, so such a pair gets the general solvers' answer.
+  if (polish && !e.within && e.distance < 0 && !polish_epa_depth(sa, sb, *shape_a, *shape_b, A, B, req.tolerance, e))
+    e = detail::epa(sa, sb, simplex, req.tolerance, std::max(8 * req.max_iterations, 1024), req.depth_allowance);
   DistanceResult out = from_convex(e);
   out.iterations += r.iterations;
   out.within_allowance = e.within;
@@ -122,7 +164,7 @@ DistanceResult swept_vs_convex(const Core& c, const Shape& sa, const Shape& b, c
     return out;
   }
   const WorldSupport full(sa.geometry, sa.pose);
-  return convex_pair(full, sb, sa.pose.translation() - b.pose.translation(), req);
+  return convex_pair(full, sb, sa.pose.translation() - b.pose.translation(), req, &sa, &b);
 }
 
 DistanceResult swept_pair(const Core& a, const Core& b) {
@@ -301,7 +343,7 @@ DistanceResult unbounded_distance(const Shape& a, const Shape& b, const Distance
   if (sa) return swept_vs_convex(ca, a, b, req);
   if (sb) return swap_result(swept_vs_convex(cb, b, a, req));
   return convex_pair(WorldSupport(a.geometry, a.pose), WorldSupport(b.geometry, b.pose),
-                     a.pose.translation() - b.pose.translation(), req);
+                     a.pose.translation() - b.pose.translation(), req, &a, &b);
 }
 
 }  // namespace

@@ -1,0 +1,133 @@
+// Penetration depth of overlapping axial pairs (cylinder, elliptical cylinder, capsule) by EPA
+// certified to 1e-7 and then a polish of the normal (depth_polish.hpp), against the general
+// solvers (closed_forms = false: EPA certified to 1e-9) and bisection on the overlap test, on
+// random pairs, pairs drawn side to side (nearly parallel axes, closest points a hair from a rim)
+// and nearly touching pairs (1e-8 to 1e-6 deep).
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "posture/distance.hpp"
+#include "random_shapes.hpp"
+#include "side_pairs.hpp"
+
+using namespace posture;
+using namespace posture::test;
+
+namespace {
+
+constexpr double kCertified = 1e-7 + 1e-9;  // the two EPA certificates together
+
+// Counts over the checked pairs: how many the new path answered within 2e-9 of the general
+// solvers (the polish's share, as EPA alone at 1e-7 rarely is).
+struct Tally {
+  int checked = 0, exact = 0, oracle = 0;
+};
+
+// The new answer is within both certificates of the general one (where they differ more, which
+// the general solvers do on nearly parallel sides, bisection on the overlap test decides), and
+// with `surfaces` its witnesses are on the surfaces, as far apart as reported along a unit normal;
+// the other order agrees.
+void check_pair(const Shape& a, const Shape& b, Tally& t, bool surfaces = true) {
+  const DistanceResult r = distance(a, b), g = distance(a, b, general());
+  if (!(g.distance < 0) || r.iterations == 0) return;  // separated, or a closed form's
+  ++t.checked;
+  if (std::abs(r.distance - g.distance) <= 2e-9) ++t.exact;
+  if (std::abs(r.distance - g.distance) > kCertified) {
+    ++t.oracle;
+    ASSERT_NEAR(separating(a, b, r.normal, 4.0), -r.distance, 1e-6) << "general " << g.distance;
+    ASSERT_GE(separating(a, b, g.normal, 4.0), -r.distance - 1e-6) << "general " << g.distance;
+  }
+  EXPECT_NEAR(r.normal.norm(), 1.0, 1e-12);
+  if (surfaces) {
+    EXPECT_NEAR(point_distance(a, r.point_a), 0.0, 1e-7);
+    EXPECT_NEAR(point_distance(b, r.point_b), 0.0, 1e-7);
+    EXPECT_NEAR((r.point_b - r.point_a).dot(r.normal), r.distance, 1e-7);
+    EXPECT_NEAR(distance(b, a).distance, r.distance, 2 * kCertified);
+  }
+}
+
+}  // namespace
+
+TEST(DepthPolish, RandomAxialPairsAgreeWithTheGeneralSolvers) {
+  const Kind kinds[] = {Kind::Cylinder, Kind::EllipticalCylinder, Kind::Capsule};
+  Tally t;
+  for (Kind ka : kinds)
+    for (Kind kb : kinds) {
+      if (ka == Kind::Capsule && kb == Kind::Capsule) continue;  // a closed form
+      std::mt19937 rng(9000 + 10 * int(ka) + int(kb));
+      for (int i = 0; i < 5000; ++i) {
+        const Shape a = random_shape(rng, ka, 0.4), b = random_shape(rng, kb, 0.4);
+        SCOPED_TRACE(std::string(kind_name(ka)) + " vs " + kind_name(kb) + " pair " + std::to_string(i));
+        check_pair(a, b, t);
+      }
+    }
+  EXPECT_GE(t.checked, 10000);
+  // Polished or (rejected) EPA again at 1e-9: measured 2026-12-14, 17 618 of 17 618 within 2e-9.
+  EXPECT_GT(t.exact, 0.99 * t.checked);
+  RecordProperty("checked", t.checked);
+  RecordProperty("exact", t.exact);
+}
+
+TEST(DepthPolish, NearDegenerateSidePairsAgreeWithTheGeneralSolvers) {
+  std::mt19937 rng(31337);
+  Tally t;
+  for (int i = 0; i < 20000; ++i) {
+    const Case c = i % 3 == 2 ? elliptical_side_case(rng, i % 2 == 0) : side_case(rng, i % 3 == 1);
+    SCOPED_TRACE("case " + std::to_string(i));
+    check_pair(c.a, c.b, t, false);
+  }
+  EXPECT_GE(t.checked, 3000);
+  EXPECT_LT(t.oracle, t.checked / 100);
+  RecordProperty("checked", t.checked);
+  RecordProperty("exact", t.exact);
+}
+
+TEST(DepthPolish, NearlyTouchingPairsKeepTheirSmallDepth) {
+  // Overlapping random pairs moved apart along the general solvers' normal until they are only
+  // 1e-8 to 1e-6 deep (or, the normal being good to 1e-9 only, just apart): the new answer is the
+  // general one within the certificates.
+  std::mt19937 rng(2718);
+  const Kind kinds[] = {Kind::Cylinder, Kind::EllipticalCylinder, Kind::Capsule};
+  const double depths[] = {1e-8, 1e-7, 1e-6};
+  int checked = 0;
+  for (int i = 0; checked < 2000 && i < 20000; ++i) {
+    const Shape a = random_shape(rng, kinds[i % 3], 0.4);
+    Shape b = random_shape(rng, kinds[(i / 3) % 3], 0.4);
+    if (std::holds_alternative<Capsule>(a.geometry) && std::holds_alternative<Capsule>(b.geometry)) continue;
+    const DistanceResult g = distance(a, b, general());
+    if (!(g.distance < -1e-3)) continue;
+    const double want = depths[i % 3];
+    b.pose.translation() += (-g.distance - want) * g.normal;
+    const DistanceResult r = distance(a, b), h = distance(a, b, general());
+    if (r.iterations == 0) continue;  // a closed form's
+    ++checked;
+    SCOPED_TRACE("pair " + std::to_string(i));
+    // The move leaves them ~want deep or, where the general depth was off (EPA on nearly flat
+    // contacts, seen: 2.4e-7), just apart.
+    EXPECT_NEAR(r.distance, h.distance, kCertified);
+    EXPECT_LE(r.distance, 1e-6);
+    EXPECT_GE(r.distance, -want - kCertified);
+  }
+  EXPECT_EQ(checked, 2000);
+}
+
+TEST(DepthPolish, DepthIsTheShortestSeparatingTranslation) {
+  // 300 random overlapping pairs (at least 1 mm deep) the new path answered: bisection along the
+  // normal gives the depth, and along 10 random directions no shorter translation.
+  std::mt19937 rng(1414);
+  std::normal_distribution<double> n(0.0, 1.0);
+  const Kind kinds[] = {Kind::Cylinder, Kind::EllipticalCylinder, Kind::Capsule};
+  int tested = 0;
+  for (int i = 0; tested < 300 && i < 20000; ++i) {
+    const Shape a = random_shape(rng, kinds[i % 3], 0.4), b = random_shape(rng, kinds[(i / 3 + 1) % 3], 0.4);
+    const DistanceResult r = distance(a, b);
+    if (r.iterations == 0 || r.distance > -1e-3) continue;
+    ++tested;
+    SCOPED_TRACE("pair " + std::to_string(i));
+    EXPECT_NEAR(separating(a, b, r.normal), -r.distance, 1e-6);
+    for (int k = 0; k < 10; ++k)
+      EXPECT_GE(separating(a, b, Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized()), -r.distance - 1e-6);
+  }
+  EXPECT_EQ(tested, 300);
+}
