@@ -2,7 +2,7 @@
 //
 // Each iteration linearises every constraint, then solves the priority levels in turn: level l
 // minimises its own error with damped least squares inside the null space of all higher levels
-// (an orthonormal basis Z of their Jacobian rows is kept, so the projection costs O(rows·n)).
+// (PrioritizedStep: an orthonormal basis of their Jacobian rows, each level solved in row space).
 // DOFs that would cross a limit are pinned at the limit and the step is re-solved without them.
 // With IkOptions::regularization the last level also minimises the distance to a reference pose
 // (a prior in its step, as PrioritizedStep::set_prior), and the solve runs to a stationary point
@@ -332,7 +332,6 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
   Eigen::Matrix3Xd Jp(3, n), Jc(3, n);
   Eigen::MatrixXd Jl;
   Eigen::VectorXd el, dq(k);
-  std::vector<bool> locked(k);
 
   // Append the rows of one constraint (full Jacobian J_rows over cols, masked) to Jl / el.
   // Rows of the level being built: Jl.topRows(rcount), el.head(rcount) (capacity grows as needed).
@@ -452,12 +451,6 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
     for (int j = 0; j < k; ++j) sum += (data.q[cols[j]] - toward[cols[j]]) * (data.q[cols[j]] - toward[cols[j]]);
     return mu * sum;
   };
-  Eigen::VectorXd pull(k);
-  bool restoring = false;  // the Gauss-Newton restore of met levels has no prior
-
-  // An orthonormal basis Zbuf.leftCols(zc) of the (free-column) rows of the levels solved so far.
-  Eigen::MatrixXd Zbuf;
-  Eigen::Index zc = 0;
 
   // Step acceptance compares priority levels lexicographically: a level whose constraints are all
   // (nearly) met before and after counts as unchanged; otherwise the first level that changes
@@ -505,62 +498,26 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
 
   std::vector<Eigen::MatrixXd> Js;
   std::vector<Eigen::VectorXd> es;
-  // One prioritised damped least-squares step for the current linearisation (Js, es).
-  auto compute_step = [&](double lambda2, std::size_t level_limit) {
-    std::fill(locked.begin(), locked.end(), false);
-    Eigen::VectorXd fixed = Eigen::VectorXd::Zero(k);  // steps of pinned DOFs (to their limit)
-    Eigen::Index total_rows = 0;
-    for (const auto& J : Js) total_rows += J.rows();
-    if (Zbuf.rows() != k || Zbuf.cols() < total_rows) Zbuf.resize(k, std::max<Eigen::Index>(total_rows, 1));
-    Eigen::MatrixXd J, Jt, A;
-    for (int round = 0; round < 6; ++round) {
-      dq = fixed;
-      zc = 0;
-      const bool any_locked = std::find(locked.begin(), locked.end(), true) != locked.end();
-      for (std::size_t l = 0; l < Js.size() && l < level_limit; ++l) {
-        // The prior of the regulariser on the last level: its pull c toward the reference, in the
-        // null space of the levels above and 0 on pinned DOFs; the level then solves
-        // min |Jt x - r|^2 + lambda^2 |x|^2 + mu |x - d|^2 as x = c + Jt^T (Jt Jt^T + s I)^-1 (r - Jt c).
-        const bool prior = optimise && !restoring && l + 1 == Js.size();
-        const double s = prior ? lambda2 + mu : lambda2;
-        if (prior) {
-          for (int j = 0; j < k; ++j) pull[j] = locked[j] ? 0.0 : (mu / s) * (toward[cols[j]] - q[cols[j]] - dq[j]);
-          if (zc > 0) pull -= Zbuf.leftCols(zc) * (Zbuf.leftCols(zc).transpose() * pull);
-          dq += pull;
-        }
-        if (Js[l].rows() == 0) continue;
-        J = Js[l];
-        if (any_locked)
-          for (int j = 0; j < k; ++j)
-            if (locked[j]) J.col(j).setZero();
-        const Eigen::VectorXd rhs = es[l] - Js[l] * dq;
-        if (zc > 0)
-          Jt.noalias() = J - (J * Zbuf.leftCols(zc)) * Zbuf.leftCols(zc).transpose();
-        else
-          Jt = J;
-        A.noalias() = Jt * Jt.transpose();
-        A.diagonal().array() += s;
-        dq.noalias() += Jt.transpose() * A.ldlt().solve(rhs);
-        if (l + 1 < Js.size() && l + 1 < level_limit) extend_orthonormal_basis(Zbuf, zc, J);
-      }
-      // Pin DOFs whose step would cross a limit, and re-solve without them.
-      bool changed = false;
-      for (int j = 0; j < k; ++j) {
-        if (locked[j]) continue;
-        const int d = cols[j];
-        const double to = q[d] + dq[j];
-        if (to > figure.q_max()[d] + 1e-12) {
-          locked[j] = true;
-          fixed[j] = figure.q_max()[d] - q[d];
-          changed = true;
-        } else if (to < figure.q_min()[d] - 1e-12) {
-          locked[j] = true;
-          fixed[j] = figure.q_min()[d] - q[d];
-          changed = true;
-        }
-      }
-      if (!changed) break;
-    }
+  // The inner step (PrioritizedStep): `levels_step` holds this iteration's linearisation (Js, es)
+  // with the regulariser's prior on the last level, `restore_step` the Gauss-Newton restore of
+  // met levels (no prior); every trial of an iteration is solved from them.
+  PrioritizedStep levels_step, restore_step;
+  Eigen::VectorXd base(k), lo(k), hi(k), toward_cols(k);
+  for (int j = 0; j < k; ++j) {
+    lo[j] = figure.q_min()[cols[j]];
+    hi[j] = figure.q_max()[cols[j]];
+    toward_cols[j] = toward[cols[j]];
+  }
+  auto load = [&](PrioritizedStep& step, bool prior) {
+    step.reset(k);
+    step.set_exact(!options.fast_step);
+    for (std::size_t l = 0; l < Js.size(); ++l) step.add_level(Js[l], es[l]);
+    if (prior && optimise) step.set_prior(mu, toward_cols);
+  };
+  // One prioritised damped least-squares step from q, limited to max_step per DOF.
+  auto compute_step = [&](PrioritizedStep& step, double lambda2, std::size_t level_limit) {
+    for (int j = 0; j < k; ++j) base[j] = q[cols[j]];
+    dq = step.solve(lambda2, level_limit, base, lo, hi);
     const double biggest = dq.size() ? dq.cwiseAbs().maxCoeff() : 0.0;
     if (biggest > options.max_step) dq *= options.max_step / biggest;
   };
@@ -612,6 +569,7 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
       Js.push_back(Jl.topRows(rcount));
       es.push_back(el.head(rcount));
     }
+    load(levels_step, true);
     // Levenberg-Marquardt style acceptance: if the full step does not improve the levels in
     // order, try correcting only the levels up to the first unmet one, then raise the damping.
     std::size_t first_unmet = 0;
@@ -627,7 +585,7 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
       std::vector<std::size_t> limits{Js.size()};
       if (first_unmet + 1 < Js.size()) limits.push_back(first_unmet + 1);
       for (std::size_t limit : limits) {
-        compute_step(lambda * lambda, limit);
+        compute_step(levels_step, lambda * lambda, limit);
         Eigen::VectorXd q_new = q_old;
         for (int j = 0; j < k; ++j) q_new[cols[j]] += dq[j];
         q_new = figure.clamp(q_new);
@@ -658,9 +616,8 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
             }
             const Eigen::VectorXd q_base = q;
             q = q_new;  // compute_step measures limits from q
-            restoring = true;
-            compute_step(options.damping * options.damping, restore_levels);
-            restoring = false;
+            load(restore_step, false);
+            compute_step(restore_step, options.damping * options.damping, restore_levels);
             q = q_base;
             for (int j = 0; j < k; ++j) q_new[cols[j]] += dq[j];
             q_new = figure.clamp(q_new);

@@ -27,6 +27,8 @@ void PrioritizedStep::add_level(const Eigen::Ref<const Eigen::MatrixXd>& J, cons
   level.J = J;
   level.e = e;
   level.gram_valid = false;
+  level.grams.clear();
+  level.next_gram = 0;
 }
 
 // y_ = A_^-1 rhs_ (Cholesky; pivoted LDLT if A_ is only semi-definite, with no damping).
@@ -50,6 +52,20 @@ void extend_orthonormal_basis(Eigen::MatrixXd& Z, Eigen::Index& count, const Eig
     if (nv < 1e-8 * n0 || nv < 1e-12) continue;
     Z.col(count++) = v / nv;
   }
+}
+
+// The product J J^T of a level's (pinned-masked, projected) rows Jt for the current pinned set,
+// from the cache of this set of levels or formed and stored (at most kGramCache sets per level).
+const Eigen::MatrixXd& PrioritizedStep::gram_for(Level& level, const Eigen::MatrixXd& Jt) {
+  constexpr std::size_t kGramCache = 8;
+  for (const Level::Gram& g : level.grams)
+    if (g.pinned == locked_) return g.product;
+  if (level.grams.size() < kGramCache) level.grams.emplace_back();
+  Level::Gram& g = level.grams[level.next_gram];
+  level.next_gram = (level.next_gram + 1) % kGramCache;
+  g.pinned = locked_;
+  g.product.noalias() = Jt * Jt.transpose();
+  return g.product;
 }
 
 const Eigen::VectorXd& PrioritizedStep::solve(double lambda2, std::size_t level_limit, const Eigen::VectorXd& base,
@@ -85,25 +101,25 @@ const Eigen::VectorXd& PrioritizedStep::solve(double lambda2, std::size_t level_
       }
       if (m == 0) continue;
       const bool more = l + 1 < used_ && l + 1 < level_limit;
-      back_.noalias() = level.J * dq_;
-      rhs_ = level.e - back_;
-      if (any_locked && (zc_ > 0 || more)) {
+      rhs_ = level.e - level.J * dq_;
+      if (any_locked && (zc_ > 0 || more || exact_)) {
         Jm_ = level.J;
         for (Eigen::Index j : locked_list_) Jm_.col(j).setZero();
       }
-      const Eigen::MatrixXd& J = any_locked && (zc_ > 0 || more) ? Jm_ : level.J;
-      if (zc_ == 0) {
-        // Nothing above: A = J J^T over the unpinned columns, from the cached Gram matrix minus
-        // the pinned columns (subtracted once per solve, as they are pinned).
+      const Eigen::MatrixXd& J = any_locked && (zc_ > 0 || more || exact_) ? Jm_ : level.J;
+      if (zc_ == 0 && !exact_) {
+        // Nothing above: A = J J^T over the unpinned columns, from the Gram matrix of the level
+        // minus the pinned columns (subtracted once per solve, as they are pinned).
         if (!level.gram_valid) {
           level.gram.noalias() = level.J * level.J.transpose();
           level.gram_valid = true;
         }
+        const Eigen::MatrixXd& gram = level.gram;
         if (locked_list_.empty()) {
-          A_ = level.gram;
+          A_ = gram;
         } else {
           if (pinned_level != l) {
-            pinned_gram_ = level.gram;
+            pinned_gram_ = gram;
             pinned_in_gram = 0;
             pinned_level = l;
           }
@@ -122,12 +138,21 @@ const Eigen::VectorXd& PrioritizedStep::solve(double lambda2, std::size_t level_
         for (Eigen::Index j : locked_list_) back_[j] = 0.0;
         dq_ += back_;
       } else {
-        Jt_ = J;
-        Jt_.noalias() -= (J * Zbuf_.leftCols(zc_)) * Zbuf_.leftCols(zc_).transpose();
-        A_.noalias() = Jt_ * Jt_.transpose();
+        // Jt: the rows projected on the null space of the levels above; A = Jt Jt^T formed (or
+        // taken from the cache for this pinned set) and factorised by LDLT when exact.
+        if (zc_ > 0)
+          Jt_.noalias() = J - (J * Zbuf_.leftCols(zc_)) * Zbuf_.leftCols(zc_).transpose();
+        else
+          Jt_ = J;
+        A_ = gram_for(level, Jt_);
         A_.diagonal().array() += s;
-        solve_spd();
-        dq_.noalias() += Jt_.transpose() * y_;
+        if (exact_) {
+          ldlt_.compute(A_);
+          dq_.noalias() += Jt_.transpose() * ldlt_.solve(rhs_);
+        } else {
+          solve_spd();
+          dq_.noalias() += Jt_.transpose() * y_;
+        }
       }
       if (more) extend_orthonormal_basis(Zbuf_, zc_, J);
     }

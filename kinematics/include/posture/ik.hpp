@@ -113,6 +113,12 @@ struct IkOptions {
   double regularization = 0.0;
   Eigen::VectorXd reference;        // the regulariser's target (size dof_count); empty: q_start
   double step_tolerance = 0.0;      // stop when an accepted step moves no DOF by more than this
+  /// The inner step's arithmetic (PrioritizedStep::set_exact). false (default): exact, every
+  /// level's J J^T formed per pinned set and factorised by LDLT, as solve_ik always did. true:
+  /// J J^T once per iteration with pinned columns subtracted, Cholesky; the same step up to
+  /// rounding and faster, but the unregularised per-frame IK is not well-posed (docs/kinematics.md)
+  /// and a rounding change flips asserted planner outcomes, so only the regularised IK uses it.
+  bool fast_step = false;
 };
 
 struct IkResult {

@@ -1,6 +1,5 @@
 #pragma once
-// One step of prioritised damped least squares with joint limits (written as the inner solve of
-// solve_ik; solve_ik does not use it yet, see docs/kinematics.md).
+// One step of prioritised damped least squares with joint limits: the inner solve of solve_ik.
 //
 // Levels are added most important first; each has rows J (m_l x k, over k columns) and errors e.
 // Level l is solved in the null space of the (limit-masked) rows of the levels above it:
@@ -9,9 +8,9 @@
 // form of the damped normal equations (Jt^T Jt + lambda^2 I) x = Jt^T r; the push-through identity
 // makes both the same step, and m (the level's rows) is much smaller than k on the human figure.
 // Columns whose step would cross a limit are pinned at the limit and the step is re-solved without
-// them (at most 6 rounds). For a level with nothing above it, J J^T is formed once per set of
-// levels and reused by every solve (any damping, any level limit); pinned columns are subtracted
-// from it.
+// them (at most 6 rounds). Each level's product Jt Jt^T is formed once per pinned set and reused by
+// every solve of the same levels (any damping, any level limit); for a level with nothing above it
+// the pinned columns are subtracted from J J^T instead (unless set_exact).
 //
 // An optional prior (set_prior) makes the last level a regularised one: it also minimises
 // mu |base + dq - target|^2 inside the null space of the levels above, i.e. level l's increment x
@@ -36,6 +35,12 @@ class PrioritizedStep {
   /// Appends the next (less important) level. J must have `columns` columns.
   void add_level(const Eigen::Ref<const Eigen::MatrixXd>& J, const Eigen::Ref<const Eigen::VectorXd>& e);
   std::size_t level_count() const { return used_; }
+  /// Exact (default off): every level's A = Jt Jt^T is formed from its pinned-masked rows (cached
+  /// per pinned set) and factorised by LDLT, which reproduces the rounding of solve_ik's own step
+  /// before it moved onto this class. Off: a level with nothing above it takes J J^T once and
+  /// subtracts the pinned columns, and A is factorised by Cholesky (faster; the same step up to
+  /// rounding). Kept by reset().
+  void set_exact(bool exact) { exact_ = exact; }
   /// Regularises the last level toward `target` (absolute column values, size k) with weight mu
   /// (0: no prior). Used by solves whose level_limit includes the last level; cleared by reset().
   void set_prior(double mu, const Eigen::Ref<const Eigen::VectorXd>& target);
@@ -50,15 +55,23 @@ class PrioritizedStep {
   struct Level {
     Eigen::MatrixXd J;
     Eigen::VectorXd e;
-    Eigen::MatrixXd gram;  // lower triangle of J J^T (levels solved with no basis above them)
+    Eigen::MatrixXd gram;  // J J^T (levels solved with no basis above them, not exact)
     bool gram_valid = false;
+    struct Gram {
+      std::vector<char> pinned;  // the pinned columns it was formed for
+      Eigen::MatrixXd product;   // Jt Jt^T of the level's rows with those columns pinned
+    };
+    std::vector<Gram> grams;     // formed since add_level (any damping, any level limit)
+    std::size_t next_gram = 0;   // the entry replaced next when the cache is full
   };
   void solve_spd();
+  const Eigen::MatrixXd& gram_for(Level& level, const Eigen::MatrixXd& Jt);
 
   Eigen::Index k_ = 0;
   std::vector<Level> levels_;
   std::size_t used_ = 0;
   double mu_ = 0.0;
+  bool exact_ = false;
   Eigen::VectorXd prior_;
   // Work buffers, reused between solves.
   Eigen::VectorXd dq_, fixed_, rhs_, y_, back_, pull_;
