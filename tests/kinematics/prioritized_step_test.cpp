@@ -138,6 +138,7 @@ TEST(PrioritizedStep, MatchesTheNormalEquationsReferenceOnRandomLevelsWithLimits
   const double dampings[] = {1e-6, 1e-3, 0.1, 1.0};
   for (int trial = 0; trial < 300; ++trial) {
     const Problem p = random_problem(rng);
+    step.set_exact(trial % 2 == 1);  // both arithmetics (set_exact: per-pinned-set products, LDLT)
     load(step, p);
     // Several solves on the same levels (the Gram matrices are cached between them).
     for (int s = 0; s < 3; ++s) {
