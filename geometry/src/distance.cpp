@@ -66,9 +66,10 @@ DistanceResult from_convex(const ConvexResult& r) {
 constexpr double kTouching = 1e-10;  // m: a GJK distance this small may be a missed overlap
 
 // EPA's certified gap for pairs of axial shapes whose normal is then polished (depth_polish.hpp):
-// 1e-7 takes 18.6 EPA iterations on the benchmark's overlapping cylinder pairs instead of 22.7 at
-// 1e-9 (2026-12-14), and the polish brings the depth to within 1e-11 where it wins.
-constexpr double kPolishedEpaTolerance = 1e-7;
+// 1e-5 takes 14.3 EPA iterations on overlapping random cylinder pairs instead of 22.7 at 1e-9
+// (1e-7: 18.6, 1e-6: 16.4; 2026-12-14), and the polish brings the depth to within ~1e-11 where it
+// is taken. At 1e-7 and 1e-6 the polish cost what the saved iterations did (no measurable gain).
+constexpr double kPolishedEpaTolerance = 1e-5;
 
 bool polish_axis(const Shape& s, detail::PolishAxis& out) {
   const bool capsule = std::holds_alternative<Capsule>(s.geometry);

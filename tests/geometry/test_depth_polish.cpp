@@ -1,5 +1,5 @@
 // Penetration depth of overlapping axial pairs (cylinder, elliptical cylinder, capsule) by EPA
-// certified to 1e-7 and then a polish of the normal (depth_polish.hpp), against the general
+// certified to 1e-5 and then a polish of the normal (depth_polish.hpp), against the general
 // solvers (closed_forms = false: EPA certified to 1e-9) and bisection on the overlap test, on
 // random pairs, pairs drawn side to side (nearly parallel axes, closest points a hair from a rim)
 // and nearly touching pairs (1e-8 to 1e-6 deep).
@@ -16,7 +16,7 @@ using namespace posture::test;
 
 namespace {
 
-constexpr double kCertified = 1e-7 + 1e-9;  // the two EPA certificates together
+constexpr double kCertified = 1e-5 + 1e-9;  // the two EPA certificates together
 
 // Counts over the checked pairs: how many the new path answered within 2e-9 of the general
 // solvers (the polish's share, as EPA alone at 1e-7 rarely is).
