@@ -52,6 +52,7 @@ struct TimelineOptions {
     IkOptions o = default_ik();
     o.regularization = 1e-2;
     o.step_tolerance = 1e-6;
+    o.fast_step = true;  // well-posed: rounding-sized changes stay rounding-sized
     return o;
   }
   static IkOptions default_ik() {
