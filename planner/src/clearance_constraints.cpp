@@ -112,9 +112,10 @@ int ClearancePlanes::update(const BodyEvaluation& evaluation) {
   // The pairs of this evaluation, grouped by key: a key measured here replaces what it held.
   std::map<Key, std::vector<IkConstraint>> fresh;
   std::vector<Held> scratch;
+  std::vector<IkConstraint> rows;  // one pair's planes (reused)
   int added = 0;
   for (const NearPair& t : evaluation.near) {
-    std::vector<IkConstraint> rows;
+    rows.clear();
     if (pair_planes(t, options_, scratch, rows) == 0) continue;
     const Key k{int(t.kind), t.part.segment, t.kind == ProximityTerm::Kind::Obstacle ? -1 : t.other.segment};
     std::vector<IkConstraint>& f = fresh[k];
