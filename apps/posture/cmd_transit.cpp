@@ -124,6 +124,14 @@ std::function<int()> setup_transit(CLI::App& sub) {
                   << s.answers_swept << " corrected answers whose motion hit something corrected again ("
                   << s.answers_cut_back << " cut back to its last free pose), " << s.frames_colliding
                   << " frames still colliding, " << avoid_seconds << " s\n";
+        const AvoidanceTimes& w = s.times;
+        std::cout << "avoidance time: " << w.total() << " s in the filter (checks " << w.checks << ", motion checks "
+                  << w.motion_checks << " (" << s.motion_evaluations << " samples), descent " << w.descent
+                  << ", re-solve " << w.resolve << ", walks " << w.walks << ", searches " << w.searches
+                  << ", answer sweeps " << w.sweeps << " (" << s.sweep_evaluations << " samples), cut-backs "
+                  << w.cut_backs << ", goal escapes " << w.goal_escapes << ", following " << w.following << "), "
+                  << s.evaluations << " collision checks, " << s.iterations << " iterations, " << s.resolves
+                  << " re-solves (" << s.resolve_iterations << " IK iterations)\n";
       }
     }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -1,6 +1,7 @@
 #include "posture/collision_filter.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numeric>
 #include <optional>
@@ -12,6 +13,22 @@
 #include "posture/support.hpp"
 
 namespace posture {
+namespace {
+
+// Adds the seconds of its lifetime to `total` (AvoidanceTimes).
+class Stopwatch {
+ public:
+  explicit Stopwatch(double& total) : total_(total), t0_(std::chrono::steady_clock::now()) {}
+  ~Stopwatch() { total_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
+  Stopwatch(const Stopwatch&) = delete;
+  Stopwatch& operator=(const Stopwatch&) = delete;
+
+ private:
+  double& total_;
+  std::chrono::steady_clock::time_point t0_;
+};
+
+}  // namespace
 
 AvoidMode parse_avoid_mode(const std::string& s) {
   if (s == "off") return AvoidMode::Off;
@@ -43,6 +60,26 @@ CollisionFilter::CollisionFilter(const Figure& figure, const Scene* scene, Avoid
     if (g.parent >= 0)
       reach[std::size_t(g.parent)] =
           std::max(reach[std::size_t(g.parent)], g.origin.translation().norm() + reach[std::size_t(s)]);
+  }
+  // Per segment: its own shapes' extent from its origin, and the DOFs of it and its ancestors
+  // with the distance bound from each DOF's anchor (the DOF's segment origin) to its shapes.
+  segment_dofs_.assign(std::size_t(segs), {});
+  for (int s = 0; s < segs; ++s) {
+    double extent = 0.0;
+    for (const Shape& sh : figure.segments[std::size_t(s)].shapes) {
+      const Aabb b = world_aabb(sh);
+      extent = std::max(extent, b.min.cwiseAbs().cwiseMax(b.max.cwiseAbs()).norm());
+    }
+    std::vector<std::pair<int, double>> chain;
+    double lever = extent;
+    for (int a = s; a >= 0; a = figure.segments[std::size_t(a)].parent) {
+      const Segment& g = figure.segments[std::size_t(a)];
+      for (int k = g.dof_count() - 1; k >= 0; --k)
+        chain.emplace_back(g.first_dof + k, g.joint.dofs[std::size_t(k)].type == Dof::Type::Prismatic ? 1.0 : lever);
+      lever += g.origin.translation().norm();
+    }
+    std::reverse(chain.begin(), chain.end());
+    segment_dofs_[std::size_t(s)] = std::move(chain);
   }
   dof_reach_.assign(std::size_t(figure.dof_count()), 0.0);
   for (int s = 0; s < segs; ++s) {
@@ -76,6 +113,8 @@ DescentResult CollisionFilter::escape(const Eigen::VectorXd& stuck, const Eigen:
   RandomWalkOptions wo = options_.walk;
   wo.seed = options_.walk.seed + 0x9e3779b97f4a7c15ULL * (++walk_counter_);
   wo.descent = options_.descent;
+  std::optional<Stopwatch> clock;
+  clock.emplace(stats_.times.walks);
   RandomWalkResult w = random_walk(body_, stuck, proposed, &mask, wo);
   ++stats_.random_walks;
   iterations += w.iterations;
@@ -83,6 +122,7 @@ DescentResult CollisionFilter::escape(const Eigen::VectorXd& stuck, const Eigen:
   if (w.success) return w.best;
 
   // 2. Lazy grid search over the DOFs with the largest potential gradient.
+  clock.emplace(stats_.times.searches);
   Eigen::VectorXd grad;
   const BodyEvaluation e0 = body_.evaluate(stuck, grad, &mask);
   std::vector<int> order;
@@ -171,6 +211,7 @@ std::vector<AllowedTouch> CollisionFilter::frame_touches(const ProposedFrame& fr
 FrameVerdict CollisionFilter::accept(const ProposedFrame& frame) {
   body_.set_allowed_touches(frame_touches(frame));
   if (!start_ && frame.previous) {
+    const Stopwatch clock(stats_.times.checks);
     start_ = body_.evaluate(*frame.previous);
     ++stats_.evaluations;
   }
@@ -199,9 +240,11 @@ FrameVerdict CollisionFilter::accept(const ProposedFrame& frame) {
     proposed[k] = target[k];
     rest[std::size_t(k)] = false;
   }
-  if (frame.constraints && !frame.constraints->empty() &&
-      !supports_hold(proposed, *frame.constraints))
-    proposed = solve_ik(*figure_, ik_data_, proposed, *frame.constraints, options_.ik, &rest).q;
+  if (frame.constraints && !frame.constraints->empty()) {
+    const Stopwatch clock(stats_.times.following);
+    if (!supports_hold(proposed, *frame.constraints))
+      proposed = solve_ik(*figure_, ik_data_, proposed, *frame.constraints, options_.ik, &rest).q;
+  }
   FrameVerdict v = avoid(frame, proposed, rest);
   v.escape = plan_.which;  // the frame's pose comes from that escape
   if (frame.round == 0) ++stats_.frames_following;
@@ -226,14 +269,60 @@ bool passable(const BodyEvaluation& e, double tolerance) { return e.free || e.cl
 
 }  // namespace
 
+int CollisionFilter::passable_samples(const Eigen::VectorXd& from, const Eigen::VectorXd& to, int steps) {
+  const std::size_t segs = segment_dofs_.size();
+  const int root_dofs = figure_->segments.empty() ? 0 : figure_->segments[0].dof_count();
+  // Per segment, how fast its points can move per unit of the motion's parameter, with and without the root.
+  std::vector<double> all(segs, 0.0), relative(segs, 0.0);
+  double fastest_obstacle = 0.0, fastest_relative = 0.0;
+  for (std::size_t s = 0; s < segs; ++s) {
+    for (const auto& [k, lever] : segment_dofs_[s]) {
+      const double v = std::abs(to[k] - from[k]) * lever;
+      all[s] += v;
+      if (k >= root_dofs) relative[s] += v;
+    }
+    fastest_obstacle = std::max(fastest_obstacle, all[s]);
+    fastest_relative = std::max(fastest_relative, relative[s]);
+  }
+  const double tol = options_.body.penetration_tolerance;
+  auto samples = [&](double distance, double speed) {
+    if (!(speed > 0)) return steps;
+    return int(std::min(double(steps), std::floor(0.999 * (distance + tol) / speed * steps)));
+  };
+  // Pairs not measured are at least the horizon apart.
+  int skip = samples(options_.body.proximity.horizon, std::max(fastest_obstacle, 2.0 * fastest_relative));
+  for (const ProximityTerm& t : body_.report().terms) {
+    if (t.kind == ProximityTerm::Kind::Floor) continue;  // the floor never makes a pose impassable
+    const std::size_t a = std::size_t(body_.shape_segment(t.shape));
+    double speed = all[a];
+    if (t.kind == ProximityTerm::Kind::Part) {
+      const std::size_t b = std::size_t(body_.shape_segment(t.other));
+      const auto& ca = segment_dofs_[a];
+      const auto& cb = segment_dofs_[b];
+      std::size_t common = 0;  // the shared ancestors' DOFs move both parts rigidly
+      while (common < ca.size() && common < cb.size() && ca[common].first == cb[common].first) ++common;
+      speed = 0.0;
+      for (std::size_t i = common; i < ca.size(); ++i) speed += std::abs(to[ca[i].first] - from[ca[i].first]) * ca[i].second;
+      for (std::size_t i = common; i < cb.size(); ++i) speed += std::abs(to[cb[i].first] - from[cb[i].first]) * cb[i].second;
+    }
+    skip = std::min(skip, samples(t.distance, speed));
+    if (skip <= 0) return 0;
+  }
+  return skip;
+}
+
 std::optional<Eigen::VectorXd> CollisionFilter::blocked_motion(const Eigen::VectorXd& from, const Eigen::VectorXd& to,
                                                                double to_clearance) {
   const double len = (to - from).lpNorm<Eigen::Infinity>();
   const int steps = options_.motion_step > 0 ? int(std::ceil(len / options_.motion_step - 1e-9)) : 1;
-  // Conservative advancement over the same samples: no body point moves farther than `speed`
-  // per unit of the motion's parameter (a part-part pair closes at most twice that), so from a
-  // sample with clearance c every sample within (c + tolerance) / speed is passable too and is
-  // skipped unmeasured. (Allowed touches are not in the clearance: their depth is not bounded.)
+  // Conservative advancement over the same samples: from a measured sample, each pair it measured
+  // closes at most at its own speed (passable_samples: only the DOFs of its parts' chains, not
+  // the ones moving both rigidly), every other pair is at least the horizon apart, so the samples
+  // that cannot bring any pair deeper than the tolerance are skipped unmeasured. A skip never
+  // passes the first impassable sample, so the answer is the one every sample would give.
+  // Near `to`, whose pairs are not at hand, the whole body's bound: no point moves farther than
+  // `speed` per unit of the motion's parameter (a part-part pair closes at most twice that).
+  // (Allowed touches are not in the clearance: their depth is not bounded.)
   double speed = 0.0;
   for (int k = 0; k < int(dof_reach_.size()) && k < from.size(); ++k)
     speed += std::abs(to[k] - from[k]) * dof_reach_[std::size_t(k)];
@@ -241,7 +330,6 @@ std::optional<Eigen::VectorXd> CollisionFilter::blocked_motion(const Eigen::Vect
   const double tol = options_.body.penetration_tolerance;
   // Samples within (to_clearance + tolerance) / speed of `to` are passable too: the motion is
   // free once it reaches them.
-  // The samples passable beyond one with clearance c.
   auto passable_after = [&](double c) { return int(std::floor(0.999 * (c + tol) / speed * steps)); };
   int end = steps;
   if (speed > 0 && to_clearance + tol > 0)
@@ -256,7 +344,7 @@ std::optional<Eigen::VectorXd> CollisionFilter::blocked_motion(const Eigen::Vect
     if (passable(e, tol)) {
       last = q;
       if (speed > 0 && e.clearance + tol > 0) {
-        const int skip = passable_after(e.clearance);
+        const int skip = passable_samples(from, to, steps);
         if (skip > 0) {
           i = std::min(end - 1, i + skip);
           last = from + (double(i) / steps) * (to - from);
@@ -325,6 +413,8 @@ FrameVerdict CollisionFilter::avoid(const ProposedFrame& frame, const Eigen::Vec
                                     const std::vector<bool>& mask) {
   FrameVerdict v;
   if (frame.round == 0) ++stats_.frames;
+  std::optional<Stopwatch> clock;
+  clock.emplace(stats_.times.checks);
   const BodyEvaluation e0 = body_.evaluate(proposed);
   ++stats_.evaluations;
   v.q = proposed;
@@ -337,8 +427,13 @@ FrameVerdict CollisionFilter::avoid(const ProposedFrame& frame, const Eigen::Vec
   // joint-space motion when that motion collides.
   // Only a motion from a free pose is checked (from a colliding one every motion would fail).
   std::optional<Eigen::VectorXd> cut;
-  if (options_.mode != AvoidMode::Off && e0.free && have_previous && was_free(*frame.previous))
+  if (options_.mode != AvoidMode::Off && e0.free && have_previous && was_free(*frame.previous)) {
+    clock.emplace(stats_.times.motion_checks);
+    const long before = stats_.evaluations;
     cut = blocked_motion(*frame.previous, proposed, e0.clearance);
+    stats_.motion_evaluations += stats_.evaluations - before;
+  }
+  clock.reset();
   if (options_.mode == AvoidMode::Off || (e0.free && !cut)) {
     if ((frame.round == 0 || e0.free) && e0.clearance < stats_.min_clearance) {
       stats_.min_clearance = e0.clearance;
@@ -360,6 +455,7 @@ FrameVerdict CollisionFilter::avoid(const ProposedFrame& frame, const Eigen::Vec
   Eigen::VectorXd previous;
   BodyEvaluation e_prev;
   if (have_previous) {
+    const Stopwatch measure(stats_.times.checks);
     previous = figure_->clamp(*frame.previous);
     e_prev = body_.evaluate(previous);
     ++stats_.evaluations;
@@ -385,6 +481,8 @@ FrameVerdict CollisionFilter::avoid(const ProposedFrame& frame, const Eigen::Vec
   auto correct = [&](Eigen::VectorXd q) {
     for (int round = 0; round < std::max(1, options_.rounds) && !met.set; ++round) {
       // 1. Avoidance: the pose of least potential near the proposal.
+      std::optional<Stopwatch> phase;
+      phase.emplace(stats_.times.descent);
       DescentResult d = descend(body_, q, proposed, &mask, options_.descent);
       iterations += d.iterations;
       if (!d.free && have_previous) {
@@ -396,6 +494,7 @@ FrameVerdict CollisionFilter::avoid(const ProposedFrame& frame, const Eigen::Vec
         iterations += p.iterations;
         if (p.free || p.clearance > d.clearance) d = p;
       }
+      phase.reset();  // escape() times its walk and search itself
       if (!d.free && options_.mode == AvoidMode::Full && stuck_in_collision(d)) {
         std::string which;
         DescentResult esc = escape(d.q, proposed, mask, which, iterations);
@@ -410,12 +509,16 @@ FrameVerdict CollisionFilter::avoid(const ProposedFrame& frame, const Eigen::Vec
         return;
       }
       // 2. Back through the behaviours, keeping what the avoidance moved apart apart.
+      phase.emplace(stats_.times.resolve);
       planes.update(ed);
       constraints = behaviours;
       planes.append_to(constraints);
       const IkResult ik = solve_ik(*figure_, ik_data_, d.q, constraints, options_.ik, &mask);
-      const BodyEvaluation e = body_.evaluate(ik.q);
-      ++stats_.evaluations;
+      ++stats_.resolves;
+      stats_.resolve_iterations += ik.iterations;
+      // The descended pose unchanged (nothing to re-solve, or the solve did not move it) was measured.
+      const BodyEvaluation e = ik.q == d.q ? ed : body_.evaluate(ik.q);
+      if (!(ik.q == d.q)) ++stats_.evaluations;
       const bool kept = supports_hold(ik.q, behaviours);
       if (e.free && kept) met = {true, ik.q, e};
       else if (e.free) offer(free_only, ik.q, e);
@@ -442,6 +545,7 @@ FrameVerdict CollisionFilter::avoid(const ProposedFrame& frame, const Eigen::Vec
   auto replant = [&](const Eigen::VectorXd& q, const BodyEvaluation& eq, const std::vector<IkConstraint>& all,
                      ClearancePlanes held, const Eigen::VectorXd& from,
                      const std::vector<bool>& dofs) -> std::optional<Candidate> {
+    const Stopwatch phase(stats_.times.cut_backs);
     std::vector<IkConstraint> keep;
     for (const IkConstraint& c : all)
       if (c.is_support) keep.push_back(c);
@@ -463,11 +567,16 @@ FrameVerdict CollisionFilter::avoid(const ProposedFrame& frame, const Eigen::Vec
   // obstacle), else wait on the last accepted pose.
   if (previous_free && options_.mode != AvoidMode::Off && options_.sweep_retries >= 0 && chosen != &hold) {
     for (int attempt = 0; chosen != &hold; ++attempt) {
+      std::optional<Stopwatch> sweep;
+      sweep.emplace(stats_.times.sweeps);
+      const long before = stats_.evaluations;
       const std::optional<Eigen::VectorXd> hit = blocked_motion(previous, chosen->q, chosen->e.clearance);
+      stats_.sweep_evaluations += stats_.evaluations - before;
       if (!hit) break;
       if (attempt == 0 && frame.round == 0) ++stats_.answers_swept;
       const BodyEvaluation eh = body_.evaluate(*hit);
       ++stats_.evaluations;
+      sweep.reset();
       if (attempt >= options_.sweep_retries) {
         met = free_only = least = {};
         // (mid-motion a planted foot may dip into the floor: then that pose is not free)
@@ -509,6 +618,7 @@ FrameVerdict CollisionFilter::avoid(const ProposedFrame& frame, const Eigen::Vec
 
 bool CollisionFilter::was_free(const Eigen::VectorXd& q) {
   if (last_answer_.q.size() == q.size() && last_answer_.q == q) return last_answer_.free;
+  const Stopwatch clock(stats_.times.checks);
   ++stats_.evaluations;
   return body_.evaluate(q).free;
 }
@@ -550,9 +660,16 @@ void CollisionFilter::watch_goals(const ProposedFrame& frame, const std::vector<
     if (retry != retry_at_.end() && frame.frame < retry->second) continue;
     // A local minimum of this goal: escape it over the DOFs its motion moves.
     GoalEscapeOptions eo = options_.goal_escape;
+    // The path is played one pose a frame, at most escape_speed: the escape checks it (and returns
+    // its poses) at least that finely, so every pose played is one it checked.
+    const double frame_step = std::max(1e-3, options_.escape_speed * frame_dt_);
+    if (eo.motion_step <= 0 || eo.motion_step > frame_step) eo.motion_step = frame_step;
     eo.walk.seed = options_.walk.seed + 0x9e3779b97f4a7c15ULL * (++walk_counter_);
+    std::optional<Stopwatch> clock;
+    clock.emplace(stats_.times.goal_escapes);
     const GoalEscapeResult r =
         escape_goal(body_, v.q, c, goals[g].dofs, proposed_error[g] + 0.5 * options_.goal_hold, eo);
+    clock.reset();
     ++stats_.goal_escapes;
     stats_.random_walks += r.walks > 0 ? 1 : 0;
     stats_.searches += r.searches;
@@ -565,7 +682,7 @@ void CollisionFilter::watch_goals(const ProposedFrame& frame, const std::vector<
       plan_ = {};
       for (int i = 0; i < n; ++i)
         if (goals[g].dofs[std::size_t(i)]) plan_.dofs.push_back(i);
-      plan_.poses = resample_path(r.path, std::max(1e-3, options_.escape_speed * frame_dt_));
+      plan_.poses = r.path;
       plan_.which = r.which;
     } else {
       retry_at_[c.name] = frame.frame + options_.goal_retry;

@@ -9,16 +9,22 @@
 
 namespace posture {
 
+int motion_steps(const Eigen::VectorXd& a, const Eigen::VectorXd& b, double max_step) {
+  const double len = (b - a).lpNorm<Eigen::Infinity>();
+  return max_step > 0 ? std::max(1, int(std::ceil(len / max_step - 1e-9))) : 1;
+}
+
+Eigen::VectorXd motion_sample(const Eigen::VectorXd& a, const Eigen::VectorXd& b, int k, int steps) {
+  return a + (double(k) / steps) * (b - a);
+}
+
 std::vector<Eigen::VectorXd> resample_path(const std::vector<Eigen::VectorXd>& path, double max_step) {
   std::vector<Eigen::VectorXd> out;
   if (path.empty()) return out;
   out.push_back(path.front());
   for (std::size_t i = 1; i < path.size(); ++i) {
-    const Eigen::VectorXd& a = path[i - 1];
-    const Eigen::VectorXd& b = path[i];
-    const double len = (b - a).lpNorm<Eigen::Infinity>();
-    const int n = max_step > 0 ? std::max(1, int(std::ceil(len / max_step - 1e-9))) : 1;
-    for (int k = 1; k <= n; ++k) out.push_back(a + (double(k) / n) * (b - a));
+    const int n = motion_steps(path[i - 1], path[i], max_step);
+    for (int k = 1; k <= n; ++k) out.push_back(motion_sample(path[i - 1], path[i], k, n));
   }
   return out;
 }
@@ -71,10 +77,11 @@ GoalEscapeResult escape_goal(const BodyProximity& full_body, const Eigen::Vector
   };
   auto free_at = [&](const Eigen::VectorXd& q) { return body.evaluate(q).free; };
   const double step = options.motion_step > 0 ? options.motion_step : 0.05;
+  // The samples resample_path returns for a -> b, so every pose of the returned path is one checked here.
   auto motion_free = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
-    const int k = std::max(1, int(std::ceil((b - a).lpNorm<Eigen::Infinity>() / step)));
+    const int k = motion_steps(a, b, step);
     for (int i = 1; i <= k; ++i)
-      if (!free_at(a + (double(i) / k) * (b - a))) return false;
+      if (!free_at(motion_sample(a, b, i, k))) return false;
     return true;
   };
 

@@ -162,3 +162,27 @@ TEST(AvoidEscape, EscapeGoalReturnsAFreePathToTheTarget) {
   forward_kinematics(f, d, r.path.back());
   EXPECT_NEAR((site_position(f, d, f.site_index("right_palm")) - target).norm(), r.goal_error, 1e-9);
 }
+
+// escape_goal returns its path as the poses its motion checks visited: resample_path cuts each
+// segment into exactly motion_sample's poses (no other pose), a path already within the step
+// comes back unchanged (the filter plays it pose by pose), and a segment a hair longer than a
+// whole number of steps is not given an extra, unchecked pose (the old motion check took
+// ceil(len / step) samples there, the resampling one fewer, so its poses were not the checked ones).
+TEST(AvoidEscape, ResampledPathIsTheMotionChecksSamples) {
+  const double step = 0.05;
+  Eigen::VectorXd a = Eigen::VectorXd::Zero(4), b = a, c = a;
+  b << 0.3 * (1 + 1e-12), -0.1, 0.0, 0.02;  // 6 steps of 0.05 (plus rounding)
+  c << 0.31, -0.1, 0.04, 0.02;              // 0.01 from b: one step
+  const std::vector<Eigen::VectorXd> out = resample_path({a, b, c}, step);
+  ASSERT_EQ(motion_steps(a, b, step), 6);
+  ASSERT_EQ(motion_steps(b, c, step), 1);
+  ASSERT_EQ(out.size(), 1u + 6u + 1u);
+  EXPECT_EQ(out.front(), a);
+  for (int k = 1; k <= 6; ++k) EXPECT_EQ(out[std::size_t(k)], motion_sample(a, b, k, 6)) << k;
+  EXPECT_EQ(out[6], b) << "corners are kept exactly";
+  EXPECT_EQ(out.back(), c);
+  for (std::size_t i = 1; i < out.size(); ++i)
+    EXPECT_LE((out[i] - out[i - 1]).lpNorm<Eigen::Infinity>(), step * (1 + 1e-9));
+  EXPECT_EQ(resample_path(out, step), out) << "a path already within the step is returned as it is";
+  EXPECT_EQ(resample_path(out, 2 * step), out) << "and at a coarser step too (the filter plays it pose by pose)";
+}

@@ -100,6 +100,9 @@ struct AvoidanceOptions {
     IkOptions o;
     o.max_iterations = 100;
     o.tolerance = 2e-4;
+    // A re-solve whose goals the clearance forbids never converges: it stops when stationary
+    // (no DOF moved more than this in an accepted step) instead of running all 100 iterations.
+    o.step_tolerance = 1e-5;
     return o;
   }
   // Local minima of motion goals (mode full escapes them; reactive only counts them).
@@ -122,6 +125,24 @@ struct AvoidanceOptions {
   }
 };
 
+/// Where the filter's time went over a run (s, steady clock; measured, never asserted). The
+/// parts do not overlap: a correction's random walk is in `walks`, not in `descent`.
+struct AvoidanceTimes {
+  double checks = 0;        // measuring proposals, the last accepted pose and the start pose
+  double motion_checks = 0; // the motion from the last accepted pose to a free proposal
+  double descent = 0;       // the descents of the correction rounds
+  double resolve = 0;       // the behaviour re-solves of the correction rounds and their checks
+  double walks = 0;         // random walks of stuck descents
+  double searches = 0;      // grid searches of stuck descents
+  double sweeps = 0;        // the motion checks of corrected answers (before a re-correction or cut-back)
+  double cut_backs = 0;     // re-planting a cut-back answer (its re-solve and motion check)
+  double goal_escapes = 0;  // escapes of held motion goals (walk and search)
+  double following = 0;     // re-solving the rest of the body while following an escape path
+  double total() const {
+    return checks + motion_checks + descent + resolve + walks + searches + sweeps + cut_backs + goal_escapes + following;
+  }
+};
+
 /// Totals over a run (since begin()).
 struct AvoidanceStats {
   int frames = 0;
@@ -140,6 +161,11 @@ struct AvoidanceStats {
   int answers_cut_back = 0;         // of those, answers cut back to that motion's last free pose
   long iterations = 0;
   long evaluations = 0;             // collision checks
+  int resolves = 0;                 // behaviour re-solves of the correction rounds (solve_ik)
+  long resolve_iterations = 0;      // their IK iterations
+  long motion_evaluations = 0;      // of those, samples of motion checks between frames (free proposals)
+  long sweep_evaluations = 0;       // of those, samples of corrected answers' motion checks
+  AvoidanceTimes times;
 };
 
 class CollisionFilter final : public PoseFilter {
@@ -169,6 +195,15 @@ class CollisionFilter final : public PoseFilter {
   /// farthest shape point of the segments it turns from its axis (pose-independent), 1 for a
   /// translation. Bounds the motion in blocked_motion (conservative advancement).
   std::vector<double> dof_reach_;
+  /// Per segment, the DOFs that move it (root first) with how far (m per unit) they can move its
+  /// shapes' points: the farthest such point from the DOF's axis, 1 for a translation. A DOF
+  /// moving both parts of a part–part pair moves them rigidly together and cannot close it, so a
+  /// pair's closing speed counts only the DOFs of one part's chain (blocked_motion's per-pair bound).
+  std::vector<std::vector<std::pair<int, double>>> segment_dofs_;
+  /// Samples of the motion from -> to (`steps` of them) the pairs measured by the last evaluation
+  /// prove passable beyond it: each measured pair closes at most at its own speed, every other
+  /// pair is at least the horizon apart and closes at most at the fastest any pair can.
+  int passable_samples(const Eigen::VectorXd& from, const Eigen::VectorXd& to, int steps);
   /// Whether q keeps the support constraints (IkConstraint::is_support) of `constraints` (planted contacts
   /// within support_tolerance, the COM inside the support).
   bool supports_hold(const Eigen::VectorXd& q, const std::vector<IkConstraint>& constraints);

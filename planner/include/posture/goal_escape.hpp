@@ -79,7 +79,13 @@ CSpaceProblem box_around(const Figure& figure, const Eigen::VectorXd& q, const s
 /// q with a box state x written into its `dofs`.
 Eigen::VectorXd with_state(Eigen::VectorXd q, const std::vector<int>& dofs, const Eigen::VectorXd& x);
 
-/// Cuts a joint-space path into poses at most `max_step` apart (max-norm), keeping its corners.
+/// How many equal steps the straight motion a -> b takes at most `max_step` (max-norm) apart, and
+/// its k-th of `steps` poses (k = steps is b): the samples escape_goal's motion checks visit.
+int motion_steps(const Eigen::VectorXd& a, const Eigen::VectorXd& b, double max_step);
+Eigen::VectorXd motion_sample(const Eigen::VectorXd& a, const Eigen::VectorXd& b, int k, int steps);
+/// Cuts a joint-space path into poses at most `max_step` apart (max-norm), keeping its corners:
+/// the poses motion_sample gives for each of its segments, so a path whose segments were checked
+/// at max_step comes back as exactly the poses checked.
 std::vector<Eigen::VectorXd> resample_path(const std::vector<Eigen::VectorXd>& path, double max_step);
 
 }  // namespace posture
