@@ -323,6 +323,12 @@ constexpr long kShortcutChecks = 300;
 /// had no check limit of their own and cost 130-420 checks where the search then needed 50-250).
 constexpr int kWalkRounds = 2;
 constexpr long kWalkChecks = 200;
+/// In `full` the walks come before the search, and get one walk's checks: measured 2026-12-14
+/// (loaded) on the full escape suite, full's walks cost a median 120 checks of its 374 on the
+/// problems it and RRTConnect both solve, and even where the walks solved a problem,
+/// descent+search mostly needed fewer checks. With 60, full's median fell to 264 checks and it
+/// solved shelf 72 too (97 %); the checks went to the search.
+constexpr long kWalkChecksBeforeSearch = 60;
 /// The grid search's levels, cells per DOF. Each level may spend all the checks left: the search
 /// goes on to a finer grid only when the coarser one has proved that it has no path (its open
 /// list drained), never because it ran out of a share while still improving (a finer level starts
@@ -487,7 +493,7 @@ void run_planning_method(const Figure& figure, const PlanningProblem& problem, c
       wopt.descent = dopt;
       // The walk's own path is the motion: every perturbation and descent step is checked at
       // the suite's 0.05 rad resolution as it is made.
-      const long walk_limit = std::min(budget.checks, checker.body.evaluations() + kWalkChecks);
+      const long walk_limit = std::min(budget.checks, checker.body.evaluations() + (search ? kWalkChecksBeforeSearch : kWalkChecks));
       auto walks_spent = [&] { return out_of_budget() || checker.body.evaluations() >= walk_limit; };
       wopt.motion_valid = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
         return !walks_spent() && segment_free(checker, sub(a, problem.dofs), sub(b, problem.dofs), 0.05, /*ends=*/false);
