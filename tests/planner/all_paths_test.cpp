@@ -1,13 +1,16 @@
 // Every path of the shipped graph (the paper's nine postures plus Sit on Heels: all 90 ordered
 // pairs of different postures), executed from the initial posture's reference pose: it must end
 // within 1 cm / 0.05 rad of the goal posture's constraints with the COM over the goal's support,
-// keep the COM over the support on every frame and never leave the joint limits. 88 of 90 are
-// asserted (the two known drifting paths below are run and reported). Chained arcs start from where the previous arc left the body, not from the reference
-// pose they were written for; what makes them end in their postures anyway: landing contacts go to
-// the target posture's reference layout, fitted to the contacts that stay planted (with a single
-// anchor group, turned as the arc's contacts were at its start: contact_layout.hpp); arc p walks the hands
-// back under the shoulders, so Crawl is laid out as n expects (it used to keep Prone's far-forward
-// hands, and n then lost balance sitting back).
+// keep the COM over the support on every frame and never leave the joint limits. All 90 are
+// asserted, with automatic stepping off (the default) and on. Chained arcs start from where the
+// previous arc left the body, not from the reference pose they were written for; what makes them
+// end in their postures anyway: landing contacts go to the target posture's reference layout,
+// fitted to the contacts that stay planted (with a single anchor group, turned as the arc's
+// contacts were at its start: contact_layout.hpp); arc p walks the hands back under the shoulders,
+// so Crawl is laid out as n expects (it used to keep Prone's far-forward hands, and n then lost
+// balance sitting back); arc d brings the hands down by the knees first and lowers the body before
+// they land behind it (after f they started 1.25 m up in front, lagged their landing goal and
+// caught up 60 cm in one frame, off balance).
 //
 // Paths that share a prefix of arcs share its frames: run_arcs over a path is the same as running
 // its arcs one after another, each from where the previous one ended (checked below for
@@ -34,11 +37,10 @@ std::string letters(const PostureGraph& g, const std::vector<std::size_t>& arcs)
   return s;
 }
 
-// KNOWN DRIFT (measured 2026-12-14): one frame of d off balance after f. The hands lag their
-// landing goal (the per-frame IK stalls) and catch up 60 cm in one frame as they touch down; a
-// 0.007 rad change of d's heading made both pass, so it is not fixed by data. Run and reported; a
-// path that starts passing is reported too.
-const std::set<std::string> kKnownDrift = {"Sit on Chair>Sit on Ground", "Sit on Chair>Supine"};
+// KNOWN DRIFT: paths that are run and reported but not asserted (empty since 2026-12-14: f d and
+// f d h passed once arc d lowered the body before its hands land). A listed path that starts
+// passing is reported, so the list can only shrink.
+const std::set<std::string> kKnownDrift = {};
 
 struct PrefixEnd {
   Eigen::VectorXd q;
@@ -46,9 +48,9 @@ struct PrefixEnd {
 };
 
 // Runs one arc from the end of a prefix and checks its frames (balance, limits).
-PrefixEnd run_arc(const MotionLibrary& lib, std::size_t arc, const PrefixEnd& from) {
+PrefixEnd run_arc(const MotionLibrary& lib, std::size_t arc, const PrefixEnd& from, const TimelineOptions& options) {
   const Figure& f = lib.figure();
-  const Trajectory t = run_arcs(lib, {arc}, from.q);
+  const Trajectory t = run_arcs(lib, {arc}, from.q, options);
   int unbalanced = 0, outside = 0;
   for (const TrajectoryFrame& fr : t.frames) {
     if (!fr.balanced) ++unbalanced;
@@ -61,15 +63,12 @@ PrefixEnd run_arc(const MotionLibrary& lib, std::size_t arc, const PrefixEnd& fr
   return end;
 }
 
-}  // namespace
-
-class AllPaths : public ::testing::TestWithParam<int> {};
-
-TEST_P(AllPaths, EveryPathEndsInItsGoalPostureBalancedWithinLimits) {
+// Runs every path from posture x and checks where it ends and its frames; returns the paths asserted.
+int check_paths_from(std::size_t x, const TimelineOptions& options) {
   auto& s = shipped();
   const TransitionMatrix m(s.graph);
-  const std::size_t x = static_cast<std::size_t>(GetParam());
-  ASSERT_LT(x, s.graph.size());
+  EXPECT_LT(x, s.graph.size());
+  if (x >= s.graph.size()) return 0;
   std::map<std::vector<std::size_t>, PrefixEnd> end_of;  // arc prefix -> where it ends
   end_of[{}] = PrefixEnd{s.library->reference_pose(x), ""};
   KinematicsData d(s.figure);
@@ -77,14 +76,15 @@ TEST_P(AllPaths, EveryPathEndsInItsGoalPostureBalancedWithinLimits) {
   for (std::size_t y = 0; y < s.graph.size(); ++y) {
     if (y == x) continue;
     const std::vector<std::size_t> path = transit(m, x, y);
-    ASSERT_FALSE(path.empty());
+    EXPECT_FALSE(path.empty());
+    if (path.empty()) continue;
     const std::string key = s.graph.postures()[x].name + ">" + s.graph.postures()[y].name;
     const std::string where = key + " (" + letters(s.graph, path) + ")";
     std::vector<std::size_t> prefix;
     for (std::size_t a : path) {
       const PrefixEnd from = end_of.at(prefix);
       prefix.push_back(a);
-      if (!end_of.count(prefix)) end_of[prefix] = run_arc(*s.library, a, from);
+      if (!end_of.count(prefix)) end_of[prefix] = run_arc(*s.library, a, from, options);
     }
     const PrefixEnd& end = end_of.at(path);
     forward_kinematics(s.figure, d, end.q);
@@ -101,7 +101,23 @@ TEST_P(AllPaths, EveryPathEndsInItsGoalPostureBalancedWithinLimits) {
     ++checked;
     EXPECT_TRUE(ok) << what.str();
   }
-  RecordProperty("paths_checked", checked);
+  return checked;
+}
+
+}  // namespace
+
+class AllPaths : public ::testing::TestWithParam<int> {};
+
+TEST_P(AllPaths, EveryPathEndsInItsGoalPostureBalancedWithinLimits) {
+  RecordProperty("paths_checked", check_paths_from(static_cast<std::size_t>(GetParam()), TimelineOptions{}));
+}
+
+// The same with automatic stepping on (stepping.hpp): the steps it takes (measured 2026-12-14:
+// one in arc f, shared by the 9 paths from Sit on Chair) must not cost any path its posture.
+TEST_P(AllPaths, EveryPathEndsInItsGoalPostureWithAutomaticStepping) {
+  TimelineOptions options;
+  options.stepping.enabled = true;
+  RecordProperty("paths_checked", check_paths_from(static_cast<std::size_t>(GetParam()), options));
 }
 
 INSTANTIATE_TEST_SUITE_P(FromEveryPosture, AllPaths, ::testing::Range(0, 10), [](const auto& info) {
