@@ -19,7 +19,7 @@ namespace {
 constexpr double kCertified = 1e-5 + 1e-9;  // the two EPA certificates together
 
 // Counts over the checked pairs: how many the new path answered within 2e-9 of the general
-// solvers (the polish's share, as EPA alone at 1e-7 rarely is).
+// solvers (polished, or EPA again at 1e-9 where the polish is not taken).
 struct Tally {
   int checked = 0, exact = 0, oracle = 0;
 };
