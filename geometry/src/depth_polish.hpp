@@ -31,7 +31,7 @@ struct PolishAxis {
   bool flat = true;
 };
 
-inline double kPolishNearCircle = 0.05;  // |n0·axis| below which the circle is searched
+inline constexpr double kPolishNearCircle = 0.05;  // |n0·axis| below which the circle is searched
 
 struct PolishResult {
   double depth = 1e300;  // the smallest h(n) found (an upper bound on the depth)

@@ -97,7 +97,7 @@ bool polish_epa_depth(const SA& sa, const SB& sb, const Shape& a, const Shape& b
   return true;
 }
 
-// `shapes` (both or neither): the shapes behind sa and sb, for the polish of an axial pair's depth.
+// `shape_a` and `shape_b` (both or neither): the shapes behind sa and sb, for the polish of an axial pair's depth.
 template <class SA, class SB>
 DistanceResult convex_pair(const SA& sa, const SB& sb, const Eigen::Vector3d& guess, const DistanceRequest& req,
                            const Shape* shape_a = nullptr, const Shape* shape_b = nullptr) {

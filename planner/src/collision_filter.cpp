@@ -319,7 +319,9 @@ std::optional<Eigen::VectorXd> CollisionFilter::blocked_motion(const Eigen::Vect
   // closes at most at its own speed (passable_samples: only the DOFs of its parts' chains, not
   // the ones moving both rigidly), every other pair is at least the horizon apart, so the samples
   // that cannot bring any pair deeper than the tolerance are skipped unmeasured. A skip never
-  // passes the first impassable sample, so the answer is the one every sample would give.
+  // passes the first impassable sample, so the answer is the one every sample would give, with
+  // one gap (which the whole-body bound before had too): a pair within its allowed touch is not
+  // in the report, so it counts as the horizon apart and could sink past its allowance unseen.
   // Near `to`, whose pairs are not at hand, the whole body's bound: no point moves farther than
   // `speed` per unit of the motion's parameter (a part-part pair closes at most twice that).
   // (Allowed touches are not in the clearance: their depth is not bounded.)
@@ -427,6 +429,7 @@ FrameVerdict CollisionFilter::avoid(const ProposedFrame& frame, const Eigen::Vec
   // joint-space motion when that motion collides.
   // Only a motion from a free pose is checked (from a colliding one every motion would fail).
   std::optional<Eigen::VectorXd> cut;
+  clock.reset();  // was_free times its own measurement (into checks): not twice
   if (options_.mode != AvoidMode::Off && e0.free && have_previous && was_free(*frame.previous)) {
     clock.emplace(stats_.times.motion_checks);
     const long before = stats_.evaluations;

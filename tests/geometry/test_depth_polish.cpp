@@ -79,6 +79,8 @@ TEST(DepthPolish, NearDegenerateSidePairsAgreeWithTheGeneralSolvers) {
   }
   EXPECT_GE(t.checked, 3000);
   EXPECT_LT(t.oracle, t.checked / 100);
+  // Measured 2026-12-14: 6 220 of 6 223 within 2e-9 (the 3 others backed by bisection above).
+  EXPECT_GT(t.exact, 0.99 * t.checked);
   RecordProperty("checked", t.checked);
   RecordProperty("exact", t.exact);
 }
@@ -90,7 +92,7 @@ TEST(DepthPolish, NearlyTouchingPairsKeepTheirSmallDepth) {
   std::mt19937 rng(2718);
   const Kind kinds[] = {Kind::Cylinder, Kind::EllipticalCylinder, Kind::Capsule};
   const double depths[] = {1e-8, 1e-7, 1e-6};
-  int checked = 0;
+  int checked = 0, exact = 0;
   for (int i = 0; checked < 2000 && i < 20000; ++i) {
     const Shape a = random_shape(rng, kinds[i % 3], 0.4);
     Shape b = random_shape(rng, kinds[(i / 3) % 3], 0.4);
@@ -108,8 +110,13 @@ TEST(DepthPolish, NearlyTouchingPairsKeepTheirSmallDepth) {
     EXPECT_NEAR(r.distance, h.distance, kCertified);
     EXPECT_LE(r.distance, 1e-6);
     EXPECT_GE(r.distance, -want - kCertified);
+    if (std::abs(r.distance - h.distance) <= 2e-9) ++exact;
   }
   EXPECT_EQ(checked, 2000);
+  // The certificates alone (1e-5) are wider than these depths: the small depth must also be the
+  // general solvers' to 2e-9 on (nearly) every pair, so a lost or shifted depth fails here.
+  EXPECT_GT(exact, 0.99 * checked);
+  RecordProperty("exact", exact);
 }
 
 TEST(DepthPolish, DepthIsTheShortestSeparatingTranslation) {

@@ -45,26 +45,30 @@ const std::set<std::string> kKnownDrift = {};
 struct PrefixEnd {
   Eigen::VectorXd q;
   std::string frame_problems;  // over every arc of the prefix; empty: balanced and within limits
+  int steps = 0;               // automatic steps taken over the prefix
 };
 
 // Runs one arc from the end of a prefix and checks its frames (balance, limits).
 PrefixEnd run_arc(const MotionLibrary& lib, std::size_t arc, const PrefixEnd& from, const TimelineOptions& options) {
   const Figure& f = lib.figure();
-  const Trajectory t = run_arcs(lib, {arc}, from.q, options);
+  std::vector<ArcReport> reports;
+  const Trajectory t = run_arcs(lib, {arc}, from.q, options, nullptr, &reports);
   int unbalanced = 0, outside = 0;
   for (const TrajectoryFrame& fr : t.frames) {
     if (!fr.balanced) ++unbalanced;
     if (!(((fr.q - f.q_min()).array() >= -1e-9).all() && ((f.q_max() - fr.q).array() >= -1e-9).all())) ++outside;
   }
-  PrefixEnd end{t.frames.back().q, from.frame_problems};
+  PrefixEnd end{t.frames.back().q, from.frame_problems, from.steps};
+  for (const ArcReport& r : reports) end.steps += r.steps;
   const std::string& letter = lib.graph().arcs()[arc].letter;
   if (unbalanced) end.frame_problems += "arc " + letter + ": " + std::to_string(unbalanced) + " frames off balance; ";
   if (outside) end.frame_problems += "arc " + letter + ": " + std::to_string(outside) + " frames outside the limits; ";
   return end;
 }
 
-// Runs every path from posture x and checks where it ends and its frames; returns the paths asserted.
-int check_paths_from(std::size_t x, const TimelineOptions& options) {
+// Runs every path from posture x and checks where it ends and its frames; returns the paths
+// asserted and adds the automatic steps taken over them (each arc prefix counted once) to `steps`.
+int check_paths_from(std::size_t x, const TimelineOptions& options, int* steps = nullptr) {
   auto& s = shipped();
   const TransitionMatrix m(s.graph);
   EXPECT_LT(x, s.graph.size());
@@ -84,7 +88,10 @@ int check_paths_from(std::size_t x, const TimelineOptions& options) {
     for (std::size_t a : path) {
       const PrefixEnd from = end_of.at(prefix);
       prefix.push_back(a);
-      if (!end_of.count(prefix)) end_of[prefix] = run_arc(*s.library, a, from, options);
+      if (!end_of.count(prefix)) {
+        end_of[prefix] = run_arc(*s.library, a, from, options);
+        if (steps) *steps += end_of[prefix].steps - from.steps;
+      }
     }
     const PrefixEnd& end = end_of.at(path);
     forward_kinematics(s.figure, d, end.q);
@@ -117,7 +124,13 @@ TEST_P(AllPaths, EveryPathEndsInItsGoalPostureBalancedWithinLimits) {
 TEST_P(AllPaths, EveryPathEndsInItsGoalPostureWithAutomaticStepping) {
   TimelineOptions options;
   options.stepping.enabled = true;
-  RecordProperty("paths_checked", check_paths_from(static_cast<std::size_t>(GetParam()), options));
+  int steps = 0;
+  RecordProperty("paths_checked", check_paths_from(static_cast<std::size_t>(GetParam()), options, &steps));
+  RecordProperty("steps", steps);
+  // Stepping must really act where balance needs it: arc f (Sit on Chair -> Squat) steps.
+  if (shipped().graph.postures()[static_cast<std::size_t>(GetParam())].name == "Sit on Chair") {
+    EXPECT_GT(steps, 0);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(FromEveryPosture, AllPaths, ::testing::Range(0, 10), [](const auto& info) {

@@ -18,7 +18,10 @@ struct DistanceRequest {
   /// shapes report distance 0 and the witnesses are some common point.
   bool signed_distance = true;
   /// Absolute accuracy of the iterative solvers (metres): |reported - exact| <= tolerance for
-  /// separated convex pairs (a certified GJK duality gap); EPA stops at the same gap.
+  /// separated convex pairs (a certified GJK duality gap); EPA stops at the same gap, except for
+  /// overlapping pairs of two of cylinder, elliptical cylinder and capsule with closed_forms on:
+  /// there EPA stops at max(tolerance, 1e-5) and the polished depth is certified only to that
+  /// (it is an upper bound on the depth, so the error is on the safe side; see docs/geometry.md).
   double tolerance = 1e-9;
   /// Iteration caps of GJK and EPA.
   int max_iterations = 128;
@@ -67,7 +70,7 @@ inline bool is_within_allowance(const DistanceResult& r, double allowance) {
 }
 
 /// Signed distance between two shapes. Convex pairs: exact up to request.tolerance, penetration
-/// by EPA. Pairs with a Mesh, separated: distance between the surfaces (exact up to tolerance).
+/// by EPA (overlapping axial pairs with closed_forms: see DistanceRequest::tolerance). Pairs with a Mesh, separated: distance between the surfaces (exact up to tolerance).
 /// With request.mesh_depth, a shape overlapping the inside of a CLOSED mesh: minus the depth of the shape's deepest point
 /// below the mesh surface, max over x in shape ∩ mesh of dist(x, surface), certified within
 /// request.mesh_depth_tolerance (branch and bound on the distance field, then a local ascent);
