@@ -269,32 +269,38 @@ bool passable(const BodyEvaluation& e, double tolerance) { return e.free || e.cl
 
 }  // namespace
 
-int CollisionFilter::passable_samples(const Eigen::VectorXd& from, const Eigen::VectorXd& to, int steps) {
+CollisionFilter::SegmentSpeeds CollisionFilter::segment_speeds(const Eigen::VectorXd& from,
+                                                               const Eigen::VectorXd& to) const {
   const std::size_t segs = segment_dofs_.size();
   const int root_dofs = figure_->segments.empty() ? 0 : figure_->segments[0].dof_count();
-  // Per segment, how fast its points can move per unit of the motion's parameter, with and without the root.
-  std::vector<double> all(segs, 0.0), relative(segs, 0.0);
-  double fastest_obstacle = 0.0, fastest_relative = 0.0;
+  SegmentSpeeds out;
+  out.all.assign(segs, 0.0);
   for (std::size_t s = 0; s < segs; ++s) {
+    double relative = 0.0;
     for (const auto& [k, lever] : segment_dofs_[s]) {
       const double v = std::abs(to[k] - from[k]) * lever;
-      all[s] += v;
-      if (k >= root_dofs) relative[s] += v;
+      out.all[s] += v;
+      if (k >= root_dofs) relative += v;
     }
-    fastest_obstacle = std::max(fastest_obstacle, all[s]);
-    fastest_relative = std::max(fastest_relative, relative[s]);
+    out.fastest_obstacle = std::max(out.fastest_obstacle, out.all[s]);
+    out.fastest_relative = std::max(out.fastest_relative, relative);
   }
+  return out;
+}
+
+int CollisionFilter::passable_samples(const Eigen::VectorXd& from, const Eigen::VectorXd& to, int steps,
+                                      const SegmentSpeeds& speeds) {
   const double tol = options_.body.penetration_tolerance;
   auto samples = [&](double distance, double speed) {
     if (!(speed > 0)) return steps;
     return int(std::min(double(steps), std::floor(0.999 * (distance + tol) / speed * steps)));
   };
   // Pairs not measured are at least the horizon apart.
-  int skip = samples(options_.body.proximity.horizon, std::max(fastest_obstacle, 2.0 * fastest_relative));
+  int skip = samples(options_.body.proximity.horizon, std::max(speeds.fastest_obstacle, 2.0 * speeds.fastest_relative));
   for (const ProximityTerm& t : body_.report().terms) {
     if (t.kind == ProximityTerm::Kind::Floor) continue;  // the floor never makes a pose impassable
     const std::size_t a = std::size_t(body_.shape_segment(t.shape));
-    double speed = all[a];
+    double speed = speeds.all[a];
     if (t.kind == ProximityTerm::Kind::Part) {
       const std::size_t b = std::size_t(body_.shape_segment(t.other));
       const auto& ca = segment_dofs_[a];
@@ -339,6 +345,7 @@ std::optional<Eigen::VectorXd> CollisionFilter::blocked_motion(const Eigen::Vect
   else if (speed == 0)
     end = 1;
   Eigen::VectorXd last = from;
+  std::optional<SegmentSpeeds> speeds;  // passable_samples' bounds, once the first skip is tried
   for (int i = 1; i < end; ++i) {
     const Eigen::VectorXd q = from + (double(i) / steps) * (to - from);
     ++stats_.evaluations;
@@ -346,7 +353,8 @@ std::optional<Eigen::VectorXd> CollisionFilter::blocked_motion(const Eigen::Vect
     if (passable(e, tol)) {
       last = q;
       if (speed > 0 && e.clearance + tol > 0) {
-        const int skip = passable_samples(from, to, steps);
+        if (!speeds) speeds = segment_speeds(from, to);
+        const int skip = passable_samples(from, to, steps, *speeds);
         if (skip > 0) {
           i = std::min(end - 1, i + skip);
           last = from + (double(i) / steps) * (to - from);

@@ -203,7 +203,15 @@ class CollisionFilter final : public PoseFilter {
   /// Samples of the motion from -> to (`steps` of them) the pairs measured by the last evaluation
   /// prove passable beyond it: each measured pair closes at most at its own speed, every other
   /// pair is at least the horizon apart and closes at most at the fastest any pair can.
-  int passable_samples(const Eigen::VectorXd& from, const Eigen::VectorXd& to, int steps);
+  /// Per segment, how fast its points can move per unit of the motion from -> to's parameter,
+  /// the fastest of those, and the fastest without the root's DOFs: fixed for a motion, so
+  /// computed once.
+  struct SegmentSpeeds {
+    std::vector<double> all;
+    double fastest_obstacle = 0.0, fastest_relative = 0.0;
+  };
+  SegmentSpeeds segment_speeds(const Eigen::VectorXd& from, const Eigen::VectorXd& to) const;
+  int passable_samples(const Eigen::VectorXd& from, const Eigen::VectorXd& to, int steps, const SegmentSpeeds& speeds);
   /// Whether q keeps the support constraints (IkConstraint::is_support) of `constraints` (planted contacts
   /// within support_tolerance, the COM inside the support).
   bool supports_hold(const Eigen::VectorXd& q, const std::vector<IkConstraint>& constraints);
