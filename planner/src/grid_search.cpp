@@ -312,6 +312,15 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
     }
     return n.free;
   };
+  // Lazy: checks the step into n from its parent (with a motion validator); when it collides, n
+  // is unreached again (another expanded neighbour may still reach it).
+  auto step_free = [&](Node& n) {
+    if (!p.motion_valid) return true;
+    ++r.edge_checks;
+    n.step_ok = p.motion_valid(nodes[std::size_t(n.parent)].q, n.q);
+    if (!n.step_ok) n.parent = -1;
+    return n.step_ok;
+  };
   while (!open.empty() || !open_goal.empty()) {
     if (!budget_left()) {
       budget_hit = true;
@@ -336,15 +345,8 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
     if (nodes[std::size_t(cur)].tree != t) continue;                   // taken over by the other tree
     if (opt.lazy && cur != root) {
       Node& n = nodes[std::size_t(cur)];
-      if (!cell_free(n)) continue;  // the cell itself, first
-      if (p.motion_valid && !n.step_ok) {  // then the step into it from its parent
-        ++r.edge_checks;
-        const int par = n.parent;
-        if (!p.motion_valid(nodes[std::size_t(par)].q, n.q)) {
-          nodes[std::size_t(cur)].parent = -1;  // unreached again
-          continue;
-        }
-      }
+      if (!cell_free(n)) continue;                // the cell itself, first
+      if (!n.step_ok && !step_free(n)) continue;  // then the step into it from its parent
     }
     nodes[std::size_t(cur)].closed = true;
     r.cells[std::size_t(nodes[std::size_t(cur)].record)].expanded = true;
@@ -437,16 +439,10 @@ GridSearchResult grid_search(const CSpaceProblem& p, GridSearchOptions opt) {
         if (o.parent >= 0) {  // the other tree's, not yet expanded: check it and its step now
           Node& m = nodes[std::size_t(id)];
           if (!cell_free(m)) continue;
-          bool step_ok = true;
-          if (p.motion_valid) {
-            ++r.edge_checks;
-            step_ok = m.step_ok = p.motion_valid(nodes[std::size_t(m.parent)].q, m.q);
-          }
-          if (step_ok) {
+          if (step_free(m)) {
             if (join(t, cur, id)) break;
             continue;
-          }
-          m.parent = -1;  // unreached again: this tree may take it below
+          }  // unreached again: this tree may take it below
         }
         nodes[std::size_t(id)].tree = t;  // unreached again (its step collided): this tree takes it
         r.cells[std::size_t(o.record)].promise = 0.0;  // scored again, for this tree
