@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "posture/error.hpp"
+#include "posture/goal_escape.hpp"
 #include "posture/ik.hpp"
 #include "posture/json_input.hpp"
 #include "posture/kinematics.hpp"
@@ -185,7 +186,7 @@ ReachProblem make_reach_problem(const Figure& figure, BodyProximity& body, int s
   rp.problem.valid = valid;
   rp.problem.motion_valid = [valid](const Eigen::VectorXd& a, const Eigen::VectorXd& c) {
     const double resolution = 0.03;  // rad: largest joint step between checked states
-    const int steps = std::max(1, int(std::ceil((c - a).cwiseAbs().maxCoeff() / resolution)));
+    const int steps = motion_steps(a, c, resolution);
     // Bisection order (the middle first, then the quarters, ...): a colliding step is found after
     // fewer checks than walking it from one end. The samples are the same points either way.
     // The samples run from the lower-ordered end so that a -> c and c -> a share them.
