@@ -319,8 +319,9 @@ int CollisionFilter::passable_samples(const Eigen::VectorXd& from, const Eigen::
 
 std::optional<Eigen::VectorXd> CollisionFilter::blocked_motion(const Eigen::VectorXd& from, const Eigen::VectorXd& to,
                                                                double to_clearance) {
-  const double len = (to - from).lpNorm<Eigen::Infinity>();
-  const int steps = options_.motion_step > 0 ? int(std::ceil(len / options_.motion_step - 1e-9)) : 1;
+  // The samples of the motion as goal_escape.hpp cuts one (a zero motion has one step and,
+  // below, no sample checked).
+  const int steps = motion_steps(from, to, options_.motion_step);
   // Conservative advancement over the same samples: from a measured sample, each pair it measured
   // closes at most at its own speed (passable_samples: only the DOFs of its parts' chains, not
   // the ones moving both rigidly), every other pair is at least the horizon apart, so the samples
@@ -347,7 +348,7 @@ std::optional<Eigen::VectorXd> CollisionFilter::blocked_motion(const Eigen::Vect
   Eigen::VectorXd last = from;
   std::optional<SegmentSpeeds> speeds;  // passable_samples' bounds, once the first skip is tried
   for (int i = 1; i < end; ++i) {
-    const Eigen::VectorXd q = from + (double(i) / steps) * (to - from);
+    const Eigen::VectorXd q = motion_sample(from, to, i, steps);
     ++stats_.evaluations;
     const BodyEvaluation e = body_.evaluate(q);
     if (passable(e, tol)) {
@@ -357,7 +358,7 @@ std::optional<Eigen::VectorXd> CollisionFilter::blocked_motion(const Eigen::Vect
         const int skip = passable_samples(from, to, steps, *speeds);
         if (skip > 0) {
           i = std::min(end - 1, i + skip);
-          last = from + (double(i) / steps) * (to - from);
+          last = motion_sample(from, to, i, steps);
         }
       }
       continue;
