@@ -22,6 +22,7 @@
 #include <cmath>
 
 #include "convex_solver.hpp"
+#include "straight_sides.hpp"
 
 namespace posture::detail {
 
@@ -184,9 +185,10 @@ PolishResult polish_depth(const SA& sa, const SB& sb, const PolishAxis& A, const
     r.b = sb(-r.normal);
     r.a = r.b + r.depth * r.normal;
   } else {  // side lines pa + t A.axis and pb + u B.axis, crossing where their difference is along n
-    const Eigen::Vector3d pa = sa(r.normal), pb = sb(-r.normal), w = pa - pb;
-    const double k = A.axis.dot(B.axis), wa = w.dot(A.axis), wb = w.dot(B.axis), den = 1.0 - k * k;
-    const double t = (k * wb - wa) / den, u = k * t + wb;
+    const Eigen::Vector3d pa = sa(r.normal), pb = sb(-r.normal);
+    const double k = A.axis.dot(B.axis);
+    double t, u;
+    side_line_crossing(pa - pb, A.axis, B.axis, 1.0 - k * k, t, u);
     r.a = pa + t * A.axis;
     r.b = pb + u * B.axis;
   }

@@ -63,8 +63,8 @@ bool straight_sides(const Shape& a, const Shape& b, bool signed_distance, double
   // The side lines A.centre + oa + t A.axis and B.centre - ob + u B.axis cross (along n) where
   // w + t A.axis - u B.axis is parallel to n.
   const Eigen::Vector3d w = (A.centre + oa) - (B.centre - ob);
-  const double k = A.axis.dot(B.axis), wa = w.dot(A.axis), wb = w.dot(B.axis);
-  const double t = (k * wb - wa) / (mn * mn), u = k * t + wb;
+  double t, u;
+  side_line_crossing(w, A.axis, B.axis, mn * mn, t, u);
   if (!(std::abs(t) < A.half - kMargin) || !(std::abs(u) < B.half - kMargin)) return false;
   const Eigen::Vector3d pa = A.centre + oa + t * A.axis, pb = B.centre - ob + u * B.axis;
   if (h >= 0) {  // overlapping: certify U = h with two balls about a point between the witnesses

@@ -19,4 +19,14 @@ namespace posture::detail {
 /// an overlap without signed_distance); the caller then uses GJK/EPA.
 bool straight_sides(const Shape& a, const Shape& b, bool signed_distance, double tolerance, DistanceResult& out);
 
+/// Where the lines pa + t A and pb + u B (unit axes A, B, w = pa - pb) cross along their common
+/// normal: w + t A - u B is perpendicular to both axes. `den` is 1 - (A·B)², which is |A×B|²
+/// (callers pass whichever they have).
+inline void side_line_crossing(const Eigen::Vector3d& w, const Eigen::Vector3d& A, const Eigen::Vector3d& B,
+                               double den, double& t, double& u) {
+  const double k = A.dot(B), wa = w.dot(A), wb = w.dot(B);
+  t = (k * wb - wa) / den;
+  u = k * t + wb;
+}
+
 }  // namespace posture::detail
