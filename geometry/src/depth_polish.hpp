@@ -42,6 +42,7 @@ struct PolishResult {
   // sides (the normal perpendicular to both axes), where the side lines cross along it. The
   // caller checks that they are on the surfaces (they are not where neither set is a point).
   Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
+  double start = 1e300;  // h(n0), the upper bound at the start normal
   int evaluations = 0;  // support-map calls
 };
 
@@ -92,11 +93,12 @@ double on_circle(const SA& sa, const SB& sb, const Eigen::Vector3d& axis, const 
   return ft;
 }
 
-// Newton on the sphere from n0.
+// Newton on the sphere from n0, where h is f0 with support point s0.
 template <class SA, class SB>
-double on_sphere(const SA& sa, const SB& sb, const Eigen::Vector3d& n0, Eigen::Vector3d& out, int& evaluations) {
-  Eigen::Vector3d n = n0, s;
-  double fn = h(sa, sb, n, s, evaluations);
+double on_sphere(const SA& sa, const SB& sb, const Eigen::Vector3d& n0, double f0, const Eigen::Vector3d& s0,
+                 Eigen::Vector3d& out, int& evaluations) {
+  Eigen::Vector3d n = n0, s = s0;
+  double fn = f0;
   for (int it = 0; it < 8; ++it) {
     const Eigen::Vector3d t1 = n.unitOrthogonal(), t2 = n.cross(t1);
     const Eigen::Vector2d g(t1.dot(s), t2.dot(s));
@@ -143,7 +145,8 @@ PolishResult polish_depth(const SA& sa, const SB& sb, const PolishAxis& A, const
                           const Eigen::Vector3d& n0) {
   enum class Witness { FromA, FromB, Crossing };
   PolishResult r;
-  Eigen::Vector3d s, n;
+  Eigen::Vector3d s, n, s0;
+  r.start = polish_detail::h(sa, sb, n0, s0, r.evaluations);
   Witness witness = Witness::FromA;
   auto consider = [&](double value, const Eigen::Vector3d& m, Witness w) {
     if (value < r.depth) {
@@ -177,7 +180,7 @@ PolishResult polish_depth(const SA& sa, const SB& sb, const PolishAxis& A, const
     circle = true;
     consider(polish_detail::on_circle(sa, sb, B.axis, n0, n, r.evaluations), n, Witness::FromA);
   }
-  if (!circle) consider(polish_detail::on_sphere(sa, sb, n0, n, r.evaluations), n, Witness::FromA);
+  if (!circle) consider(polish_detail::on_sphere(sa, sb, n0, r.start, s0, n, r.evaluations), n, Witness::FromA);
   if (witness == Witness::FromA) {
     r.a = sa(r.normal);
     r.b = r.a - r.depth * r.normal;

@@ -86,9 +86,8 @@ bool polish_axis(const Shape& s, detail::PolishAxis& out) {
 template <class SA, class SB>
 bool polish_epa_depth(const SA& sa, const SB& sb, const Shape& a, const Shape& b, const detail::PolishAxis& A,
                       const detail::PolishAxis& B, double tolerance, ConvexResult& e) {
-  const double upper = e.normal.dot(detail::support_md(sa, sb, e.normal).w);
   const detail::PolishResult p = detail::polish_depth(sa, sb, A, B, e.normal);
-  if (!(p.depth < upper) || !(p.depth >= -e.distance - tolerance)) return false;
+  if (!(p.depth < p.start) || !(p.depth >= -e.distance - tolerance)) return false;
   if (!(std::abs(point_distance(a, p.a)) <= tolerance) || !(std::abs(point_distance(b, p.b)) <= tolerance)) return false;
   e.distance = -p.depth;
   e.normal = p.normal;
