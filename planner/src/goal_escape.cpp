@@ -15,6 +15,7 @@ int motion_steps(const Eigen::VectorXd& a, const Eigen::VectorXd& b, double max_
 }
 
 Eigen::VectorXd motion_sample(const Eigen::VectorXd& a, const Eigen::VectorXd& b, int k, int steps) {
+  if (k >= steps) return b;  // exactly b (a + 1.0·(b − a) can differ from b by rounding)
   return a + (double(k) / steps) * (b - a);
 }
 
@@ -75,7 +76,11 @@ GoalEscapeResult escape_goal(const BodyProximity& full_body, const Eigen::Vector
     forward_kinematics(fig, data, q);
     return (world_point(data, goal.point.segment, goal.point.local) - goal.target).norm();
   };
-  auto free_at = [&](const Eigen::VectorXd& q) { return body.evaluate(q).free; };
+  auto free_at = [&](const Eigen::VectorXd& q) {
+    const bool free = body.evaluate(q).free;
+    if (options.on_check) options.on_check(q, free);
+    return free;
+  };
   const double step = options.motion_step > 0 ? options.motion_step : 0.05;
   // The samples resample_path returns for a -> b, so every pose of the returned path is one checked here.
   auto motion_free = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {

@@ -163,16 +163,23 @@ TEST(AvoidEscape, EscapeGoalReturnsAFreePathToTheTarget) {
   EXPECT_NEAR((site_position(f, d, f.site_index("right_palm")) - target).norm(), r.goal_error, 1e-9);
 }
 
-// escape_goal returns its path as the poses its motion checks visited: resample_path cuts each
-// segment into exactly motion_sample's poses (no other pose), a path already within the step
-// comes back unchanged (the filter plays it pose by pose), and a segment a hair longer than a
-// whole number of steps is not given an extra, unchecked pose (the old motion check took
-// ceil(len / step) samples there, the resampling one fewer, so its poses were not the checked ones).
-TEST(AvoidEscape, ResampledPathIsTheMotionChecksSamples) {
+// resample_path cuts each segment into exactly motion_sample's poses (no other pose), keeps the
+// corners exactly (from a non-zero start, where a + 1.0·(b − a) can differ from b by rounding), a
+// path already within the step comes back unchanged (the filter plays it pose by pose), and a
+// segment a hair longer than a whole number of steps is not given an extra pose.
+TEST(AvoidEscape, ResampledPathKeepsItsCornersExactly) {
   const double step = 0.05;
-  Eigen::VectorXd a = Eigen::VectorXd::Zero(4), b = a, c = a;
-  b << 0.3 * (1 + 1e-12), -0.1, 0.0, 0.02;  // 6 steps of 0.05 (plus rounding)
-  c << 0.31, -0.1, 0.04, 0.02;              // 0.01 from b: one step
+  Eigen::VectorXd a(4), b(4), c(4);
+  a << 0.1234567, -0.7654321, 0.108, 0.3;
+  b = a;
+  b[0] += 0.3 * (1 + 1e-12);  // 6 steps of 0.05 (plus rounding)
+  b[1] -= 0.1;
+  b[2] -= 0.233;              // 0.108 + (b - 0.108) is not b here
+  b[3] += 0.02;
+  c = b;
+  c[0] += 0.01;  // one step
+  c[2] += 0.04;
+  ASSERT_NE(a + 1.0 * (b - a), b) << "the corner case this test is about (pick other numbers if rounding hides it)";
   const std::vector<Eigen::VectorXd> out = resample_path({a, b, c}, step);
   ASSERT_EQ(motion_steps(a, b, step), 6);
   ASSERT_EQ(motion_steps(b, c, step), 1);
@@ -185,4 +192,39 @@ TEST(AvoidEscape, ResampledPathIsTheMotionChecksSamples) {
     EXPECT_LE((out[i] - out[i - 1]).lpNorm<Eigen::Infinity>(), step * (1 + 1e-9));
   EXPECT_EQ(resample_path(out, step), out) << "a path already within the step is returned as it is";
   EXPECT_EQ(resample_path(out, 2 * step), out) << "and at a coarser step too (the filter plays it pose by pose)";
+}
+
+// escape_goal returns exactly the poses its motion checks found free, run on the trap box
+// (data/scenes/trap_box.json: the right hand in a box open towards the figure, the target above
+// the lid), with a recording check: every pose of the returned path after the stuck pose is one
+// the escape checked and found free (bit for bit), and the path ends exactly where the escape
+// measured its goal error (the corner the walk or the search ended at, not a rounded copy of it).
+TEST(AvoidEscape, EscapePathIsThePosesItsChecksFoundFree) {
+  const Figure f = load_figure(POSTURE_DATA_DIR "/figures/human.json");
+  const Scene s = load_scene(POSTURE_DATA_DIR "/scenes/trap_box.json");
+  BodyProximity body(f, &s);
+  Eigen::VectorXd stuck = f.neutral();
+  stuck[f.dof_id("right_shoulder_flex")] = 1.2;  // the hand in the box (as test_escape_trap.cpp)
+  stuck[f.dof_id("right_shoulder_abduct")] = 0.0;
+  ASSERT_TRUE(body.evaluate(stuck).free);
+  IkConstraint goal = IkConstraint::point_to_point(f, "right_palm", Eigen::Vector3d(0.57, -0.18, 1.55),
+                                                   JointSet::chain("right_clavicle"));
+  const std::vector<bool> dofs = goal.joints.resolve(f, goal.point.segment);
+  std::vector<Eigen::VectorXd> found_free;
+  GoalEscapeOptions o;
+  o.on_check = [&](const Eigen::VectorXd& q, bool free) {
+    if (free) found_free.push_back(q);
+  };
+  const GoalEscapeResult r = escape_goal(body, stuck, goal, dofs, 0.01, o);
+  ASSERT_GT(r.path.size(), 2u) << "the escape moved (walk or search)";
+  EXPECT_EQ(r.path.front(), stuck);
+  for (std::size_t i = 1; i < r.path.size(); ++i) {
+    bool checked = false;
+    for (const Eigen::VectorXd& q : found_free) checked = checked || q == r.path[i];
+    EXPECT_TRUE(checked) << "path pose " << i << " of " << r.path.size() << " was never checked free";
+  }
+  KinematicsData d(f);
+  forward_kinematics(f, d, r.path.back());
+  EXPECT_EQ((site_position(f, d, f.site_index("right_palm")) - goal.target).norm(), r.goal_error)
+      << "the path ends exactly at the pose whose goal error was measured";
 }

@@ -16,6 +16,7 @@
 // escape ended (consecutive poses at most `motion_step` apart in every DOF), which the collision
 // filter plays over the following frames.
 #include <Eigen/Core>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -50,6 +51,9 @@ struct GoalEscapeOptions {
     return t;
   }
   double motion_step = 0.05;      // rad: paths are checked (and returned) at this joint resolution
+  /// Called with every pose escape_goal's state and motion checks test and whether it was free
+  /// (e.g. a test recording them); not for the poses inside the walk's descents.
+  std::function<void(const Eigen::VectorXd& q, bool free)> on_check;
 };
 
 struct GoalEscapeResult {
@@ -80,7 +84,7 @@ CSpaceProblem box_around(const Figure& figure, const Eigen::VectorXd& q, const s
 Eigen::VectorXd with_state(Eigen::VectorXd q, const std::vector<int>& dofs, const Eigen::VectorXd& x);
 
 /// How many equal steps the straight motion a -> b takes at most `max_step` (max-norm) apart, and
-/// its k-th of `steps` poses (k = steps is b): the samples escape_goal's motion checks visit.
+/// its k-th of `steps` poses (k = steps is exactly b): the samples escape_goal's motion checks visit.
 int motion_steps(const Eigen::VectorXd& a, const Eigen::VectorXd& b, double max_step);
 Eigen::VectorXd motion_sample(const Eigen::VectorXd& a, const Eigen::VectorXd& b, int k, int steps);
 /// Cuts a joint-space path into poses at most `max_step` apart (max-norm), keeping its corners:
