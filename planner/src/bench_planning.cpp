@@ -7,6 +7,7 @@
 #include <cmath>
 #include <exception>
 #include <functional>
+#include <iterator>
 #include <map>
 #include <mutex>
 #include <random>
@@ -398,6 +399,32 @@ class HandLineDirections {
   Eigen::Vector3d goal_palm_;
 };
 
+/// The retreat along the forearm (the search methods), tried once a grid level has proved
+/// it has no path from the search's start: the palm follows the forearm out (HandLineDirections'
+/// first direction, re-evaluated at every step) in steps of kRetreatStep rad (max-norm; each pose
+/// checked, so each step is a checked motion at well under the suite's 0.05 rad), for up to
+/// kRetreatSteps steps or until the next pose collides or leaves the bounds; the search then
+/// starts over from where it ended. The way out of a box open on the forearm's side is a curve
+/// in joint space that one-cell steps, even along the forearm's direction, cut through the walls.
+constexpr double kRetreatStep = 0.01;
+constexpr int kRetreatSteps = 150;
+
+/// The retreat's poses after x (empty when its first step is blocked); `more` bounds the checks.
+std::vector<Eigen::VectorXd> retreat_along_forearm(Checker& c, HandLineDirections& lines, const PlanningProblem& p,
+                                                   Eigen::VectorXd x, const std::function<bool()>& more) {
+  std::vector<Eigen::VectorXd> out;
+  for (int k = 0; k < kRetreatSteps && more(); ++k) {
+    const Eigen::VectorXd dir = lines(x).front();
+    const double len = dir.lpNorm<Eigen::Infinity>();
+    if (!(len > 1e-9)) break;
+    const Eigen::VectorXd y = x + dir * (kRetreatStep / len);
+    if ((y.array() < p.lower.array()).any() || (y.array() > p.upper.array()).any() || !c.valid(y)) break;
+    out.push_back(y);
+    x = y;
+  }
+  return out;
+}
+
 /// Greedy shortcutting: from each pose, the straight motion to the farthest later pose that is
 /// free, trying spans n, n/2, n/4, ... (each motion checked every 0.05 rad); `more` bounds the
 /// checks (when it says no, the rest of the path is kept as it is).
@@ -543,7 +570,9 @@ void run_planning_method(const Figure& figure, const PlanningProblem& problem, c
       // one cell along one DOF) and trying the straight way to the goal from every cell that
       // comes closer to it than any before (within kConnectRadius).
       cells = grid_cells = cells_checked = 0;
-      for (const int resolution : kLevels) {
+      bool retreated = false;
+      for (std::size_t level = 0; level < std::size(kLevels); ++level) {
+        const int resolution = kLevels[level];
         if (solved || checker.body.evaluations() >= budget.checks || elapsed() > budget.seconds) break;
         GridSearchOptions gopt;
         gopt.cells = resolution;
@@ -568,6 +597,19 @@ void run_planning_method(const Figure& figure, const PlanningProblem& problem, c
                  (g.path.back() - problem.goal).lpNorm<Eigen::Infinity>() <= 1e-9;
         if (solved)
           for (std::size_t i = 1; i < g.path.size(); ++i) path.push_back(g.path[i]);
+        if (!solved && !retreated && g.status == GridSearchResult::Status::NoPath) {
+          // Once: out along the forearm from the problem's start (from where the descent got
+          // stuck, the palm is against a wall and scrapes it), then the levels again from there.
+          retreated = true;
+          const std::vector<Eigen::VectorXd> back =
+              retreat_along_forearm(checker, hand_lines, problem, problem.start, in_budget);
+          if (!back.empty()) {
+            path.resize(1);
+            path.insert(path.end(), back.begin(), back.end());
+            cp.start = back.back();
+            level = std::size_t(-1);
+          }
+        }
       }
     }
     // Shortcut the path found (timed and counted): straight checked motions over as many of its
