@@ -46,24 +46,51 @@ inline SimplexVertex support_md(const SA& sa, const SB& sb, const Eigen::Vector3
   return v;
 }
 
+/// Where a GJK run stopped, so that a later call can go on from there (the same iterates as one
+/// run to the smaller tolerance): its point v of A - B, the smallest |v| seen and the iterations
+/// done. `resumable` is false unless it stopped on the duality gap (a duplicate support point or
+/// no progress ends GJK for good, as does an intersection).
+struct GjkState {
+  Eigen::Vector3d v = Eigen::Vector3d::Zero();
+  double best = 0.0;
+  int iterations = 0;
+  bool resumable = false;
+};
+
 /// GJK distance. `guess` is a point of A - B (e.g. centre difference). Stops when the duality
 /// gap |v| - (v·w)/|v| <= tol. On intersection returns intersecting = true with the final simplex.
+/// With `state`: a resumable state (from an earlier call on the same simplex) is continued
+/// (`guess` unused, max_it counts the earlier iterations too, and the result's iterations are the
+/// total), and the state is updated.
 template <class SA, class SB>
-ConvexResult gjk(const SA& sa, const SB& sb, Eigen::Vector3d guess, double tol, int max_it, Simplex& s) {
+ConvexResult gjk(const SA& sa, const SB& sb, Eigen::Vector3d guess, double tol, int max_it, Simplex& s,
+                 GjkState* state = nullptr) {
   ConvexResult r;
-  if (guess.squaredNorm() < 1e-24) guess = Eigen::Vector3d(1e-6, 0, 0);
-  s.n = 0;
-  Eigen::Vector3d v = guess;
-  double best = v.norm();
-  const double eps2 = 1e-26;
+  Eigen::Vector3d v;
+  double best;
   int it = 0;
+  if (state && state->resumable) {
+    v = state->v;
+    best = state->best;
+    it = state->iterations;
+  } else {
+    if (guess.squaredNorm() < 1e-24) guess = Eigen::Vector3d(1e-6, 0, 0);
+    s.n = 0;
+    v = guess;
+    best = v.norm();
+  }
+  if (state) state->resumable = false;
+  const double eps2 = 1e-26;
   for (; it < max_it; ++it) {
     SimplexVertex w = support_md(sa, sb, -v);
     const double vv = v.squaredNorm();
     const double vw = v.dot(w.w);
     if (s.n > 0) {
       const double vn = std::sqrt(vv);
-      if (vn - vw / vn <= tol) break;  // certified: lower bound vw/|v| within tol of |v|
+      if (vn - vw / vn <= tol) {  // certified: lower bound vw/|v| within tol of |v|
+        if (state) *state = GjkState{v, best, it, true};
+        break;
+      }
       bool dup = false;
       for (int i = 0; i < s.n; ++i) dup = dup || (s.v[i].w - w.w).squaredNorm() < 1e-28;
       if (dup) break;

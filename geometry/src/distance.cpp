@@ -10,6 +10,7 @@
 #include "mesh_bvh.hpp"
 #include "mesh_depth.hpp"
 #include "posture/support.hpp"
+#include "separation_polish.hpp"
 #include "straight_sides.hpp"
 
 namespace posture {
@@ -96,12 +97,55 @@ bool polish_epa_depth(const SA& sa, const SB& sb, const Shape& a, const Shape& b
   return true;
 }
 
+// GJK's certified gaps at which a separated axial pair's normal is polished
+// (separation_polish.hpp), in turn until the polish certifies: at 1e-2, on the benchmark's random
+// separated cylinder pairs, 2.9 GJK iterations and 4.6 evaluations of the polish, 99 % certified
+// (1e-3: 4.4 and 4.2; 1e-4: 6.0 and 3.8; GJK to 1e-9 takes 14.1). The tighter gaps are for nearly
+// touching pairs, where a 1e-2 gap leaves GJK's normal far off.
+constexpr double kLooseGaps[] = {1e-2, 1e-4, 1e-6};
+
+// GJK for sa and sb (support maps of `a` and `b`, or with b = nullptr of no known shapes). For two
+// axial shapes with the closed forms on it stops at each of kLooseGaps, and when the pair is apart
+// the normal is polished: `polished` gets the certified answer and true is returned. Otherwise r
+// is GJK's answer at `tolerance` (the same iterates as without the early stops).
+template <class SA, class SB>
+bool gjk_or_polish(const SA& sa, const SB& sb, const Eigen::Vector3d& guess, double tolerance, const DistanceRequest& req,
+                   const Shape* a, const Shape* b, detail::Simplex& simplex, ConvexResult& r, DistanceResult& polished) {
+  detail::Axial A, B;
+  detail::GjkState state;
+  const bool axial = req.closed_forms && a && b && detail::axial_of(*a, A) && detail::axial_of(*b, B);
+  auto polish = [&] {
+    detail::SeparationPolish p;
+    if (r.intersecting || !(r.distance > kTouching) || !detail::polish_separation(A, B, r.normal, req.tolerance, p))
+      return false;
+    polished = DistanceResult{};
+    polished.distance = p.distance;
+    polished.point_a = p.a;
+    polished.point_b = p.b;
+    polished.normal = p.normal;
+    polished.iterations = r.iterations;
+    return true;
+  };
+  if (axial)
+    for (const double gap : kLooseGaps) {
+      if (!(gap > tolerance)) break;
+      r = detail::gjk(sa, sb, guess, gap, req.max_iterations, simplex, &state);
+      if (!state.resumable) return polish();  // GJK ended for good (see below)
+      if (polish()) return true;
+    }
+  r = detail::gjk(sa, sb, guess, tolerance, req.max_iterations, simplex, &state);
+  // GJK stalled (a repeated support point or no progress, on nearly touching or nearly parallel
+  // sides) is not certified: its normal may be far off, the polish from it may still close.
+  return axial && !state.resumable && polish();
+}
+
 // `shape_a` and `shape_b` (both or neither): the shapes behind sa and sb, for the polish of an axial pair's depth.
 template <class SA, class SB>
 DistanceResult convex_pair(const SA& sa, const SB& sb, const Eigen::Vector3d& guess, const DistanceRequest& req,
                            const Shape* shape_a = nullptr, const Shape* shape_b = nullptr) {
   detail::Simplex simplex;
-  ConvexResult r = detail::gjk(sa, sb, guess, req.tolerance, req.max_iterations, simplex);
+  ConvexResult r;
+  if (DistanceResult p; gjk_or_polish(sa, sb, guess, req.tolerance, req, shape_a, shape_b, simplex, r, p)) return p;
   // A flat simplex through the origin (e.g. two cylinders with parallel axes, deep in each other)
   // can leave GJK a rounding error from the origin without seeing the overlap: at that distance
   // EPA decides (it reports 0 for shapes that only touch).
@@ -153,8 +197,10 @@ DistanceResult swept_vs_convex(const Core& c, const Shape& sa, const Shape& b, c
   }
   const SegmentSupport core{c.p0, c.p1};
   detail::Simplex simplex;
-  ConvexResult r = detail::gjk(core, sb, 0.5 * (c.p0 + c.p1) - b.pose.translation(), req.tolerance * 0.5,
-                               req.max_iterations, simplex);
+  ConvexResult r;
+  if (DistanceResult p; gjk_or_polish(core, sb, 0.5 * (c.p0 + c.p1) - b.pose.translation(), req.tolerance * 0.5, req,
+                                      &sa, &b, simplex, r, p))
+    return p;
   if (!r.intersecting && r.distance > kTouching) {
     out.distance = r.distance - c.radius;
     out.normal = r.normal;

@@ -1,0 +1,220 @@
+#pragma once
+// Separated pairs of axial shapes (cylinder, elliptical cylinder, capsule): the distance from
+// GJK's loosely converged normal, polished by Newton on the closed-form support function and
+// certified from both sides. Internal to geometry (used by distance.cpp).
+//
+// For separated convex A and B the distance is max over unit n of -h(n), h(n) = h_A(n) + h_B(-n)
+// (axial_support.hpp). Any n gives the lower bound L(n) = -h(n) (the planes n·x = h_A(n) and
+// n·x = -h_B(-n) part the shapes) and any points pa of A and pb of B the upper bound |pa - pb|;
+// an answer is taken only when the two are within `tolerance`, so it is exact to it, with the
+// witnesses on the surfaces. The minimiser of h is where the contact is:
+// - a rim or a capsule's round end on both shapes: h is smooth there, Newton on the sphere;
+// - a side (a·n = 0; its support set is a segment of the side line): Newton on the great circle
+//   perpendicular to that axis, the side's witness the point of its segment nearest the other's;
+// - a flat end (n = ±a; a disc): the other's support point, projected on the disc.
+// - two sides (n perpendicular to both axes): where the side lines cross along n.
+// Near the minimiser U - L is second
+// order in the angle error (|∇h tangential|² / (2 distance)), so Newton needs few steps.
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+
+#include "axial_support.hpp"
+#include "side_contact_limits.hpp"
+#include "straight_sides.hpp"
+
+namespace posture::detail {
+
+struct SeparationPolish {
+  double distance = 0.0;  // |a - b|, within `tolerance` of the exact distance
+  Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
+  // The certified plane's normal (from a to b): its support planes are within `tolerance` of the
+  // distance apart. Not exactly along b - a (within sqrt(2 tolerance / distance) rad): where a
+  // side or a flat end is nearest, b - a can tilt off the normal at first order in the plane
+  // bound, this normal cannot.
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitX();
+  int evaluations = 0;  // evaluations of h
+};
+
+namespace separation_detail {
+
+enum class Contact { Smooth, SideA, SideB, CapA, CapB, Sides };
+
+constexpr double kNearlyParallelSides = 1e-3;  // |axis·n| of both shapes below which a side's witness is projected
+
+// Where Newton's tangential gradient g_t is small enough for the certificate: U - L is about
+// |g_t|² / (2 |g|); asked to be 1e-3 of the tolerance.
+inline bool converged(double gt2, double g, double tolerance) { return gt2 <= 2e-3 * tolerance * g; }
+
+// A point of the cap (flat end at axial offset `end`) of X nearest to the point p projected on it:
+// the projection, pulled radially onto the ellipse when outside it.
+inline Eigen::Vector3d on_cap(const Axial& X, const Eigen::Vector3d& p, double end) {
+  const Eigen::Vector3d d = p - X.c;
+  const double px = X.x.dot(d), py = X.y.dot(d);
+  const double e = px * px / X.rx2 + py * py / X.ry2;
+  const double s = e > 1.0 ? 1.0 / std::sqrt(e) : 1.0;
+  return X.c + (s * px) * X.x + (s * py) * X.y + end * X.a;
+}
+
+// The point of X's side line (through base, along the axis) nearest to p, within the segment.
+inline Eigen::Vector3d on_side(const Axial& X, const Eigen::Vector3d& base, const Eigen::Vector3d& p) {
+  return base + std::clamp(X.a.dot(p - base), -X.half, X.half) * X.a;
+}
+
+// The two-sided certificate at n for the contact type: witnesses on the shapes, |pa - pb| - L(n).
+inline bool certify(const Axial& A, const Axial& B, const Eigen::Vector3d& n, Contact type, double tolerance,
+                    SeparationPolish& out) {
+  const AxialPairValue v = axial_pair_value(A, B, n);
+  ++out.evaluations;
+  const double lower = -v.h;
+  if (!(lower > 0)) return false;
+  Eigen::Vector3d pa = v.pa, pb = v.pb;
+  // The side lines in n: every point of them within the segment is on the side surface.
+  const Eigen::Vector3d ba = v.ma > 1e-300 ? Eigen::Vector3d(A.c + v.qa / v.ma) : A.c;
+  const Eigen::Vector3d bb = v.mb > 1e-300 ? Eigen::Vector3d(B.c - v.qb / v.mb) : B.c;
+  // Nearly parallel sides (the other axis nearly perpendicular to n too): its support point is an
+  // arbitrary end of its segment, so the witnesses are projected on each other's segment in turn.
+  const bool parallel = std::abs(A.a.dot(n)) < kNearlyParallelSides && std::abs(B.a.dot(n)) < kNearlyParallelSides;
+  switch (type) {
+    case Contact::Smooth: break;
+    case Contact::SideA:
+      pa = on_side(A, ba, pb);
+      if (parallel) {
+        pb = on_side(B, bb, pa);
+        pa = on_side(A, ba, pb);
+      }
+      break;
+    case Contact::SideB:
+      pb = on_side(B, bb, pa);
+      if (parallel) {
+        pa = on_side(A, ba, pb);
+        pb = on_side(B, bb, pa);
+      }
+      break;
+    case Contact::CapA: pa = on_cap(A, pb, sign_of(A.a.dot(n)) * A.half); break;
+    case Contact::CapB: pb = on_cap(B, pa, -sign_of(B.a.dot(n)) * B.half); break;
+    case Contact::Sides: {  // where the two side lines cross along n, within both segments
+      const double k = A.a.dot(B.a);
+      double t, u;
+      side_line_crossing(ba - bb, A.a, B.a, 1.0 - k * k, t, u);
+      pa = ba + std::clamp(t, -A.half, A.half) * A.a;
+      pb = bb + std::clamp(u, -B.half, B.half) * B.a;
+      break;
+    }
+  }
+  const double upper = (pa - pb).norm();
+  if (!(upper - lower <= tolerance)) return false;
+  out.distance = upper;
+  out.a = pa;
+  out.b = pb;
+  out.normal = n;
+  return true;
+}
+
+// Newton on the sphere from n0; returns the last normal.
+inline Eigen::Vector3d on_sphere(const Axial& A, const Axial& B, const Eigen::Vector3d& n0, double tolerance,
+                                 int& evaluations) {
+  Eigen::Vector3d n = n0;
+  AxialPairValue v = axial_pair_value(A, B, n);
+  ++evaluations;
+  for (int it = 0; it < 10; ++it) {
+    const Eigen::Vector3d t1 = n.unitOrthogonal(), t2 = n.cross(t1), g = v.pa - v.pb;
+    const Eigen::Vector2d gt(t1.dot(g), t2.dot(g));
+    if (converged(gt.squaredNorm(), g.norm(), tolerance)) break;
+    Eigen::Matrix2d H;
+    H(0, 0) = axial_pair_hessian(A, B, v, t1, t1) - v.h;
+    H(1, 1) = axial_pair_hessian(A, B, v, t2, t2) - v.h;
+    H(0, 1) = H(1, 0) = axial_pair_hessian(A, B, v, t1, t2);
+    const double det = H.determinant(), tr = H.trace();
+    Eigen::Vector2d step = det > 1e-12 * tr * tr && tr > 0
+                               ? Eigen::Vector2d(-Eigen::Vector2d(H(1, 1) * gt.x() - H(0, 1) * gt.y(),
+                                                                  H(0, 0) * gt.y() - H(1, 0) * gt.x()) / det)
+                               : Eigen::Vector2d(-gt / std::max(1e-3, std::abs(tr)));
+    if (step.norm() > 0.3) step *= 0.3 / step.norm();
+    bool improved = false;
+    for (int k = 0; k < 4; ++k, step *= 0.25) {
+      const Eigen::Vector3d m = (n + step.x() * t1 + step.y() * t2).normalized();
+      const AxialPairValue vm = axial_pair_value(A, B, m);
+      ++evaluations;
+      if (vm.h < v.h) {
+        improved = true;
+        n = m;
+        v = vm;
+        break;
+      }
+    }
+    if (!improved) break;
+  }
+  return n;
+}
+
+// Newton on the great circle perpendicular to `axis` from the projection of n0 on it.
+inline Eigen::Vector3d on_circle(const Axial& A, const Axial& B, const Eigen::Vector3d& axis, const Eigen::Vector3d& n0,
+                                 double tolerance, int& evaluations) {
+  const Eigen::Vector3d p = n0 - axis.dot(n0) * axis;
+  if (p.norm() < 1e-6) return n0;
+  const Eigen::Vector3d u = p.normalized(), w = axis.cross(u);
+  double t = 0.0;
+  Eigen::Vector3d n = u;
+  AxialPairValue v = axial_pair_value(A, B, n);
+  ++evaluations;
+  for (int it = 0; it < 10; ++it) {
+    const Eigen::Vector3d dn = -std::sin(t) * u + std::cos(t) * w, g = v.pa - v.pb;
+    const double f1 = dn.dot(g);
+    if (converged(f1 * f1, g.norm(), tolerance)) break;
+    const double f2 = axial_pair_hessian(A, B, v, dn, dn) - v.h;
+    double step = f2 > 0 ? -f1 / f2 : -std::copysign(1e-2, f1);
+    step = std::clamp(step, -0.3, 0.3);
+    bool improved = false;
+    for (int k = 0; k < 4; ++k, step *= 0.25) {
+      const Eigen::Vector3d m = std::cos(t + step) * u + std::sin(t + step) * w;
+      const AxialPairValue vm = axial_pair_value(A, B, m);
+      ++evaluations;
+      if (vm.h < v.h) {
+        improved = true;
+        t += step;
+        n = m;
+        v = vm;
+        break;
+      }
+    }
+    if (!improved) break;
+  }
+  return n;
+}
+
+}  // namespace separation_detail
+
+inline constexpr double kNearSide = 0.05;  // |n·axis| below which a side is tried
+inline constexpr double kNearCap = 0.95;   // |n·axis| above which a flat end is tried
+
+/// The certified distance of a separated axial pair from GJK's normal n0 (from a to b); false
+/// when no candidate's certificate closes within `tolerance` (the caller goes on with GJK).
+inline bool polish_separation(const Axial& A, const Axial& B, const Eigen::Vector3d& n0, double tolerance,
+                              SeparationPolish& out) {
+  using namespace separation_detail;
+  out.evaluations = 0;
+  // Flat ends, a point each: the cheapest to try.
+  const double ca = A.a.dot(n0), cb = B.a.dot(n0);
+  if (!A.capsule && std::abs(ca) > kNearCap && certify(A, B, sign_of(ca) * A.a, Contact::CapA, tolerance, out))
+    return true;
+  if (!B.capsule && std::abs(cb) > kNearCap && certify(A, B, sign_of(cb) * B.a, Contact::CapB, tolerance, out))
+    return true;
+  // Two sides (a capsule's against a cylinder's or another capsule's has no closed form ahead):
+  // the normal perpendicular to both axes, towards b.
+  if (const Eigen::Vector3d m = A.a.cross(B.a);
+      std::abs(ca) < kNearSide && std::abs(cb) < kNearSide && m.norm() > kCrossing &&
+      certify(A, B, m.dot(n0) >= 0 ? Eigen::Vector3d(m.normalized()) : Eigen::Vector3d(-m.normalized()), Contact::Sides,
+              tolerance, out))
+    return true;
+  if (std::abs(ca) < kNearSide &&
+      certify(A, B, on_circle(A, B, A.a, n0, tolerance, out.evaluations), Contact::SideA, tolerance, out))
+    return true;
+  if (std::abs(cb) < kNearSide &&
+      certify(A, B, on_circle(A, B, B.a, n0, tolerance, out.evaluations), Contact::SideB, tolerance, out))
+    return true;
+  const Eigen::Vector3d n = on_sphere(A, B, n0, tolerance, out.evaluations);
+  return certify(A, B, n, Contact::Smooth, tolerance, out);
+}
+
+}  // namespace posture::detail

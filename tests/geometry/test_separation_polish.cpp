@@ -1,0 +1,177 @@
+// Distance of separated axial pairs (cylinder, elliptical cylinder, capsule) by GJK stopped at a
+// loose gap and a certified polish of the normal (separation_polish.hpp), against the general
+// solvers (closed_forms = false: GJK certified to 1e-9), an independent certificate from the
+// shapes' own support maps (the plane of the reported normal bounds the distance from below, the
+// witnesses from above) and FCL; on random pairs, pairs drawn side to side (nearly parallel axes,
+// closest points a hair from a rim) and nearly touching pairs (1e-8 to 1e-4 apart).
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <random>
+
+#include "posture/distance.hpp"
+#include "posture/support.hpp"
+#include "random_shapes.hpp"
+#include "side_pairs.hpp"
+
+using namespace posture;
+using namespace posture::test;
+
+namespace {
+
+struct Tally {
+  int checked = 0, polished = 0, exact = 0, certified = 0, general_certified = 0;
+  double worst_plane = 0.0;  // the largest distance - plane_bound(normal) seen
+};
+
+// Lower bound on the distance from the plane with normal n (from a to b): -(h_a(n) + h_b(-n)),
+// with the support maps of support.hpp (not the closed forms of the new path).
+double plane_bound(const Shape& a, const Shape& b, const Eigen::Vector3d& n) {
+  return -(n.dot(support_world(a, n)) - n.dot(support_world(b, -n)));
+}
+
+// A separated pair the general solvers measured: the new answer is never worse than theirs
+// (both are upper bounds, GJK's within 1e-9 of the exact distance where its gap closes; nearly
+// parallel sides can stall it), and exact to 1e-9 by a certificate of its own: the witnesses are
+// on the surfaces, as far apart as reported (an upper bound), and the support planes of the
+// normal, from support.hpp's maps, are within 1.5e-9 of that (a lower bound). The same both ways
+// round. Counts answers with fewer GJK iterations than the general run (polished ones).
+void check_pair(const Shape& a, const Shape& b, Tally& t) {
+  const DistanceResult g = distance(a, b, general());
+  if (!(g.distance > 0)) return;
+  const DistanceResult r = distance(a, b);
+  if (r.iterations == 0) return;  // a closed form's
+  ++t.checked;
+  t.polished += r.iterations < g.iterations;
+  if (std::abs(r.distance - g.distance) <= 2e-9) ++t.exact;
+  EXPECT_LE(r.distance, g.distance + 2e-9);
+  // Certified, or where the polish cannot close (GJK stalled far from the normal), the general
+  // solvers' answer as it was.
+  const double plane = plane_bound(a, b, r.normal);
+  t.worst_plane = std::max(t.worst_plane, r.distance - plane);
+  t.certified += plane >= r.distance - 1.5e-9;
+  t.general_certified += plane_bound(a, b, g.normal) >= g.distance - 1.5e-9;
+  if (plane < r.distance - 1.5e-9) {
+    EXPECT_EQ(r.distance, g.distance);
+    EXPECT_EQ(r.normal, g.normal);
+  }
+  EXPECT_NEAR(point_distance(a, r.point_a), 0.0, 1e-7);
+  EXPECT_NEAR(point_distance(b, r.point_b), 0.0, 1e-7);
+  EXPECT_NEAR((r.point_b - r.point_a).norm(), r.distance, 1e-12);
+  EXPECT_NEAR(r.normal.norm(), 1.0, 1e-12);
+  EXPECT_NEAR((r.point_b - r.point_a).dot(r.normal), r.distance, 1.5e-9);
+  EXPECT_NEAR(distance(b, a).distance, r.distance, 2e-9);
+}
+
+const Kind kAxial[] = {Kind::Cylinder, Kind::EllipticalCylinder, Kind::Capsule};
+
+}  // namespace
+
+TEST(SeparationPolish, RandomAxialPairsAgreeWithTheGeneralSolvers) {
+  Tally t;
+  for (Kind ka : kAxial)
+    for (Kind kb : kAxial) {
+      if (ka == Kind::Capsule && kb == Kind::Capsule) continue;  // a closed form
+      std::mt19937 rng(4000 + 10 * int(ka) + int(kb));
+      for (int i = 0; i < 2000; ++i) {
+        const Shape a = random_shape(rng, ka, 0.6), b = random_shape(rng, kb, 0.6);
+        SCOPED_TRACE(std::string(kind_name(ka)) + " vs " + kind_name(kb) + " pair " + std::to_string(i));
+        check_pair(a, b, t);
+      }
+    }
+  EXPECT_GE(t.checked, 10000);
+  // Measured 2026-12-14: 99 % of the separated random pairs are answered by the polish.
+  EXPECT_GT(t.polished, 0.95 * t.checked);
+  EXPECT_EQ(t.certified, t.checked);
+  EXPECT_EQ(t.exact, t.checked);
+  RecordProperty("checked", t.checked);
+  RecordProperty("polished", t.polished);
+  RecordProperty("certified", t.certified);
+  RecordProperty("general_certified", t.general_certified);
+  RecordProperty("exact", t.exact);
+  char worst[32];
+  std::snprintf(worst, sizeof worst, "%.3g", t.worst_plane);
+  RecordProperty("worst_plane", worst);
+}
+
+TEST(SeparationPolish, NearDegenerateSidePairsAgreeWithTheGeneralSolvers) {
+  // Side-to-side draws (axes nearly parallel, from 0 to 1e-3 rad, closest points a hair either
+  // side of a rim), apart ones only; capsule sides against cylinders and elliptical ones.
+  std::mt19937 rng(5151);
+  Tally t;
+  for (int i = 0; i < 12000; ++i) {
+    Case c = i % 3 == 2 ? elliptical_side_case(rng, i % 2 == 0) : side_case(rng, i % 3 == 1);
+    if (i % 4 == 3) std::swap(c.a, c.b);
+    SCOPED_TRACE("case " + std::to_string(i));
+    check_pair(c.a, c.b, t);
+  }
+  EXPECT_GE(t.checked, 1000);
+  EXPECT_GT(t.polished, 0.5 * t.checked);
+  EXPECT_GT(t.certified, 0.99 * t.checked);
+  EXPECT_GT(t.exact, 0.99 * t.checked);
+  RecordProperty("checked", t.checked);
+  RecordProperty("polished", t.polished);
+  RecordProperty("certified", t.certified);
+  RecordProperty("general_certified", t.general_certified);
+  RecordProperty("exact", t.exact);
+  char worst[32];
+  std::snprintf(worst, sizeof worst, "%.3g", t.worst_plane);
+  RecordProperty("worst_plane", worst);
+}
+
+TEST(SeparationPolish, NearlyTouchingPairsKeepTheirSmallDistance) {
+  // Random pairs moved along the general solvers' normal until they are 1e-8 to 1e-4 apart.
+  std::mt19937 rng(8080);
+  const double gaps[] = {1e-8, 1e-7, 1e-6, 1e-5, 1e-4};
+  Tally t;
+  int moved = 0;
+  for (int i = 0; moved < 3000 && i < 40000; ++i) {
+    const Shape a = random_shape(rng, kAxial[i % 3], 0.6);
+    Shape b = random_shape(rng, kAxial[(i / 3) % 3], 0.6);
+    if (std::holds_alternative<Capsule>(a.geometry) && std::holds_alternative<Capsule>(b.geometry)) continue;
+    const DistanceResult g = distance(a, b, general());
+    if (!(g.distance > 1e-3)) continue;
+    const double want = gaps[i % 5];
+    b.pose.translation() -= (g.distance - want) * g.normal;
+    ++moved;
+    SCOPED_TRACE("pair " + std::to_string(i));
+    check_pair(a, b, t);
+  }
+  EXPECT_EQ(moved, 3000);
+  EXPECT_GE(t.checked, 2500);
+  EXPECT_GT(t.polished, 0.8 * t.checked);
+  // GJK stalls on many of these (its normal's plane is then off, by up to 4 cm): the new answers
+  // are certified on (nearly) all, and within 2e-9 of the general ones on most.
+  EXPECT_GT(t.certified, 0.99 * t.checked);
+  EXPECT_GT(t.exact, 0.9 * t.checked);
+  RecordProperty("checked", t.checked);
+  RecordProperty("polished", t.polished);
+  RecordProperty("certified", t.certified);
+  RecordProperty("general_certified", t.general_certified);
+  RecordProperty("exact", t.exact);
+  char worst[32];
+  std::snprintf(worst, sizeof worst, "%.3g", t.worst_plane);
+  RecordProperty("worst_plane", worst);
+}
+
+#ifdef POSTURE_WITH_FCL
+TEST(SeparationPolish, CircularPairsAgreeWithFcl) {
+  // FCL has cylinders and capsules (not elliptical ones): its distance within 1e-6.
+  const Kind kinds[] = {Kind::Cylinder, Kind::Capsule};
+  int checked = 0;
+  for (Kind ka : kinds)
+    for (Kind kb : kinds) {
+      if (ka == Kind::Capsule && kb == Kind::Capsule) continue;
+      std::mt19937 rng(6000 + 10 * int(ka) + int(kb));
+      for (int i = 0; i < 1500; ++i) {
+        const Shape a = random_shape(rng, ka, 0.6), b = random_shape(rng, kb, 0.6);
+        const DistanceResult r = distance(a, b);
+        if (!(r.distance > 1e-4) || r.iterations == 0) continue;
+        ++checked;
+        EXPECT_NEAR(fcl_distance(a, b), r.distance, 1e-6) << kind_name(ka) << " vs " << kind_name(kb) << " pair " << i;
+        EXPECT_NEAR(fcl_distance(b, a), r.distance, 1e-6) << kind_name(ka) << " vs " << kind_name(kb) << " pair " << i;
+      }
+    }
+  EXPECT_GE(checked, 2500);
+}
+#endif
