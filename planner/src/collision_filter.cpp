@@ -426,7 +426,9 @@ FrameVerdict CollisionFilter::avoid(const ProposedFrame& frame, const Eigen::Vec
   if (frame.round == 0) ++stats_.frames;
   std::optional<Stopwatch> clock;
   clock.emplace(stats_.times.checks);
-  const BodyEvaluation e0 = body_.evaluate(proposed);
+  // With avoidance on, the proposal's gradient too: a correction's first descent starts here.
+  Eigen::VectorXd g0;
+  const BodyEvaluation e0 = options_.mode == AvoidMode::Off ? body_.evaluate(proposed) : body_.evaluate(proposed, g0, &mask);
   ++stats_.evaluations;
   v.q = proposed;
   v.clearance = e0.clearance;
@@ -464,12 +466,12 @@ FrameVerdict CollisionFilter::avoid(const ProposedFrame& frame, const Eigen::Vec
   ClearancePlanes planes(clearance_options());
   std::vector<IkConstraint> constraints;
   bool previous_free = false;
-  Eigen::VectorXd previous;
+  Eigen::VectorXd previous, g_prev;
   BodyEvaluation e_prev;
   if (have_previous) {
     const Stopwatch measure(stats_.times.checks);
     previous = figure_->clamp(*frame.previous);
-    e_prev = body_.evaluate(previous);
+    e_prev = body_.evaluate(previous, g_prev, &mask);  // with the gradient a descent from it starts with
     ++stats_.evaluations;
     previous_free = e_prev.free;
     // What was apart on the last accepted frame stays apart.
@@ -489,20 +491,30 @@ FrameVerdict CollisionFilter::avoid(const ProposedFrame& frame, const Eigen::Vec
   auto offer = [&](Candidate& c, const Eigen::VectorXd& q, const BodyEvaluation& e) {
     if (!c.set || e.clearance > c.e.clearance) c = {true, q, e};
   };
-  // Descent and behaviours alternating from q, until a free pose keeps the behaviours.
+  // Descent and behaviours alternating from q, until a free pose keeps the behaviours. `at`: q as
+  // measured with its gradient (the proposal, then each round's re-solved pose), so the descent
+  // does not measure it again.
+  struct Measured {
+    Eigen::VectorXd q;
+    BodyEvaluation e;
+    Eigen::VectorXd g;
+  };
   auto correct = [&](Eigen::VectorXd q) {
+    std::optional<Measured> at;
+    if (q == proposed && g0.size() > 0) at = Measured{proposed, e0, g0};
     for (int round = 0; round < std::max(1, options_.rounds) && !met.set; ++round) {
       // 1. Avoidance: the pose of least potential near the proposal.
       std::optional<Stopwatch> phase;
       phase.emplace(stats_.times.descent);
-      DescentResult d = descend(body_, q, proposed, &mask, options_.descent);
+      DescentResult d = descend(body_, q, proposed, &mask, options_.descent, {},
+                                at ? MeasuredPose{&at->q, &at->e, &at->g} : MeasuredPose{});
       iterations += d.iterations;
       if (!d.free && have_previous) {
         // Approach the proposal from the last accepted pose instead: minimise the same objective
         // starting from that side of the obstacle (it stops where the potential starts).
         DescentOptions from_prev = options_.descent;
         from_prev.stop_when_free = false;
-        DescentResult p = descend(body_, previous, proposed, &mask, from_prev);
+        DescentResult p = descend(body_, previous, proposed, &mask, from_prev, {}, {&previous, &e_prev, &g_prev});
         iterations += p.iterations;
         if (p.free || p.clearance > d.clearance) d = p;
       }
@@ -529,8 +541,13 @@ FrameVerdict CollisionFilter::avoid(const ProposedFrame& frame, const Eigen::Vec
       ++stats_.resolves;
       stats_.resolve_iterations += ik.iterations;
       // The descended pose unchanged (nothing to re-solve, or the solve did not move it) was measured.
-      const BodyEvaluation e = ik.q == d.q ? ed : body_.evaluate(ik.q);
-      if (!(ik.q == d.q)) ++stats_.evaluations;
+      at.reset();
+      if (!(ik.q == d.q)) {
+        at = Measured{ik.q, {}, {}};
+        at->e = body_.evaluate(ik.q, at->g, &mask);
+        ++stats_.evaluations;
+      }
+      const BodyEvaluation& e = at ? at->e : ed;
       const bool kept = supports_hold(ik.q, behaviours);
       if (e.free && kept) met = {true, ik.q, e};
       else if (e.free) offer(free_only, ik.q, e);

@@ -16,7 +16,8 @@ struct Point {
 }  // namespace
 
 DescentResult descend(BodyProximity& body, const Eigen::VectorXd& q_start, const Eigen::VectorXd& q_ref,
-                      const std::vector<bool>* mask, const DescentOptions& options, const DescentTerm& extra) {
+                      const std::vector<bool>* mask, const DescentOptions& options, const DescentTerm& extra,
+                      const MeasuredPose& start) {
   const Figure& fig = body.figure();
   const int n = fig.dof_count();
   std::vector<bool> default_mask;
@@ -28,10 +29,9 @@ DescentResult descend(BodyProximity& body, const Eigen::VectorXd& q_start, const
   const Eigen::VectorXd c = options.dof_weights.size() == n ? options.dof_weights : Eigen::VectorXd::Ones(n);
   Eigen::VectorXd extra_grad(n);
 
-  auto eval = [&](const Eigen::VectorXd& q, Point& p) {
-    p.q = q;
-    p.e = body.evaluate(q, p.g, mask);
-    const Eigen::VectorXd d = q - q_ref;
+  // p.f and p.g from p.e and the potential's gradient in p.g: the pose term and the extra one added.
+  auto objective = [&](Point& p) {
+    const Eigen::VectorXd d = p.q - q_ref;
     p.f = p.e.potential;
     for (int i = 0; i < n; ++i)
       if ((*mask)[std::size_t(i)]) {
@@ -45,13 +45,27 @@ DescentResult descend(BodyProximity& body, const Eigen::VectorXd& q_start, const
         if ((*mask)[std::size_t(i)]) p.g[i] += extra_grad[i];
     }
   };
+  auto eval = [&](const Eigen::VectorXd& q, Point& p) {
+    p.q = q;
+    p.e = body.evaluate(q, p.g, mask);
+    objective(p);
+  };
   auto done = [&](const Point& p) {
     return options.stop_when_free && !extra && p.e.free;
   };
 
   DescentResult r;
   Point cur, trial;
-  eval(fig.clamp(q_start), cur);
+  const Eigen::VectorXd q0 = fig.clamp(q_start);
+  if (!extra && start.q && start.evaluation && start.gradient && start.q->size() == n && *start.q == q0 &&
+      start.gradient->size() == n) {
+    cur.q = q0;
+    cur.e = *start.evaluation;
+    cur.g = *start.gradient;
+    objective(cur);
+  } else {
+    eval(q0, cur);
+  }
   double step = options.initial_step;
   int it = 0;
   while (!done(cur)) {

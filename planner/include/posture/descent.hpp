@@ -50,11 +50,22 @@ struct DescentResult {
   BodyEvaluation evaluation;        // of q (with its near pairs, if the body records them)
 };
 
+/// The body's evaluation of a pose and its potential gradient, as body.evaluate(q, gradient, mask)
+/// returned them (same mask as the descent's): a caller that has measured q_start hands them over
+/// and the descent does not measure q_start again (same pose, same answer).
+struct MeasuredPose {
+  const Eigen::VectorXd* q = nullptr;
+  const BodyEvaluation* evaluation = nullptr;
+  const Eigen::VectorXd* gradient = nullptr;
+};
+
 /// Descends from q_start towards low potential, staying near q_ref. mask: DOFs that may move
 /// (size dof_count; null: all but the root). The body's last evaluation is not necessarily at the
 /// returned pose (a rejected trial step may come last): use DescentResult::evaluation.
+/// `start`: used instead of measuring q_start when it is that pose (bit for bit, within the
+/// limits) and there is no extra term (which reads the body's kinematic state).
 DescentResult descend(BodyProximity& body, const Eigen::VectorXd& q_start, const Eigen::VectorXd& q_ref,
                       const std::vector<bool>* mask, const DescentOptions& options = {},
-                      const DescentTerm& extra = {});
+                      const DescentTerm& extra = {}, const MeasuredPose& start = {});
 
 }  // namespace posture
