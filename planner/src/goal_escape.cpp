@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 #include <stdexcept>
 
 #include "posture/grid_search.hpp"
@@ -26,6 +27,26 @@ std::vector<Eigen::VectorXd> resample_path(const std::vector<Eigen::VectorXd>& p
   for (std::size_t i = 1; i < path.size(); ++i) {
     const int n = motion_steps(path[i - 1], path[i], max_step);
     for (int k = 1; k <= n; ++k) out.push_back(motion_sample(path[i - 1], path[i], k, n));
+  }
+  return out;
+}
+
+std::vector<Eigen::VectorXd> shortcut_path(const std::vector<Eigen::VectorXd>& path,
+                                           const std::function<bool(const Eigen::VectorXd&, const Eigen::VectorXd&)>& motion_free,
+                                           const std::function<bool()>& more) {
+  if (path.size() < 3) return path;
+  std::vector<Eigen::VectorXd> out{path.front()};
+  std::size_t i = 0;
+  const std::size_t last = path.size() - 1;
+  while (i < last) {
+    std::size_t next = i + 1;
+    for (std::size_t span = last - i; span >= 2 && (!more || more()); span /= 2)
+      if (motion_free(path[i], path[i + span])) {
+        next = i + span;
+        break;
+      }
+    out.push_back(path[next]);
+    i = next;
   }
   return out;
 }
@@ -110,6 +131,7 @@ GoalEscapeResult escape_goal(const BodyProximity& full_body, const Eigen::Vector
   auto score = [&](const DescentResult& r) { return (r.free ? 0.0 : 1.0) + error_at(r.q); };
   const RandomWalkResult w = random_walk(body, stuck, stuck, &dofs, wo, escaped, score, pull);
   out.which = "random_walk";
+  out.checks = body.evaluations();
   out.walks = w.walks;
   out.iterations = w.iterations;
   if (!w.path.empty() && free_at(w.path.back())) {
@@ -125,7 +147,7 @@ GoalEscapeResult escape_goal(const BodyProximity& full_body, const Eigen::Vector
     return out;
   }
 
-  // 2. Lazy grid search over the DOFs that move the effector most.
+  // 2. Lazy grid search over the DOFs that move the effector most, towards a goal configuration.
   forward_kinematics(fig, data, stuck);
   const Eigen::Matrix3Xd J = point_jacobian(fig, data, goal.point.segment, goal.point.local);
   std::vector<std::pair<double, int>> reach;
@@ -142,22 +164,88 @@ GoalEscapeResult escape_goal(const BodyProximity& full_body, const Eigen::Vector
   }
   std::vector<int> searched;
   for (const auto& r : reach) searched.push_back(r.second);
+  std::vector<bool> searched_mask(std::size_t(n), false);
+  for (int k : searched) searched_mask[std::size_t(k)] = true;
   CSpaceProblem p = box_around(fig, stuck, searched, options.search_span);
   auto full = [&](const Eigen::VectorXd& x) { return with_state(stuck, searched, x); };
-  p.valid = [&](const Eigen::VectorXd& x) { return free_at(full(x)); };
-  p.motion_valid = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) { return motion_free(full(a), full(b)); };
+  auto state_of = [&](const Eigen::VectorXd& q) {
+    Eigen::VectorXd x(Eigen::Index(searched.size()));
+    for (std::size_t i = 0; i < searched.size(); ++i) x[Eigen::Index(i)] = q[searched[i]];
+    return x;
+  };
+  // Past the budget every state and motion is refused without a check, so the search stops within it.
+  long budget = 0;  // set when the search starts (the goal configuration's checks come on top)
+  auto in_budget = [&] { return options.search_budget.max_checks <= 0 || body.evaluations() < budget; };
+  p.valid = [&](const Eigen::VectorXd& x) { return in_budget() && free_at(full(x)); };
+  p.motion_valid = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+    return in_budget() && motion_free(full(a), full(b));
+  };
   p.goal_distance = [&](const Eigen::VectorXd& x) { return error_at(full(x)); };
   p.goal_tolerance = tolerance;
-  GridSearchOptions go;
-  go.cells = std::max(2, options.search_cells);
-  go.weights = {0.0, 1.0, 0.0};
-  go.termination = options.search_budget;
-  go.anchor_at_start = true;
-  const GridSearchResult s = grid_search(p, go);
+  // The goal configuration: the goal solved over the searched DOFs without regard to collision
+  // (the behaviours' own solve) from several starts (the stuck pose, the searched DOFs' neutral
+  // values, goal_seeds seeded random states of the box); a colliding solution is descended
+  // (potential + the goal's pull) to a free pose near it. Of the free ones within `tolerance` of
+  // the target, the nearest to the stuck pose (max-norm) roots the search's goal tree.
+  if (options.goal_configuration) {
+    IkConstraint c = goal;
+    c.priority = 0;
+    c.weight = 1.0;
+    IkOptions io;
+    io.max_iterations = 100;
+    DescentOptions dopt;
+    dopt.pose_weight = 1e-3;
+    dopt.max_iterations = 60;
+    std::vector<Eigen::VectorXd> seeds{stuck, with_state(stuck, searched, state_of(fig.neutral()))};
+    std::mt19937_64 rng(options.walk.seed ^ 0x5bd1e995ULL);
+    for (int i = 0; i < options.goal_seeds; ++i) {
+      Eigen::VectorXd x = p.lower;
+      for (Eigen::Index k = 0; k < x.size(); ++k) x[k] += double(rng() >> 11) * 0x1.0p-53 * (p.upper[k] - p.lower[k]);
+      seeds.push_back(full(x));
+    }
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const Eigen::VectorXd& seed : seeds) {
+      Eigen::VectorXd qg = solve_ik(fig, data, seed, {c}, io, &searched_mask).q;
+      const bool descended = !body.evaluate(qg).free;
+      if (descended) qg = descend(body, qg, qg, &searched_mask, dopt, pull).q;
+      const Eigen::VectorXd x = state_of(qg);
+      // Solutions free as solved come first (a descended one lies against what it touched).
+      const double d = (x - p.start).lpNorm<Eigen::Infinity>() + (descended ? 100.0 : 0.0);
+      if (d >= nearest || error_at(qg) > tolerance || !free_at(qg)) continue;
+      bool inside = true;
+      for (Eigen::Index k = 0; k < x.size(); ++k) inside = inside && x[k] >= p.lower[k] && x[k] <= p.upper[k];
+      if (!inside) continue;
+      nearest = d;
+      p.goal_state = x;
+      out.goal_configuration = qg;
+    }
+  }
+  // A coarse grid first, then a finer one if the coarse one proved it has no path, each anchored
+  // at the stuck pose, bidirectional when a goal configuration is known, trying the straight way
+  // to it from every cell that comes closer to it than any before (within 1.2 rad).
+  budget = body.evaluations() + std::max<long>(0, options.search_budget.max_checks);
+  GridSearchResult s;
+  for (const int cells : {std::max(2, options.search_cells), 2 * std::max(2, options.search_cells)}) {
+    if (!in_budget()) break;
+    GridSearchOptions go;
+    go.cells = cells;
+    go.weights = {0.0, 1.0, 0.0};
+    go.termination = options.search_budget;
+    go.termination.max_checks = options.search_budget.max_checks > 0 ? budget - body.evaluations() : 0;
+    go.termination.exhausted = [&] { return !in_budget(); };  // checks spent in motion checks too
+    go.anchor_at_start = true;
+    go.lazy = true;
+    go.bidirectional = p.goal_state.has_value();
+    go.bidirectional_after = 20;
+    go.connect_radius = p.goal_state ? 1.2 : 0.0;
+    const GridSearchResult level = grid_search(p, go);
+    out.cells_checked += level.cells_checked;
+    out.cells_visited += level.cells_visited;
+    s = level;
+    if (level.status != GridSearchResult::Status::NoPath) break;
+  }
   out.which = "search";
   out.searches = 1;
-  out.cells_checked = s.cells_checked;
-  out.cells_visited = s.cells_visited;
   if (!s.path.empty()) {
     const double e = error_at(full(s.path.back()));
     if (s.status == GridSearchResult::Status::Solved || e < out.goal_error) {
@@ -172,6 +260,13 @@ GoalEscapeResult escape_goal(const BodyProximity& full_body, const Eigen::Vector
     }
   }
   out.success = s.status == GridSearchResult::Status::Solved && out.goal_error <= tolerance;
+  // A grid path zigzags through cell centres: shortcut it (every shortcut checked as a motion),
+  // with at most shortcut_checks more checks.
+  if (out.success && options.shortcut_checks > 0) {
+    const long cap = body.evaluations() + options.shortcut_checks;
+    out.path = shortcut_path(out.path, motion_free, [&] { return body.evaluations() < cap; });
+  }
+  out.checks = body.evaluations();
   out.path = resample_path(out.path, step);
   return out;
 }

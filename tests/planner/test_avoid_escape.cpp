@@ -18,6 +18,7 @@
 #include "posture/goal_escape.hpp"
 #include "posture/kinematics.hpp"
 #include "posture/trajectory_io.hpp"
+#include "planner/reach_recheck.hpp"
 #include "support/cli_run.hpp"
 
 using namespace posture;
@@ -47,31 +48,12 @@ ShelfRun run(const std::string& args, const std::string& tag) {
   r.out = cli.out;
   if (!std::filesystem::exists(r.file)) return r;
   r.t = read_trajectory(r.file);
-  const Figure f = load_figure(POSTURE_DATA_DIR "/figures/human.json");
-  const Scene s = load_scene(kScene);
-  BodyProximity body(f, &s);
-  KinematicsData d(f);
-  // The reach "right arm forward" starts at 0.3 s and reads the pose of the frame before.
-  const std::size_t before_reach = std::size_t(std::lround(0.3 * r.t.fps)) - 1;
-  if (r.t.frames.size() <= before_reach) return r;
-  forward_kinematics(f, d, r.t.frames[before_reach].q);
-  const Eigen::Vector3d goal = d.world[0].translation() + Eigen::Vector3d(0.45, -0.2, 0.3);
-  for (std::size_t i = 0; i < r.t.frames.size(); ++i) {
-    const TrajectoryFrame& fr = r.t.frames[i];
-    if (!body.evaluate(fr.q).free) ++r.penetrating;
-    if (!fr.escape.empty()) ++r.escape_frames;
-    if (i > 0) {
-      const Eigen::VectorXd& a = r.t.frames[i - 1].q;
-      const int k = std::max(1, int(std::ceil((fr.q - a).lpNorm<Eigen::Infinity>() / 0.01)));
-      for (int j = 1; j < k; ++j)
-        if (body.evaluate(a + (double(j) / k) * (fr.q - a)).clearance < -1e-3) {
-          ++r.blocked_moves;
-          break;
-        }
-    }
-  }
-  forward_kinematics(f, d, r.t.frames.back().q);
-  r.final_goal_error = (site_position(f, d, f.site_index("right_palm")) - goal).norm();
+  // The reach "right arm forward" starts at 0.3 s.
+  const test::ReachRecheck c = test::recheck_reach(r.t, kScene, 0.3, Eigen::Vector3d(0.45, -0.2, 0.3));
+  r.penetrating = c.penetrating;
+  r.blocked_moves = c.blocked_moves;
+  r.escape_frames = c.escape_frames;
+  r.final_goal_error = c.final_error;
   return r;
 }
 

@@ -9,9 +9,15 @@
 //      every segment of its path checked as a motion; it has escaped when its end is free and within
 //      `tolerance` of the target;
 //   2. if that fails, a lazy grid search (grid_search.hpp) over the <= search_dofs of those DOFs
-//      that can move the effector most (|Jacobian column| × the range open to the DOF), anchored at
-//      the stuck pose, best-first on closeness to the target (f2 = 0.8) and free space (f3 = 0.2),
-//      every step checked as a motion; a cell within `tolerance` of the target is the goal.
+//      that can move the effector most (|Jacobian column| × the range open to the DOF), within
+//      ±search_span of the stuck pose and the joint limits, anchored at the stuck pose, best-first
+//      on closeness to the target, every step checked as a motion; a cell within `tolerance` of
+//      the target is the goal. As in the escape suite's `full` method (bench_planning.hpp), the
+//      search knows a goal configuration: the goal solved by IK over the searched DOFs without
+//      regard to collision (the behaviours' own solve), descended to a free pose near it when it
+//      collides; from it a second tree grows towards the stuck pose (bidirectional), and every
+//      cell that comes closer to it tries the straight motion there. A coarse grid (search_cells
+//      per DOF) first, then one twice as fine if the coarse one proves it has no path.
 // The result is a collision-free path of full joint vectors from the stuck pose to where the
 // escape ended (consecutive poses at most `motion_step` apart in every DOF), which the collision
 // filter plays over the following frames.
@@ -40,13 +46,15 @@ struct GoalEscapeOptions {
   }
   double goal_weight = 1.0;       // weight of |effector − target|² (m² per m²) in the walk's descent
   int search_dofs = 5;            // at most this many DOFs in the grid search
-  int search_cells = 9;           // cells per DOF
-  double search_span = 1.0;       // rad either side of the stuck pose (within the joint limits)
+  int search_cells = 10;          // cells per DOF (coarse level; the fine one has twice as many)
+  double search_span = 3.2;       // rad either side of the stuck pose (within the joint limits: all of it)
+  bool goal_configuration = true; // solve the goal by IK for a goal state (bidirectional search)
+  int goal_seeds = 6;             // random IK starts for it (besides the stuck pose and neutral)
   Termination search_budget = default_budget();
   static Termination default_budget() {
     Termination t;
-    t.max_checks = 800;           // one escape costs at most ~1,000 collision checks with the walk
-    t.max_expansions = 800;
+    t.max_checks = 3000;          // collision checks of the search (the walk's come on top, ~200-500)
+    t.max_expansions = 0;         // the check budget decides
     t.max_seconds = 20.0;         // a guard only: the check budget decides (runs repeat exactly)
     return t;
   }
@@ -54,6 +62,7 @@ struct GoalEscapeOptions {
   /// Called with every pose escape_goal's state and motion checks test and whether it was free
   /// (e.g. a test recording them); not for the poses inside the walk's descents.
   std::function<void(const Eigen::VectorXd& q, bool free)> on_check;
+  long shortcut_checks = 600;     // checks the shortcutting of a found search path may spend (0: none)
 };
 
 struct GoalEscapeResult {
@@ -64,6 +73,8 @@ struct GoalEscapeResult {
   long cells_checked = 0;         // grid cells checked for collision
   long cells_visited = 0;         // grid cells expanded
   int iterations = 0;             // descent iterations of the walks
+  long checks = 0;                // collision checks in all (walk, goal configuration, search)
+  Eigen::VectorXd goal_configuration;  // the free goal state the search aimed at (empty: none found)
   double start_error = std::numeric_limits<double>::infinity();  // effector to target at the stuck pose, m
   double goal_error = std::numeric_limits<double>::infinity();   // at the end of `path`, m
   std::vector<Eigen::VectorXd> path;  // stuck pose ... end (the best found when not successful)
@@ -87,6 +98,12 @@ Eigen::VectorXd with_state(Eigen::VectorXd q, const std::vector<int>& dofs, cons
 /// its k-th of `steps` poses (k = steps is exactly b): the samples escape_goal's motion checks visit.
 int motion_steps(const Eigen::VectorXd& a, const Eigen::VectorXd& b, double max_step);
 Eigen::VectorXd motion_sample(const Eigen::VectorXd& a, const Eigen::VectorXd& b, int k, int steps);
+/// Greedy shortcutting of a joint-space path: from each pose, the straight motion to the farthest
+/// later pose that `motion_free` accepts (trying n, n/2, n/4, ... poses ahead); once `more` (if
+/// set) says no, the rest of the path is kept as it is.
+std::vector<Eigen::VectorXd> shortcut_path(const std::vector<Eigen::VectorXd>& path,
+                                           const std::function<bool(const Eigen::VectorXd&, const Eigen::VectorXd&)>& motion_free,
+                                           const std::function<bool()>& more = {});
 /// Cuts a joint-space path into poses at most `max_step` apart (max-norm), keeping its corners:
 /// the poses motion_sample gives for each of its segments, so a path whose segments were checked
 /// at max_step comes back as exactly the poses checked.
