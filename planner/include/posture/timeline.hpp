@@ -46,8 +46,8 @@ struct TimelineOptions {
   /// The well-posed per-frame IK (docs/kinematics.md, "Regularisation"): default_ik() with a
   /// pull of weight 1e-2 toward the previous frame's pose (fading to a tenth over each arc's
   /// settling, timeline.cpp) and a solve to a stationary point. Not the default yet: with it a
-  /// left-right asymmetric 1e-9 rad change of the start pose still grows to 0.05 rad in arc a, arc
-  /// o of Stand -> Prone ends 1.2 cm off, and 76 of the 90 paths pass (docs/kinematics.md).
+  /// left-right asymmetric 1e-9 rad change of the start pose still grows to 0.05 rad in arc a, and
+  /// 83 of the 90 paths pass (81 with stepping; measured 2026-12-14, docs/kinematics.md).
   static IkOptions regularized_ik() {
     IkOptions o = default_ik();
     o.regularization = 1e-2;
