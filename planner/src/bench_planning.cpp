@@ -16,6 +16,7 @@
 
 #include "posture/avoidance_model.hpp"
 #include "posture/descent.hpp"
+#include "posture/goal_escape.hpp"
 #include "posture/grid_search.hpp"
 #include "posture/kinematics.hpp"
 #include "posture/random_walk.hpp"
@@ -425,26 +426,17 @@ std::vector<Eigen::VectorXd> retreat_along_forearm(Checker& c, HandLineDirection
   return out;
 }
 
-/// Greedy shortcutting: from each pose, the straight motion to the farthest later pose that is
-/// free, trying spans n, n/2, n/4, ... (each motion checked every 0.05 rad); `more` bounds the
-/// checks (when it says no, the rest of the path is kept as it is).
+/// Greedy shortcutting (goal_escape.hpp's shortcut_path) with each motion checked every 0.05 rad
+/// (its ends are path poses, known free); `more` bounds the checks (when it says no, the rest of
+/// the path is kept as it is).
 std::vector<Eigen::VectorXd> shortcut_path(Checker& c, const std::vector<Eigen::VectorXd>& path,
                                            const std::function<bool()>& more) {
-  if (path.size() < 3) return path;
-  std::vector<Eigen::VectorXd> out{path.front()};
-  std::size_t i = 0;
-  const std::size_t last = path.size() - 1;
-  while (i < last) {
-    std::size_t next = i + 1;
-    for (std::size_t span = last - i; span >= 2 && more(); span /= 2)
-      if (segment_free(c, path[i], path[i + span], 0.05, /*ends=*/false, /*check_b=*/false, more)) {
-        next = i + span;
-        break;
-      }
-    out.push_back(path[next]);
-    i = next;
-  }
-  return out;
+  return posture::shortcut_path(
+      path,
+      [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+        return segment_free(c, a, b, 0.05, /*ends=*/false, /*check_b=*/false, more);
+      },
+      more);
 }
 
 }  // namespace
