@@ -104,25 +104,28 @@ bool polish_epa_depth(const SA& sa, const SB& sb, const Shape& a, const Shape& b
 // touching pairs, where a 1e-2 gap leaves GJK's normal far off.
 constexpr double kLooseGaps[] = {1e-2, 1e-4, 1e-6};
 
-// GJK for sa and sb (support maps of `a` and `b`, or with b = nullptr of no known shapes). For two
-// axial shapes with the closed forms on it stops at each of kLooseGaps, and when the pair is apart
-// the normal is polished: `polished` gets the certified answer and true is returned. Otherwise r
-// is GJK's answer at `tolerance` (the same iterates as without the early stops).
+// GJK for sa and sb (support maps of `a` and `b`, or with b = nullptr of no known shapes; sa may
+// be a's core, `swept` the radius it is swept by). For two axial shapes with the closed forms on
+// it stops at each of kLooseGaps, and when the pair is apart the normal is polished: `polished`
+// gets the certified answer and true is returned. Otherwise r is GJK's answer at `tolerance` (the
+// same iterates as without the early stops).
 template <class SA, class SB>
 bool gjk_or_polish(const SA& sa, const SB& sb, const Eigen::Vector3d& guess, double tolerance, const DistanceRequest& req,
-                   const Shape* a, const Shape* b, detail::Simplex& simplex, ConvexResult& r, DistanceResult& polished) {
+                   const Shape* a, const Shape* b, double swept, detail::Simplex& simplex, ConvexResult& r,
+                   DistanceResult& polished) {
   detail::Axial A, B;
   detail::GjkState state;
   const bool axial = req.closed_forms && a && b && detail::axial_of(*a, A) && detail::axial_of(*b, B);
   auto polish = [&] {
     detail::SeparationPolish p;
-    if (r.intersecting || !(r.distance > kTouching) || !detail::polish_separation(A, B, r.normal, req.tolerance, p))
+    // r.distance is an upper bound: at most `swept`, the shapes overlap.
+    if (r.intersecting || !(r.distance > swept + kTouching) || !detail::polish_separation(A, B, r.normal, req.tolerance, p))
       return false;
     polished = DistanceResult{};
     polished.distance = p.distance;
     polished.point_a = p.a;
     polished.point_b = p.b;
-    polished.normal = p.normal;
+    polished.normal = (p.b - p.a) / p.distance;
     polished.iterations = r.iterations;
     return true;
   };
@@ -145,7 +148,7 @@ DistanceResult convex_pair(const SA& sa, const SB& sb, const Eigen::Vector3d& gu
                            const Shape* shape_a = nullptr, const Shape* shape_b = nullptr) {
   detail::Simplex simplex;
   ConvexResult r;
-  if (DistanceResult p; gjk_or_polish(sa, sb, guess, req.tolerance, req, shape_a, shape_b, simplex, r, p)) return p;
+  if (DistanceResult p; gjk_or_polish(sa, sb, guess, req.tolerance, req, shape_a, shape_b, 0.0, simplex, r, p)) return p;
   // A flat simplex through the origin (e.g. two cylinders with parallel axes, deep in each other)
   // can leave GJK a rounding error from the origin without seeing the overlap: at that distance
   // EPA decides (it reports 0 for shapes that only touch).
@@ -199,7 +202,7 @@ DistanceResult swept_vs_convex(const Core& c, const Shape& sa, const Shape& b, c
   detail::Simplex simplex;
   ConvexResult r;
   if (DistanceResult p; gjk_or_polish(core, sb, 0.5 * (c.p0 + c.p1) - b.pose.translation(), req.tolerance * 0.5, req,
-                                      &sa, &b, simplex, r, p))
+                                      &sa, &b, c.radius, simplex, r, p))
     return p;
   if (!r.intersecting && r.distance > kTouching) {
     out.distance = r.distance - c.radius;

@@ -28,11 +28,6 @@ namespace posture::detail {
 struct SeparationPolish {
   double distance = 0.0;  // |a - b|, within `tolerance` of the exact distance
   Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
-  // The certified plane's normal (from a to b): its support planes are within `tolerance` of the
-  // distance apart. Not exactly along b - a (within sqrt(2 tolerance / distance) rad): where a
-  // side or a flat end is nearest, b - a can tilt off the normal at first order in the plane
-  // bound, this normal cannot.
-  Eigen::Vector3d normal = Eigen::Vector3d::UnitX();
   int evaluations = 0;  // evaluations of h
 };
 
@@ -107,7 +102,6 @@ inline bool certify(const Axial& A, const Axial& B, const Eigen::Vector3d& n, Co
   out.distance = upper;
   out.a = pa;
   out.b = pb;
-  out.normal = n;
   return true;
 }
 

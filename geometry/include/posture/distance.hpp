@@ -42,7 +42,9 @@ struct DistanceRequest {
   /// stops once a support plane within the allowance is found.
   double depth_allowance = 0.0;
   /// Exact closed forms ahead of GJK/EPA where their preconditions hold: cylinder–cylinder and
-  /// cylinder–capsule pairs nearest (or deepest) side to side, between two capsules on each axis.
+  /// cylinder–capsule pairs nearest (or deepest) side to side, between two capsules on each axis;
+  /// and for separated pairs of two of cylinder, elliptical cylinder and capsule, GJK stopped at a
+  /// loose gap and the normal polished, taken when certified to `tolerance` (docs/geometry.md).
   /// false: the general solvers for every such pair (the same answer to 1e-9; for comparisons).
   bool closed_forms = true;
 };
