@@ -199,7 +199,11 @@ TEST(AvoidEscape, EscapePathIsThePosesItsChecksFoundFree) {
   };
   const GoalEscapeResult r = escape_goal(body, stuck, goal, dofs, 0.01, o);
   ASSERT_GT(r.path.size(), 2u) << "the escape moved (walk or search)";
+  EXPECT_EQ(r.which, "search") << "the search ran (the random walk does not free the hand)";
+  EXPECT_LT(r.goal_error, r.start_error) << "the search's path brings the palm nearer the target";
   EXPECT_EQ(r.path.front(), stuck);
+  for (std::size_t i = 1; i < r.path.size(); ++i)  // the checked poses are the motion's samples
+    EXPECT_LE((r.path[i] - r.path[i - 1]).lpNorm<Eigen::Infinity>(), 0.05 + 1e-12) << "path step " << i;
   for (std::size_t i = 1; i < r.path.size(); ++i) {
     bool checked = false;
     for (const Eigen::VectorXd& q : found_free) checked = checked || q == r.path[i];

@@ -130,6 +130,8 @@ TEST(AvoidTrapTransit, SameSeedSameFrames) {
   const TrapRun a = run("full", "seed_a", 11);
   const TrapRun b = run("full", "seed_b", 11);
   ASSERT_FALSE(a.t.frames.empty());
+  EXPECT_GT(a.search_frames, 0) << "seed 11 escapes too (two identical failing runs would not do)";
+  EXPECT_LT(a.final_error, 0.01);
   ASSERT_EQ(a.t.frames.size(), b.t.frames.size());
   for (std::size_t i = 0; i < a.t.frames.size(); ++i) {
     EXPECT_EQ(a.t.frames[i].q, b.t.frames[i].q) << "frame " << i;
