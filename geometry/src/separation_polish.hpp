@@ -28,6 +28,7 @@ namespace posture::detail {
 struct SeparationPolish {
   double distance = 0.0;  // |a - b|, within `tolerance` of the exact distance
   Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitX();  // the certifying normal n (a to b): -h(n) >= distance - tolerance
   int evaluations = 0;  // evaluations of h
 };
 
@@ -102,6 +103,7 @@ inline bool certify(const Axial& A, const Axial& B, const Eigen::Vector3d& n, Co
   out.distance = upper;
   out.a = pa;
   out.b = pb;
+  out.normal = n;
   return true;
 }
 

@@ -10,6 +10,7 @@
 
 #include "posture/distance.hpp"
 #include "posture/support.hpp"
+#include "../../geometry/src/separation_polish.hpp"
 #include "random_shapes.hpp"
 #include "side_pairs.hpp"
 
@@ -20,6 +21,8 @@ namespace {
 
 struct Tally {
   int checked = 0, polished = 0, exact = 0, general_certified = 0;
+  int certified_by[4] = {};  // polished answers by certified_by_planes' answer
+  int alone = 0;             // pairs the polish alone certifies from the general solvers' normal
 };
 
 // Lower bound on the distance from the plane with normal n (from a to b): -(h_a(n) + h_b(-n)),
@@ -28,20 +31,38 @@ double plane_bound(const Shape& a, const Shape& b, const Eigen::Vector3d& n) {
   return -(n.dot(support_world(a, n)) - n.dot(support_world(b, -n)));
 }
 
+// The polish itself (separation_polish.hpp, internal to geometry) from the normal n0.
+bool polish(const Shape& a, const Shape& b, const Eigen::Vector3d& n0, detail::SeparationPolish& p) {
+  detail::Axial A, B;
+  return detail::axial_of(a, A) && detail::axial_of(b, B) && detail::polish_separation(A, B, n0, 1e-9, p);
+}
+
+// How an answer `distance` (witnesses of direction d, from a to b) is certified exact to 1e-9 by
+// an independent lower bound, the support planes (support.hpp's maps) of a normal: 1 of d, 2 of
+// the normal the polish certifies from d, 3 of `other` (any normal's planes bound the distance
+// from below: the polish only proposes the normal, its own closed-form certificate is not used);
+// 0: by none of them.
+int certified_by_planes(const Shape& a, const Shape& b, const Eigen::Vector3d& d, double distance,
+                        const Eigen::Vector3d& other) {
+  if (plane_bound(a, b, d) >= distance - 1e-9) return 1;
+  if (detail::SeparationPolish p; polish(a, b, d, p) && plane_bound(a, b, p.normal) >= distance - 1e-9) return 2;
+  return plane_bound(a, b, other) >= distance - 1e-9 ? 3 : 0;
+}
+
 // A separated pair the general solvers measured: the new answer is never worse than theirs
 // (both are upper bounds: witnesses on the surfaces, as far apart as reported), and where GJK's
 // own certificate holds (the support planes of its normal, from support.hpp's maps, within
 // 1.5e-9 of its distance: a lower bound) never below that bound, so exact to ~3.5e-9 by an oracle
 // that shares nothing with the new closed forms. Where GJK stalled (nearly touching or nearly
-// parallel sides) only the first holds. The same both ways round. Counts answers with fewer GJK
-// iterations than the general run (polished ones).
-void check_pair(const Shape& a, const Shape& b, Tally& t) {
+// parallel sides) only the first holds, so each polished answer (fewer GJK iterations than the
+// general run) is also certified on its own (certified_by_planes; with certify_all every one must
+// be), and the polish alone from the general normal too. The same both ways round.
+void check_pair(const Shape& a, const Shape& b, Tally& t, bool certify_all = true) {
   const DistanceResult g = distance(a, b, general());
   if (!(g.distance > 0)) return;
   const DistanceResult r = distance(a, b);
   if (r.iterations == 0) return;  // a closed form's
   ++t.checked;
-  t.polished += r.iterations < g.iterations;
   if (std::abs(r.distance - g.distance) <= 2e-9) ++t.exact;
   EXPECT_LE(r.distance, g.distance + 2e-9);
   const double plane = plane_bound(a, b, g.normal);
@@ -51,10 +72,39 @@ void check_pair(const Shape& a, const Shape& b, Tally& t) {
   }
   EXPECT_NEAR(point_distance(a, r.point_a), 0.0, 1e-7);
   EXPECT_NEAR(point_distance(b, r.point_b), 0.0, 1e-7);
+  // Every answer on its own, wherever GJK stalled too: its witnesses on or inside their shapes
+  // (the library's point query), so it is an upper bound.
+  EXPECT_LE(point_distance(a, r.point_a), 1e-12);
+  EXPECT_LE(point_distance(b, r.point_b), 1e-12);
+  // The polish alone from the general solvers' normal (where GJK stalled, its plane up to 4 cm
+  // off): the planes of the normal it certifies, from support.hpp's maps, within 1e-9 below its
+  // distance, its witnesses on or inside the shapes, never above the general answer.
+  detail::SeparationPolish p;
+  if (polish(a, b, g.normal, p)) {
+    ++t.alone;
+    EXPECT_GE(plane_bound(a, b, p.normal), p.distance - 1e-9) << "distance " << p.distance;
+    EXPECT_LE(point_distance(a, p.a), 1e-12);
+    EXPECT_LE(point_distance(b, p.b), 1e-12);
+    EXPECT_NEAR((p.b - p.a).norm(), p.distance, 1e-12);
+    EXPECT_LE(p.distance, g.distance + 2e-9);
+  }
+  // Each polished answer certified exact to 1e-9 by some normal's support planes.
+  if (r.iterations < g.iterations) {
+    ++t.polished;
+    const int how = certified_by_planes(a, b, (r.point_b - r.point_a) / r.distance, r.distance, p.normal);
+    ++t.certified_by[how];
+    EXPECT_TRUE(!certify_all || how != 0) << "distance " << r.distance;
+  }
   EXPECT_NEAR((r.point_b - r.point_a).norm(), r.distance, 1e-12);
   EXPECT_NEAR(r.normal.norm(), 1.0, 1e-12);
   EXPECT_NEAR((r.point_b - r.point_a).dot(r.normal), r.distance, 1e-12);
   EXPECT_NEAR(distance(b, a).distance, r.distance, 2e-9);
+}
+
+void record_certificates(const Tally& t) {
+  const char* names[] = {"uncertified", "by_direction", "by_polish_from_direction", "by_polish_from_general"};
+  for (int i = 0; i < 4; ++i) ::testing::Test::RecordProperty(names[i], t.certified_by[i]);
+  ::testing::Test::RecordProperty("alone", t.alone);
 }
 
 const Kind kAxial[] = {Kind::Cylinder, Kind::EllipticalCylinder, Kind::Capsule};
@@ -82,6 +132,7 @@ TEST(SeparationPolish, RandomAxialPairsAgreeWithTheGeneralSolvers) {
   RecordProperty("polished", t.polished);
   RecordProperty("general_certified", t.general_certified);
   RecordProperty("exact", t.exact);
+  record_certificates(t);
 }
 
 TEST(SeparationPolish, NearDegenerateSidePairsAgreeWithTheGeneralSolvers) {
@@ -102,6 +153,7 @@ TEST(SeparationPolish, NearDegenerateSidePairsAgreeWithTheGeneralSolvers) {
   RecordProperty("polished", t.polished);
   RecordProperty("general_certified", t.general_certified);
   RecordProperty("exact", t.exact);
+  record_certificates(t);
 }
 
 TEST(SeparationPolish, NearlyTouchingPairsKeepTheirSmallDistance) {
@@ -120,7 +172,7 @@ TEST(SeparationPolish, NearlyTouchingPairsKeepTheirSmallDistance) {
     b.pose.translation() -= (g.distance - want) * g.normal;
     ++moved;
     SCOPED_TRACE("pair " + std::to_string(i));
-    check_pair(a, b, t);
+    check_pair(a, b, t, false);
   }
   EXPECT_EQ(moved, 3000);
   EXPECT_GE(t.checked, 2500);
@@ -129,10 +181,16 @@ TEST(SeparationPolish, NearlyTouchingPairsKeepTheirSmallDistance) {
   // up to 2.6e-8): the new answers are within 2e-9 of the general ones on most, below them on
   // the others.
   EXPECT_GT(t.exact, 0.9 * t.checked);
+  // Measured 2026-12-14: 39 of the 2675 polished answers (1.5 %) are certified by none of the
+  // normals tried (the witnesses' direction is noise at 1e-8 apart, the polish from it or from
+  // the general normal does not close there; distance() does not report its certifying normal),
+  // while the polish alone certifies, by support.hpp's planes, every pair it answers.
+  EXPECT_LT(t.certified_by[0], 0.02 * t.polished);
   RecordProperty("checked", t.checked);
   RecordProperty("polished", t.polished);
   RecordProperty("general_certified", t.general_certified);
   RecordProperty("exact", t.exact);
+  record_certificates(t);
 }
 
 #ifdef POSTURE_WITH_FCL
