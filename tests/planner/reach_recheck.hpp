@@ -23,6 +23,15 @@ struct ReachRecheck {
   double final_error = 1e9;  // palm to target at the last frame, m
 };
 
+// Whether the straight joint motion from a to b, sampled every 0.01 rad, passes through something
+// deeper than 1 mm (the floor aside when body's options leave it out).
+inline bool motion_blocked(BodyProximity& body, const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  const int k = std::max(1, int(std::ceil((b - a).lpNorm<Eigen::Infinity>() / 0.01)));
+  for (int j = 1; j < k; ++j)
+    if (body.evaluate(a + (double(j) / k) * (b - a)).clearance < -1e-3) return true;
+  return false;
+}
+
 inline ReachRecheck recheck_reach(const Trajectory& t, const std::string& scene_file, double reach_start,
                                   const Eigen::Vector3d& offset) {
   ReachRecheck r;
@@ -38,15 +47,7 @@ inline ReachRecheck recheck_reach(const Trajectory& t, const std::string& scene_
     const TrajectoryFrame& fr = t.frames[i];
     if (!body.evaluate(fr.q).free) ++r.penetrating;
     if (!fr.escape.empty()) ++r.escape_frames;
-    if (i > 0) {
-      const Eigen::VectorXd& a = t.frames[i - 1].q;
-      const int k = std::max(1, int(std::ceil((fr.q - a).lpNorm<Eigen::Infinity>() / 0.01)));
-      for (int j = 1; j < k; ++j)
-        if (body.evaluate(a + (double(j) / k) * (fr.q - a)).clearance < -1e-3) {
-          ++r.blocked_moves;
-          break;
-        }
-    }
+    if (i > 0 && motion_blocked(body, t.frames[i - 1].q, fr.q)) ++r.blocked_moves;
   }
   forward_kinematics(f, d, t.frames.back().q);
   r.final_palm = site_position(f, d, f.site_index("right_palm"));

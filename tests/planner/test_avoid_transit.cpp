@@ -19,6 +19,7 @@
 #include "posture/timeline.hpp"
 #include "posture/trajectory_io.hpp"
 #include "posture/transition_matrix.hpp"
+#include "reach_recheck.hpp"
 
 using namespace posture;
 
@@ -80,17 +81,9 @@ Outcome recheck(const Trajectory& t) {
       if (i == 0) sole0.push_back(p);
       else r.foot_drift = std::max(r.foot_drift, (p - sole0[k]).norm());
     }
-    if (i > 0) {
-      // The straight joint motion from the frame before, every 0.01 rad (the floor aside: a
-      // motion between two poses above it cannot pass through it).
-      const Eigen::VectorXd& a = t.frames[i - 1].q;
-      const int k = std::max(1, int(std::ceil((fr.q - a).lpNorm<Eigen::Infinity>() / 0.01)));
-      for (int j = 1; j < k; ++j)
-        if (body.evaluate(a + (double(j) / k) * (fr.q - a)).clearance < -1e-3) {
-          ++r.blocked_moves;
-          break;
-        }
-    }
+    // The straight joint motion from the frame before, every 0.01 rad (the floor aside: a motion
+    // between two poses above it cannot pass through it).
+    if (i > 0 && test::motion_blocked(body, t.frames[i - 1].q, fr.q)) ++r.blocked_moves;
     r.final_pelvis_z = fr.q[2];
     r.final_head_top = site_position(f, d, f.site_index("head_top")).z();
   }
