@@ -206,12 +206,13 @@ GoalEscapeResult escape_goal(const BodyProximity& full_body, const Eigen::Vector
     double nearest = std::numeric_limits<double>::infinity();
     for (const Eigen::VectorXd& seed : seeds) {
       Eigen::VectorXd qg = solve_ik(fig, data, seed, {c}, io, &searched_mask).q;
-      const bool descended = !body.evaluate(qg).free;
+      // Measured once (through free_at, so on_check sees it); a descended pose is measured again.
+      const bool descended = !free_at(qg);
       if (descended) qg = descend(body, qg, qg, &searched_mask, dopt, pull).q;
       const Eigen::VectorXd x = state_of(qg);
       // Solutions free as solved come first (a descended one lies against what it touched).
       const double d = (x - p.start).lpNorm<Eigen::Infinity>() + (descended ? 100.0 : 0.0);
-      if (d >= nearest || error_at(qg) > tolerance || !free_at(qg)) continue;
+      if (d >= nearest || error_at(qg) > tolerance || (descended && !free_at(qg))) continue;
       bool inside = true;
       for (Eigen::Index k = 0; k < x.size(); ++k) inside = inside && x[k] >= p.lower[k] && x[k] <= p.upper[k];
       if (!inside) continue;
