@@ -18,6 +18,7 @@ namespace posture::detail {
 
 struct Axial {
   Eigen::Vector3d c, x, y, a;  // world centre, local X, Y and the axis
+  double rx = 0.0, ry = 0.0;   // radii along x and y (a cylinder's and a capsule's: both the radius)
   double rx2 = 0.0, ry2 = 0.0, half = 0.0;
   bool capsule = false;  // Q = rx2 I, round ends (no flat end)
 
@@ -38,24 +39,27 @@ struct Axial {
   }
 };
 
-/// The axial model of a cylinder, elliptical cylinder or capsule; false for other shapes.
+/// The axial model of a cylinder, elliptical cylinder or capsule; false for other shapes (the
+/// one reading of these shapes for the polishes and the side-contact closed forms).
 inline bool axial_of(const Shape& s, Axial& out) {
   if (const auto* c = std::get_if<Cylinder>(&s.geometry)) {
-    out.rx2 = out.ry2 = c->radius * c->radius;
+    out.rx = out.ry = c->radius;
     out.half = 0.5 * c->length;
     out.capsule = false;
   } else if (const auto* e = std::get_if<EllipticalCylinder>(&s.geometry)) {
-    out.rx2 = e->radius_x * e->radius_x;
-    out.ry2 = e->radius_y * e->radius_y;
+    out.rx = e->radius_x;
+    out.ry = e->radius_y;
     out.half = 0.5 * e->length;
     out.capsule = false;
   } else if (const auto* p = std::get_if<Capsule>(&s.geometry)) {
-    out.rx2 = out.ry2 = p->radius * p->radius;
+    out.rx = out.ry = p->radius;
     out.half = 0.5 * p->length;
     out.capsule = true;
   } else {
     return false;
   }
+  out.rx2 = out.rx * out.rx;
+  out.ry2 = out.ry * out.ry;
   out.c = s.pose.translation();
   out.x = s.pose.linear().col(0);
   out.y = s.pose.linear().col(1);
