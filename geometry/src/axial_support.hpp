@@ -70,10 +70,12 @@ inline bool axial_of(const Shape& s, Axial& out) {
 inline double sign_of(double v) { return v >= 0 ? 1.0 : -1.0; }
 
 /// h(n) of the pair and the support points pa = s_A(n), pb = s_B(-n) (ends by the signs of a·n
-/// and b·n), so that pa - pb is the gradient off the kinks.
+/// and b·n), so that pa - pb is the gradient off the kinks; ba and bb are where the side lines
+/// in n (along each axis: every point of them within the segment is on the side) cross the
+/// centre's cross-section.
 struct AxialPairValue {
   double h = 0.0;
-  Eigen::Vector3d pa, pb, qa, qb;
+  Eigen::Vector3d pa, pb, qa, qb, ba, bb;
   double ma = 0.0, mb = 0.0;
 };
 
@@ -82,8 +84,10 @@ inline AxialPairValue axial_pair_value(const Axial& A, const Axial& B, const Eig
   v.ma = A.cross_section(n, v.qa);
   v.mb = B.cross_section(n, v.qb);
   const double za = A.a.dot(n), zb = B.a.dot(n);
-  v.pa = A.c + (v.ma > 1e-300 ? Eigen::Vector3d(v.qa / v.ma) : Eigen::Vector3d::Zero()) + (sign_of(za) * A.half) * A.a;
-  v.pb = B.c - (v.mb > 1e-300 ? Eigen::Vector3d(v.qb / v.mb) : Eigen::Vector3d::Zero()) - (sign_of(zb) * B.half) * B.a;
+  v.ba = v.ma > 1e-300 ? Eigen::Vector3d(A.c + v.qa / v.ma) : A.c;
+  v.bb = v.mb > 1e-300 ? Eigen::Vector3d(B.c - v.qb / v.mb) : B.c;
+  v.pa = v.ba + (sign_of(za) * A.half) * A.a;
+  v.pb = v.bb - (sign_of(zb) * B.half) * B.a;
   v.h = (A.c - B.c).dot(n) + v.ma + v.mb + A.half * std::abs(za) + B.half * std::abs(zb);
   return v;
 }

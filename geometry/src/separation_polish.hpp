@@ -65,9 +65,7 @@ inline bool certify(const Axial& A, const Axial& B, const Eigen::Vector3d& n, Co
   const double lower = -v.h;
   if (!(lower > 0)) return false;
   Eigen::Vector3d pa = v.pa, pb = v.pb;
-  // The side lines in n: every point of them within the segment is on the side surface.
-  const Eigen::Vector3d ba = v.ma > 1e-300 ? Eigen::Vector3d(A.c + v.qa / v.ma) : A.c;
-  const Eigen::Vector3d bb = v.mb > 1e-300 ? Eigen::Vector3d(B.c - v.qb / v.mb) : B.c;
+  const Eigen::Vector3d &ba = v.ba, &bb = v.bb;  // the side lines' base points
   // Nearly parallel sides (the other axis nearly perpendicular to n too): its support point is an
   // arbitrary end of its segment, so the witnesses are projected on each other's segment in turn.
   const bool parallel = std::abs(A.a.dot(n)) < kNearlyParallelSides && std::abs(B.a.dot(n)) < kNearlyParallelSides;
