@@ -30,6 +30,7 @@ struct BenchArgs {
   int checks = 0;
   std::string methods;  // comma-separated subset (escape, reach)
   std::string problems;  // comma-separated problem indices
+  long neutral_witness = 0;  // escape: checks of the lattice witness search (0: off)
 };
 
 /// Splits "a,b,c" into its items; an empty item is refused naming `option` and an example.
@@ -98,6 +99,8 @@ int run_suites(const BenchArgs& a) {
   o.figure = cli::data_path(a.figure);
   o.time_limit = a.time_limit;
   o.check_budget = a.checks;
+  if (a.neutral_witness < 0) throw InputError("", "--neutral-witness", "must be >= 0 checks (0: off), e.g. 400000");
+  o.neutral_witness_checks = a.neutral_witness;
   if (!a.methods.empty()) {
     if (what != "escape" && what != "reach")
       throw InputError("", "--methods", "applies to the escape and reach suites only; drop it or name one of them");
@@ -226,6 +229,9 @@ std::function<int()> setup_bench(CLI::App& sub) {
                  "escape/reach: run only these methods, comma-separated (e.g. full,RRTConnect; default all)");
   sub.add_option("--problems", a->problems,
                  "Run only these problems, by index, comma-separated (e.g. 17,40,47; combined with --shard)");
+  sub.add_option("--neutral-witness", a->neutral_witness,
+                 "escape: give the problems RRTConnect proved solvable a planner-neutral witness too, by an\n"
+                 "exhaustive lattice flood fill of up to this many checks (e.g. 400000; default 0: off)");
   return [a] { return a->positional.at(0) == "merge" ? run_merge(*a) : run_suites(*a); };
 }
 

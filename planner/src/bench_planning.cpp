@@ -15,10 +15,12 @@
 #include <thread>
 
 #include "posture/avoidance_model.hpp"
+#include "posture/bench_witness.hpp"
 #include "posture/descent.hpp"
 #include "posture/goal_escape.hpp"
 #include "posture/grid_search.hpp"
 #include "posture/kinematics.hpp"
+#include "posture/link_retreat.hpp"
 #include "posture/random_walk.hpp"
 #include "posture/statics.hpp"
 
@@ -152,7 +154,7 @@ Eigen::VectorXd PlanningProblem::full(const Eigen::VectorXd& x) const {
   return q;
 }
 
-PlanningProblem make_escape_problem(const Figure& figure, int index, std::uint64_t seed) {
+PlanningProblem make_escape_problem(const Figure& figure, int index, std::uint64_t seed, long neutral_checks) {
   PlanningProblem p;
   p.family = kFamilies[index % 5];
   p.difficulty = (index / 5) % 5;
@@ -163,7 +165,7 @@ PlanningProblem make_escape_problem(const Figure& figure, int index, std::uint64
   p.q_base = figure.neutral();
   p.lower = sub(figure.q_min(), p.dofs);
   p.upper = sub(figure.q_max(), p.dofs);
-  const int palm = figure.site_index("right_palm");
+  const int palm = figure.site_index(p.effector);
   const int elbow = figure.site_index("right_elbow");
   const int pelvis = figure.site_index("pelvis");
   std::mt19937_64 rng(seed);
@@ -253,6 +255,18 @@ PlanningProblem make_escape_problem(const Figure& figure, int index, std::uint64
     break;
   }
   if (!have) throw std::runtime_error("escape problem " + std::to_string(index) + ": no free start/goal found");
+  if (neutral_checks > 0 && best.witness_kind == "RRTConnect") {
+    Checker checker(figure, best);
+    const LatticeWitness w = lattice_witness(
+        [&](const Eigen::VectorXd& x) { return checker.valid(x); },
+        [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) { return segment_free(checker, a, b, 0.05); }, best.lower,
+        best.upper, best.start, best.goal, 0.05, neutral_checks);
+    best.witness_checks = w.checks;
+    if (!w.path.empty() && polyline_free(checker, w.path, 0.05)) {
+      best.witness = w.path;
+      best.witness_kind = "lattice";
+    }
+  }
   return best;
 }
 
@@ -272,7 +286,7 @@ PlanningProblem make_reach_problem(const Figure& figure, int index, std::uint64_
   p.q_base = figure.neutral();
   p.lower = sub(figure.q_min(), p.dofs);
   p.upper = sub(figure.q_max(), p.dofs);
-  const int palm = figure.site_index("right_palm");
+  const int palm = figure.site_index(p.effector);
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   KinematicsData kd(figure);
@@ -349,82 +363,26 @@ constexpr long kGoalTreeAfter = 20;
 /// hard ones; 2.0 is no better).
 constexpr double kConnectRadius = 1.2;
 
-/// Joint-space step directions for the grid search (CSpaceProblem::step_directions): the motions
-/// of the searched DOFs that move the right palm along straight lines, by damped least squares on
-/// the palm's (and elbow's) Jacobian: along the forearm both ways (the way out of a box open on
-/// the forearm's side, and back in), once with the palm alone and once with the elbow following
-/// the same line, and towards where the palm is at the goal. In joint space these are diagonals,
-/// which steps along one DOF at a time follow only at a much finer grid.
-class HandLineDirections {
- public:
-  HandLineDirections(const Figure& f, const PlanningProblem& p)
-      : figure_(&f), problem_(&p), kd_(f), palm_(f.site("right_palm")), elbow_(f.site("right_elbow")) {
-    forward_kinematics(f, kd_, p.full(p.goal));
-    goal_palm_ = site_position(f, kd_, f.site_index("right_palm"));
-  }
-  std::vector<Eigen::VectorXd> operator()(const Eigen::VectorXd& x) {
-    forward_kinematics(*figure_, kd_, problem_->full(x));
-    const Eigen::Vector3d palm = world_point(kd_, palm_.segment, palm_.position);
-    const Eigen::Vector3d elbow = world_point(kd_, elbow_.segment, elbow_.position);
-    const Eigen::Matrix3Xd jp = columns(point_jacobian(*figure_, kd_, palm_.segment, palm_.position));
-    const Eigen::Matrix3Xd je = columns(point_jacobian(*figure_, kd_, elbow_.segment, elbow_.position));
-    const Eigen::Index k = jp.cols();
-    Eigen::MatrixXd both(6, k);
-    both << jp, 0.7 * je;
-    std::vector<Eigen::VectorXd> out;
-    const Eigen::Vector3d axis = (elbow - palm).normalized();
-    for (double sign : {1.0, -1.0}) {
-      out.push_back(solve(jp, sign * axis));
-      Eigen::VectorXd v(6);
-      v << sign * axis, 0.7 * sign * axis;
-      out.push_back(solve(both, v));
-    }
-    if ((goal_palm_ - palm).norm() > 1e-6) out.push_back(solve(jp, (goal_palm_ - palm).normalized()));
-    return out;
-  }
-
- private:
-  Eigen::Matrix3Xd columns(const Eigen::Matrix3Xd& j) const {
-    Eigen::Matrix3Xd out(3, Eigen::Index(problem_->dofs.size()));
-    for (std::size_t i = 0; i < problem_->dofs.size(); ++i) out.col(Eigen::Index(i)) = j.col(problem_->dofs[i]);
-    return out;
-  }
-  static Eigen::VectorXd solve(const Eigen::MatrixXd& j, const Eigen::VectorXd& v) {  // damped least squares
-    const Eigen::MatrixXd a = j * j.transpose() + 0.05 * 0.05 * Eigen::MatrixXd::Identity(j.rows(), j.rows());
-    return j.transpose() * a.ldlt().solve(v);
-  }
-  const Figure* figure_;
-  const PlanningProblem* problem_;
-  KinematicsData kd_;
-  Site palm_, elbow_;
-  Eigen::Vector3d goal_palm_;
-};
-
-/// The retreat along the forearm (the search methods), tried once a grid level has proved
-/// it has no path from the search's start: the palm follows the forearm out (HandLineDirections'
-/// first direction, re-evaluated at every step) in steps of kRetreatStep rad (max-norm; each pose
-/// checked, so each step is a checked motion at well under the suite's 0.05 rad), for up to
-/// kRetreatSteps steps or until the next pose collides or leaves the bounds; the search then
-/// starts over from where it ended. The way out of a box open on the forearm's side is a curve
-/// in joint space that one-cell steps, even along the forearm's direction, cut through the walls.
-constexpr double kRetreatStep = 0.01;
-constexpr int kRetreatSteps = 150;
-
-/// The retreat's poses after x (empty when its first step is blocked); `more` bounds the checks.
-std::vector<Eigen::VectorXd> retreat_along_forearm(Checker& c, HandLineDirections& lines, const PlanningProblem& p,
-                                                   Eigen::VectorXd x, const std::function<bool()>& more) {
-  std::vector<Eigen::VectorXd> out;
-  for (int k = 0; k < kRetreatSteps && more(); ++k) {
-    const Eigen::VectorXd dir = lines(x).front();
-    const double len = dir.lpNorm<Eigen::Infinity>();
-    if (!(len > 1e-9)) break;
-    const Eigen::VectorXd y = x + dir * (kRetreatStep / len);
-    if ((y.array() < p.lower.array()).any() || (y.array() > p.upper.array()).any() || !c.valid(y)) break;
-    out.push_back(y);
-    x = y;
-  }
-  return out;
+/// The grid search's extra step directions and the retreat (link_retreat.hpp) for a problem:
+/// its effector's straight lines over the searched DOFs, towards where the effector is at the
+/// goal. For the escape suite's right palm with the wrist frozen the link joint is the elbow: out
+/// along the forearm (the way out of a box open on the forearm's side) and back in, the palm
+/// alone and with the elbow following, and towards the goal's palm. In joint space these are
+/// diagonals, which steps along one DOF at a time follow only at a much finer grid.
+LinkLines effector_lines(const Figure& f, const PlanningProblem& p) {
+  const int site = f.site_index(p.effector);
+  KinematicsData kd(f);
+  forward_kinematics(f, kd, p.full(p.goal));
+  return LinkLines(f, p.q_base, p.dofs, site, site_position(f, kd, site));
 }
+
+/// The retreat along the effector's link (the search methods), tried once a grid level has
+/// proved it has no path from the search's start: link_retreat's steps of 0.01 rad (max-norm;
+/// each pose checked, so each step is a checked motion at well under the suite's 0.05 rad), up
+/// to 150, from the problem's start; the search then starts over from where it ended. The way
+/// out of a box open on the forearm's side is a curve in joint space that one-cell steps, even
+/// along the forearm's direction, cut through the walls.
+constexpr LinkRetreatOptions kRetreat{0.01, 150};
 
 /// Greedy shortcutting (goal_escape.hpp's shortcut_path) with each motion checked every 0.05 rad
 /// (its ends are path poses, known free); `more` bounds the checks (when it says no, the rest of
@@ -555,8 +513,8 @@ void run_planning_method(const Figure& figure, const PlanningProblem& problem, c
         return segment_free(checker, a, b, 0.05, /*ends=*/false, /*check_b=*/false, in_budget);
       };
       cp.goal_state = problem.goal;
-      HandLineDirections hand_lines(figure, problem);
-      cp.step_directions = [&](const Eigen::VectorXd& y) { return hand_lines(y); };
+      LinkLines lines = effector_lines(figure, problem);
+      cp.step_directions = [&](const Eigen::VectorXd& y) { return lines.all(y); };
       // Multi-resolution: a coarse grid first (10 cells per DOF), then finer ones (20, 40) while
       // the budget lasts, each anchored at the search's start (so its first steps leave it by
       // one cell along one DOF) and trying the straight way to the goal from every cell that
@@ -590,11 +548,12 @@ void run_planning_method(const Figure& figure, const PlanningProblem& problem, c
         if (solved)
           for (std::size_t i = 1; i < g.path.size(); ++i) path.push_back(g.path[i]);
         if (!solved && !retreated && g.status == GridSearchResult::Status::NoPath) {
-          // Once: out along the forearm from the problem's start (from where the descent got
-          // stuck, the palm is against a wall and scrapes it), then the levels again from there.
+          // Once: out along the effector's link from the problem's start (from where the descent
+          // got stuck, the palm is against a wall and scrapes it), then the levels again from there.
           retreated = true;
-          const std::vector<Eigen::VectorXd> back =
-              retreat_along_forearm(checker, hand_lines, problem, problem.start, in_budget);
+          const std::vector<Eigen::VectorXd> back = link_retreat(
+              lines, problem.lower, problem.upper, problem.start, [&](const Eigen::VectorXd& y) { return checker.valid(y); },
+              [&] { return in_budget() && elapsed() <= budget.seconds; }, kRetreat);
           if (!back.empty()) {
             path.resize(1);
             path.insert(path.end(), back.begin(), back.end());
@@ -692,7 +651,8 @@ class PlanningSuite final : public Suite {
         const int index = escape && o.quick ? (i % 5) + 5 * (i < 5 ? 0 : 3) : i;
         const std::uint64_t s = derive_seed(o.seed, std::uint64_t(index), 0xe5c);
         try {
-          problems_[std::size_t(i)] = escape ? make_escape_problem(figure_, index, s) : make_reach_problem(figure_, index, s);
+          problems_[std::size_t(i)] = escape ? make_escape_problem(figure_, index, s, o.neutral_witness_checks)
+                                             : make_reach_problem(figure_, index, s);
         } catch (...) {
           std::lock_guard lock(mutex);
           if (!error) error = std::current_exception();
@@ -728,6 +688,13 @@ class PlanningSuite final : public Suite {
       for (std::size_t i = 0; i < problems_.size(); ++i)
         if (problems_[i].witness_kind == "RRTConnect") proved += (proved.empty() ? "" : ",") + std::to_string(i);
       if (!proved.empty()) o << " (RRTConnect witnesses: problems " << proved << ")";
+      // The planner-neutral lattice searches (--neutral-witness): problem:checks, '+' when found.
+      std::string lattice;
+      for (std::size_t i = 0; i < problems_.size(); ++i)
+        if (problems_[i].witness_checks > 0)
+          lattice += (lattice.empty() ? "" : ",") + std::to_string(i) + ":" + std::to_string(problems_[i].witness_checks) +
+                     (problems_[i].witness_kind == "lattice" ? "+" : "");
+      if (!lattice.empty()) o << " (lattice searches, problem:checks, + found: " << lattice << ")";
     }
     o << "); budget " << budget_.checks
       << " collision checks per run, wall-clock cap " << budget_.seconds << " s; checker: BodyProximity analytic, "

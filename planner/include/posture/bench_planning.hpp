@@ -33,6 +33,7 @@ struct PlanningProblem {
   Scene scene;
   Eigen::VectorXd q_base;          // full pose
   std::vector<int> dofs;           // figure DOF indices searched
+  std::string effector = "right_palm";  // site the problem moves (the search's lines and retreat follow it)
   Eigen::VectorXd lower, upper;    // bounds of the searched DOFs (rad)
   Eigen::VectorXd start, goal;     // subspace states (rad)
   bool straight_line_blocked = false;  // the straight joint-space path collides (a real trap)
@@ -40,7 +41,8 @@ struct PlanningProblem {
   /// shared checker's tolerance): the proof that the problem can be solved. Escape problems are
   /// only kept with one (see make_escape_problem).
   std::vector<Eigen::VectorXd> witness;
-  std::string witness_kind;        // "straight", "via" (one or two intermediate states), "RRTConnect"
+  std::string witness_kind;        // "straight", "via" (one or two intermediate states), "RRTConnect", "lattice"
+  long witness_checks = 0;         // checks the neutral (lattice) witness search spent (0: not run)
   Eigen::VectorXd full(const Eigen::VectorXd& x) const;
 };
 
@@ -56,7 +58,11 @@ struct PlanningBudget {
 /// witness path (PlanningProblem::witness): the straight way, else a path through one or two
 /// seeded random via states, else a long OMPL RRTConnect run (30000 checks, its own seed stream,
 /// at most 2 per problem); a candidate without one is resampled, so every problem is solvable.
-PlanningProblem make_escape_problem(const Figure& figure, int index, std::uint64_t seed);
+/// With neutral_checks > 0 a problem whose witness came from RRTConnect also gets a
+/// planner-neutral one where it can (bench_witness.hpp's lattice flood fill within that many
+/// checks, the path re-checked every 0.05 rad): it replaces the RRTConnect witness (kind
+/// "lattice"); the problem itself (scene, start, goal) is the same.
+PlanningProblem make_escape_problem(const Figure& figure, int index, std::uint64_t seed, long neutral_checks = 0);
 PlanningProblem make_reach_problem(const Figure& figure, int index, std::uint64_t seed);
 
 /// Methods: "descent", "descent+walk", "descent+search", "full" (descent, walk, then search),

@@ -25,6 +25,9 @@ struct SuiteOptions {
   int check_budget = 0;        // planning: collision-check budget per run (0: the suite's default)
   std::vector<std::string> methods;  // planning: run only these methods (empty: all of the suite's)
   std::vector<int> problems;   // run only these problem indices (empty: all; combined with the shard)
+  /// escape: check budget of the planner-neutral (lattice) witness search for the problems whose
+  /// witness came from RRTConnect (0: none; bench_planning.hpp's make_escape_problem)
+  long neutral_witness_checks = 0;
 };
 
 /// The indices of the `count` problems run under `options`: its shard (shard_problems), and of
