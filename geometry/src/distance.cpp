@@ -126,6 +126,7 @@ bool gjk_or_polish(const SA& sa, const SB& sb, const Eigen::Vector3d& guess, dou
     polished.point_a = p.a;
     polished.point_b = p.b;
     polished.normal = (p.b - p.a) / p.distance;
+    polished.certified_normal = p.normal;
     polished.iterations = r.iterations;
     return true;
   };
@@ -243,6 +244,7 @@ DistanceResult swept_pair(const Core& a, const Core& b) {
 DistanceResult swap_result(DistanceResult r) {
   std::swap(r.point_a, r.point_b);
   r.normal = -r.normal;
+  r.certified_normal = -r.certified_normal;
   return r;
 }
 
@@ -399,6 +401,7 @@ DistanceResult unbounded_distance(const Shape& a, const Shape& b, const Distance
 
 DistanceResult distance(const Shape& a, const Shape& b, const DistanceRequest& req) {
   DistanceResult r = unbounded_distance(a, b, req);
+  if (r.certified_normal.isZero()) r.certified_normal = r.normal;  // set only where it differs
   // Measured in full (closed forms, separated pairs, a depth found deeper or converged below the
   // allowance): within it when the exact distance says so.
   if (req.depth_allowance > 0 && r.distance >= -req.depth_allowance) r.within_allowance = true;

@@ -21,7 +21,7 @@ namespace {
 
 struct Tally {
   int checked = 0, polished = 0, exact = 0, general_certified = 0;
-  int certified_by[4] = {};  // polished answers by certified_by_planes' answer
+  int certified_by[5] = {};  // polished answers by certified_by_planes' answer
   int alone = 0;             // pairs the polish alone certifies from the general solvers' normal
 };
 
@@ -38,12 +38,14 @@ bool polish(const Shape& a, const Shape& b, const Eigen::Vector3d& n0, detail::S
 }
 
 // How an answer `distance` (witnesses of direction d, from a to b) is certified exact to 1e-9 by
-// an independent lower bound, the support planes (support.hpp's maps) of a normal: 1 of d, 2 of
+// an independent lower bound, the support planes (support.hpp's maps) of a normal: 4 of the
+// normal the answer reports as its certificate (DistanceResult::certified_normal), 1 of d, 2 of
 // the normal the polish certifies from d, 3 of `other` (any normal's planes bound the distance
 // from below: the polish only proposes the normal, its own closed-form certificate is not used);
 // 0: by none of them.
 int certified_by_planes(const Shape& a, const Shape& b, const Eigen::Vector3d& d, double distance,
-                        const Eigen::Vector3d& other) {
+                        const Eigen::Vector3d& other, const Eigen::Vector3d& reported) {
+  if (std::abs(reported.norm() - 1.0) < 1e-12 && plane_bound(a, b, reported) >= distance - 1e-9) return 4;
   if (plane_bound(a, b, d) >= distance - 1e-9) return 1;
   if (detail::SeparationPolish p; polish(a, b, d, p) && plane_bound(a, b, p.normal) >= distance - 1e-9) return 2;
   return plane_bound(a, b, other) >= distance - 1e-9 ? 3 : 0;
@@ -55,9 +57,9 @@ int certified_by_planes(const Shape& a, const Shape& b, const Eigen::Vector3d& d
 // 1.5e-9 of its distance: a lower bound) never below that bound, so exact to ~3.5e-9 by an oracle
 // that shares nothing with the new closed forms. Where GJK stalled (nearly touching or nearly
 // parallel sides) only the first holds, so each polished answer (fewer GJK iterations than the
-// general run) is also certified on its own (certified_by_planes; with certify_all every one must
+// general run) is also certified on its own (certified_by_planes: every one must
 // be), and the polish alone from the general normal too. The same both ways round.
-void check_pair(const Shape& a, const Shape& b, Tally& t, bool certify_all = true) {
+void check_pair(const Shape& a, const Shape& b, Tally& t) {
   const DistanceResult g = distance(a, b, general());
   if (!(g.distance > 0)) return;
   const DistanceResult r = distance(a, b);
@@ -91,9 +93,10 @@ void check_pair(const Shape& a, const Shape& b, Tally& t, bool certify_all = tru
   // Each polished answer certified exact to 1e-9 by some normal's support planes.
   if (r.iterations < g.iterations) {
     ++t.polished;
-    const int how = certified_by_planes(a, b, (r.point_b - r.point_a) / r.distance, r.distance, p.normal);
+    const int how =
+        certified_by_planes(a, b, (r.point_b - r.point_a) / r.distance, r.distance, p.normal, r.certified_normal);
     ++t.certified_by[how];
-    EXPECT_TRUE(!certify_all || how != 0) << "distance " << r.distance;
+    EXPECT_NE(how, 0) << "distance " << r.distance;
   }
   EXPECT_NEAR((r.point_b - r.point_a).norm(), r.distance, 1e-12);
   EXPECT_NEAR(r.normal.norm(), 1.0, 1e-12);
@@ -102,8 +105,9 @@ void check_pair(const Shape& a, const Shape& b, Tally& t, bool certify_all = tru
 }
 
 void record_certificates(const Tally& t) {
-  const char* names[] = {"uncertified", "by_direction", "by_polish_from_direction", "by_polish_from_general"};
-  for (int i = 0; i < 4; ++i) ::testing::Test::RecordProperty(names[i], t.certified_by[i]);
+  const char* names[] = {"uncertified", "by_direction", "by_polish_from_direction", "by_polish_from_general",
+                         "by_reported_normal"};
+  for (int i = 0; i < 5; ++i) ::testing::Test::RecordProperty(names[i], t.certified_by[i]);
   ::testing::Test::RecordProperty("alone", t.alone);
 }
 
@@ -172,7 +176,7 @@ TEST(SeparationPolish, NearlyTouchingPairsKeepTheirSmallDistance) {
     b.pose.translation() -= (g.distance - want) * g.normal;
     ++moved;
     SCOPED_TRACE("pair " + std::to_string(i));
-    check_pair(a, b, t, false);
+    check_pair(a, b, t);
   }
   EXPECT_EQ(moved, 3000);
   EXPECT_GE(t.checked, 2500);
@@ -181,11 +185,11 @@ TEST(SeparationPolish, NearlyTouchingPairsKeepTheirSmallDistance) {
   // up to 2.6e-8): the new answers are within 2e-9 of the general ones on most, below them on
   // the others.
   EXPECT_GT(t.exact, 0.9 * t.checked);
-  // Measured 2026-12-14: 39 of the 2675 polished answers (1.5 %) are certified by none of the
-  // normals tried (the witnesses' direction is noise at 1e-8 apart, the polish from it or from
-  // the general normal does not close there; distance() does not report its certifying normal),
-  // while the polish alone certifies, by support.hpp's planes, every pair it answers.
-  EXPECT_LT(t.certified_by[0], 0.02 * t.polished);
+  // Every polished answer is certified by support.hpp's planes of some normal: before
+  // DistanceResult::certified_normal, 39 of the 2675 (1.5 %) were certified by none of the
+  // normals the test could try (the witnesses' direction is noise at 1e-8 apart, the polish from
+  // it or from the general normal does not close there).
+  EXPECT_EQ(t.certified_by[0], 0);
   RecordProperty("checked", t.checked);
   RecordProperty("polished", t.polished);
   RecordProperty("general_certified", t.general_certified);

@@ -58,6 +58,13 @@ struct DistanceResult {
   /// Unit normal from a to b: separated, (point_b - point_a)/distance; penetrating, the direction
   /// in which moving b by |distance| separates the shapes.
   Eigen::Vector3d normal = Eigen::Vector3d::UnitX();
+  /// The unit normal n (from a to b) the answer was certified with: for a separated convex pair
+  /// the support planes of n part the shapes by at least distance - tolerance, -(h_a(n) +
+  /// h_b(-n)) >= distance - tolerance (GJK's and the closed forms': `normal`; a polished axial
+  /// pair's: Newton's n, within sqrt(2 tolerance / distance) rad of `normal`); overlapping, the
+  /// direction the depth was measured along (h_a(n) + h_b(-n) = -distance). Pairs with no such
+  /// certificate (meshes, a stalled GJK) report `normal`.
+  Eigen::Vector3d certified_normal = Eigen::Vector3d::Zero();
   int iterations = 0;  // solver iterations (0 for closed forms)
   /// With DistanceRequest::depth_allowance > 0: the signed distance is certified >= -allowance
   /// (then distance and witnesses are only bounds, see there). Always false without an allowance.
