@@ -426,9 +426,9 @@ FrameVerdict CollisionFilter::avoid(const ProposedFrame& frame, const Eigen::Vec
   if (frame.round == 0) ++stats_.frames;
   std::optional<Stopwatch> clock;
   clock.emplace(stats_.times.checks);
-  // With avoidance on, the proposal's gradient too: a correction's first descent starts here.
-  Eigen::VectorXd g0;
-  const BodyEvaluation e0 = options_.mode == AvoidMode::Off ? body_.evaluate(proposed) : body_.evaluate(proposed, g0, &mask);
+  // Without the gradient: most proposals are free, and a correction's first descent measures
+  // the proposal with its gradient itself.
+  const BodyEvaluation e0 = body_.evaluate(proposed);
   ++stats_.evaluations;
   v.q = proposed;
   v.clearance = e0.clearance;
@@ -492,8 +492,8 @@ FrameVerdict CollisionFilter::avoid(const ProposedFrame& frame, const Eigen::Vec
     if (!c.set || e.clearance > c.e.clearance) c = {true, q, e};
   };
   // Descent and behaviours alternating from q, until a free pose keeps the behaviours. `at`: q as
-  // measured with its gradient (the proposal, then each round's re-solved pose), so the descent
-  // does not measure it again.
+  // measured with its gradient (each round's re-solved pose), so the descent does not measure it
+  // again.
   struct Measured {
     Eigen::VectorXd q;
     BodyEvaluation e;
@@ -501,7 +501,6 @@ FrameVerdict CollisionFilter::avoid(const ProposedFrame& frame, const Eigen::Vec
   };
   auto correct = [&](Eigen::VectorXd q) {
     std::optional<Measured> at;
-    if (q == proposed && g0.size() > 0) at = Measured{proposed, e0, g0};
     for (int round = 0; round < std::max(1, options_.rounds) && !met.set; ++round) {
       // 1. Avoidance: the pose of least potential near the proposal.
       std::optional<Stopwatch> phase;
