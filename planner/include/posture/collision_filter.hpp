@@ -115,12 +115,15 @@ struct AvoidanceOptions {
   int search_dofs = 5;              // at most this many DOFs in the escape search
   int search_cells = 7;             // cells per DOF
   double search_span = 0.5;         // rad either side of the stuck pose
+  /// The escape search of a stuck descent: the check and expansion budgets decide, so a run
+  /// depends on its seed and inputs only (the wall-clock limit is a guard against a hang, never
+  /// reached by a search within its check budget).
   Termination search_budget = escape_budget();
   static Termination escape_budget() {
     Termination t;
     t.max_checks = 2000;
     t.max_expansions = 2000;
-    t.max_seconds = 1.0;
+    t.max_seconds = 20.0;  // a guard only, as goal_escape's
     return t;
   }
 };
