@@ -41,7 +41,10 @@ TEST(BenchWitness, LatticeFloodFillFindsTheGapAndProvesAClosedWallHasNoPath) {
   bool through_gap = false;
   for (std::size_t i = 0; i + 1 < w.path.size(); ++i) {
     EXPECT_TRUE(wall.motion(w.path[i], w.path[i + 1], 0.001)) << "segment " << i;
-    through_gap = through_gap || (std::fabs(w.path[i][0]) < 0.05 && w.path[i][1] > 0.6);
+    for (int k = 0; k <= 100; ++k) {  // the crossing of the wall's plane x0 = 0 lies in the gap
+      const Eigen::VectorXd y = w.path[i] + (w.path[i + 1] - w.path[i]) * (k / 100.0);
+      through_gap = through_gap || (std::fabs(y[0]) < 0.05 && y[1] > 0.6 && y[1] < 0.8);
+    }
     EXPECT_TRUE((w.path[i].array() >= lower.array()).all() && (w.path[i].array() <= upper.array()).all());
   }
   EXPECT_TRUE(through_gap);
