@@ -4,6 +4,11 @@
 // head against the beam by an exact signed distance (geometry's distance()), the whole body
 // against the scene and itself with a fresh analytic BodyProximity (the chair is the seat, a
 // support, not an obstacle), the feet against where they were on the first frame.
+//
+// With `--distance sensor` the filter sees obstacles only through sensors 3 cm apart, and a flat
+// obstacle can reach between them by up to the shape's sensor gap (geometry's sensor_gap: 1.3 mm
+// on the head, 3.0 mm at most on the figure) with every sensor reading free. The exact re-check of
+// a sensor run therefore allows the filter's 1 mm plus that gap: the guarantee sensors give.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -15,6 +20,7 @@
 #include "posture/distance.hpp"
 #include "posture/graph_file.hpp"
 #include "posture/kinematics.hpp"
+#include "posture/sensor_gap.hpp"
 #include "posture/motion_library.hpp"
 #include "posture/timeline.hpp"
 #include "posture/trajectory_io.hpp"
@@ -41,15 +47,33 @@ struct Outcome {
   double final_head_top = 0;
   int missing_clearance = 0;        // frames without a recorded clearance
   int blocked_moves = 0;            // moves between consecutive frames passing through something
+  double head_tolerance = 1e-3;     // m: how deep the head may be in the beam (1 mm; sensors: + its gap)
 };
 
-// The frames of a run re-checked (exit_code is left to the caller).
-Outcome recheck(const Trajectory& t) {
+// The deepest an obstacle can be in `segment` (or, with segment < 0, in any part of the figure)
+// with every sensor at the planner's spacing outside it, by sensor_gap.
+double sensor_slack(const Figure& f, int segment) {
+  const double spacing = BodyProximityOptions{}.sensor_spacing;
+  double gap = 0;
+  for (int s = 0; s < f.segment_count(); ++s)
+    if (segment < 0 || s == segment)
+      for (const Shape& sh : f.segments[std::size_t(s)].shapes)
+        gap = std::max(gap, sensor_gap(sh.geometry, place_sensors(sh.geometry, spacing)).gap);
+  return gap;
+}
+
+// The frames of a run re-checked (exit_code is left to the caller); `sensors`: the run measured
+// obstacles with sensors, so the tolerances grow by the sensor gap.
+Outcome recheck(const Trajectory& t, bool sensors = false) {
   Outcome r;
   const Figure f = load_figure(POSTURE_DATA_DIR "/figures/human.json");
   const Scene s = load_scene(kScene);
   BodyProximityOptions o;
   o.ignore_obstacles = {"chair"};
+  if (sensors) {
+    o.penetration_tolerance += sensor_slack(f, -1);
+    r.head_tolerance += sensor_slack(f, f.segment_index("head"));
+  }
   BodyProximity body(f, &s, o);
   const Shape* beam = nullptr;
   for (const Obstacle& ob : s.obstacles)
@@ -95,7 +119,7 @@ Outcome run(const std::string& args, const std::string& tag) {
   const std::string cmd = std::string(POSTURE_CLI) + " --quiet transit --from \"Sit on Chair\" --to Stand --scene " +
                           kScene + " " + args + " --out " + out;
   const int rc = std::system(cmd.c_str());
-  Outcome r = recheck(read_trajectory(out));
+  Outcome r = recheck(read_trajectory(out), args.find("--distance sensor") != std::string::npos);
   r.exit_code = WEXITSTATUS(rc);
   return r;
 }
@@ -123,7 +147,7 @@ void expect_avoided(const Outcome& r, const Outcome& off, const std::string& wha
   EXPECT_EQ(r.frames, off.frames);
   EXPECT_EQ(r.penetrating, 0) << "no frame penetrates anything (min clearance " << r.min_clearance << " m)";
   EXPECT_EQ(r.blocked_moves, 0) << "no move between two frames passes through anything";
-  EXPECT_GE(r.min_head_beam, -1e-3) << "the head never enters the beam";
+  EXPECT_GE(r.min_head_beam, -r.head_tolerance) << "the head never enters the beam";
   EXPECT_EQ(r.unbalanced, 0) << "every frame balanced";
   EXPECT_LT(r.foot_drift, 5e-3) << "the feet stay planted";
   // As straight as the beam allows: the head ends just under it (not ducked far below), the
