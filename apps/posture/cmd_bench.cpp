@@ -127,6 +127,7 @@ int run_suites(const BenchArgs& a) {
   info.shard_count = o.shard_count;
   info.time_limit = o.time_limit;
   info.check_budget = o.check_budget > 0 ? o.check_budget : (o.quick ? 3000 : 20000);
+  info.neutral_witness_checks = o.neutral_witness_checks;
   info.host = host_name();
   info.started = utc_now();
   const auto t0 = std::chrono::steady_clock::now();
@@ -182,6 +183,15 @@ int run_merge(const BenchArgs& a) {
       if (info.seed != merged.seed) throw InputError(manifest, "seed", "differs from the first directory's; merge shards of one run");
       if (info.quick != merged.quick) throw InputError(manifest, "quick", "differs from the first directory's");
       if (info.suites != merged.suites) throw InputError(manifest, "suites", "differ from the first directory's");
+      // Shards of one run share its budgets and its problems (the neutral witness can change
+      // which problems are generated): rows run under other settings are not comparable.
+      if (info.time_limit != merged.time_limit)
+        throw InputError(manifest, "time_limit", "differs from the first directory's; give every shard the same --time-limit");
+      if (info.check_budget != merged.check_budget)
+        throw InputError(manifest, "check_budget", "differs from the first directory's; give every shard the same --checks");
+      if (info.neutral_witness_checks != merged.neutral_witness_checks)
+        throw InputError(manifest, "neutral_witness_checks",
+                         "differs from the first directory's; give every shard the same --neutral-witness");
       if (info.shard_count != merged.shard_count)
         throw InputError(manifest, "shard", "has a different shard count N than the first directory's");
     }

@@ -346,6 +346,7 @@ std::string manifest_json(const RunInfo& info) {
   j["shard"] = {info.shard_index, info.shard_count};
   j["time_limit"] = info.time_limit;
   j["check_budget"] = info.check_budget;
+  j["neutral_witness_checks"] = info.neutral_witness_checks;
   j["total_seconds"] = info.total_seconds;
   j["host"] = info.host;
   j["started"] = info.started;
@@ -372,6 +373,8 @@ RunInfo read_manifest(const std::string& path) {
   info.shard_count = shard[1].integer();
   info.time_limit = root["time_limit"].positive();
   info.check_budget = root["check_budget"].integer();
+  // Written since session 10; older manifests ran without the neutral witness.
+  if (root.has("neutral_witness_checks")) info.neutral_witness_checks = root["neutral_witness_checks"].integer();
   info.total_seconds = root["total_seconds"].non_negative();
   info.host = root["host"].string();
   info.started = root["started"].string();

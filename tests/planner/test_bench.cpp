@@ -9,6 +9,7 @@
 #include <map>
 #include <numeric>
 #include <set>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "support/cli_run.hpp"
@@ -387,6 +388,26 @@ TEST_F(BenchCli, PlanningSuiteIsIdenticalOnTwoThreadsAndWhenShardedAndMerged) {
                                    " --out " + test::quote(merged.string()));
   ASSERT_EQ(m.code, 0) << m.err;
   EXPECT_EQ(deterministic_csv(merged), deterministic_csv(one));
+  // Shards run under other budgets or another neutral-witness setting do not merge: the error
+  // names the manifest and its field, and nothing is written.
+  for (const auto& [field, value] : std::vector<std::pair<std::string, nlohmann::json>>{
+           {"check_budget", 300}, {"time_limit", 2.0}, {"neutral_witness_checks", 1000}}) {
+    const fs::path changed = temp_dir("changed"), out = temp_dir("refused");
+    fs::remove_all(out);
+    fs::copy(s1, changed, fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+    nlohmann::json j = nlohmann::json::parse(slurp(changed / "manifest.json"));
+    EXPECT_TRUE(j.contains(field)) << field;
+    j[field] = value;
+    std::ofstream(changed / "manifest.json") << j.dump(2);
+    const auto bad = test::posture_cli("--quiet bench merge " + test::quote(s0.string()) + " " +
+                                       test::quote(changed.string()) + " --out " + test::quote(out.string()));
+    EXPECT_NE(bad.code, 0) << field;
+    EXPECT_NE(bad.err.find(field), std::string::npos) << bad.err;
+    EXPECT_NE(bad.err.find("manifest.json"), std::string::npos) << bad.err;
+    EXPECT_FALSE(fs::exists(out / "results.csv")) << field;
+    fs::remove_all(changed);
+    fs::remove_all(out);
+  }
   // Files of the escape suite are well-formed.
   const auto rows = read_csv_file((one / "results.csv").string());
   std::set<std::string> methods;

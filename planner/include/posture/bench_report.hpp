@@ -23,6 +23,7 @@ struct RunInfo {
   int shard_index = 0, shard_count = 1;  // shard of the run (merged: 0/1)
   double time_limit = 1.0;               // wall-clock cap per planning run (s)
   int check_budget = 0;                  // collision-check budget per planning run
+  long neutral_witness_checks = 0;       // escape: checks of the lattice witness search (0: off)
   double total_seconds = 0.0;            // wall time spent
   std::string host;                      // machine name
   std::string started;                   // "2026-12-13 14:00:00 UTC"
