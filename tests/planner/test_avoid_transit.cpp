@@ -63,18 +63,21 @@ double sensor_slack(const Figure& f, int segment) {
 }
 
 // The frames of a run re-checked (exit_code is left to the caller); `sensors`: the run measured
-// obstacles with sensors, so the tolerances grow by the sensor gap.
+// obstacles with sensors, so a frame may reach into an obstacle by the sensor gap more (part-part
+// pairs are measured exactly in sensor runs too: they keep 1 mm).
 Outcome recheck(const Trajectory& t, bool sensors = false) {
   Outcome r;
   const Figure f = load_figure(POSTURE_DATA_DIR "/figures/human.json");
   const Scene s = load_scene(kScene);
   BodyProximityOptions o;
   o.ignore_obstacles = {"chair"};
-  if (sensors) {
-    o.penetration_tolerance += sensor_slack(f, -1);
-    r.head_tolerance += sensor_slack(f, f.segment_index("head"));
-  }
   BodyProximity body(f, &s, o);
+  BodyProximityOptions obstacles_only = o;  // sensor runs: the obstacles with the gap, ...
+  obstacles_only.proximity.self_collision = false;
+  obstacles_only.penetration_tolerance += sensors ? sensor_slack(f, -1) : 0.0;
+  BodyProximity obstacle_body(f, &s, obstacles_only);
+  BodyProximity self_body(f, nullptr, o);  // ... the parts against each other with 1 mm
+  if (sensors) r.head_tolerance += sensor_slack(f, f.segment_index("head"));
   const Shape* beam = nullptr;
   for (const Obstacle& ob : s.obstacles)
     if (ob.name == "beam") beam = &ob.shape;
@@ -89,7 +92,7 @@ Outcome recheck(const Trajectory& t, bool sensors = false) {
   for (std::size_t i = 0; i < t.frames.size(); ++i) {
     const TrajectoryFrame& fr = t.frames[i];
     const BodyEvaluation e = body.evaluate(fr.q);
-    if (!e.free) ++r.penetrating;
+    if (sensors ? !obstacle_body.evaluate(fr.q).free || !self_body.evaluate(fr.q).free : !e.free) ++r.penetrating;
     r.min_clearance = std::min(r.min_clearance, e.clearance);
     r.unbalanced += fr.balanced ? 0 : 1;
     if (!std::isfinite(fr.clearance)) ++r.missing_clearance;
