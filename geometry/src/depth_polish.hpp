@@ -22,6 +22,7 @@
 #include <cmath>
 
 #include "convex_solver.hpp"
+#include "sphere_newton.hpp"
 #include "straight_sides.hpp"
 
 namespace posture::detail {
@@ -56,53 +57,27 @@ double h(const SA& sa, const SB& sb, const Eigen::Vector3d& n, Eigen::Vector3d& 
   return n.dot(s);
 }
 
-// Newton along the great circle perpendicular to `axis`, from the projection of n0.
+// h of general support maps for sphere_newton.hpp: second derivatives by central differences of
+// the support point, Newton stopped at a tangential gradient of 1e-13, at most 8 sphere steps, a
+// decrease of at most 1e-16 ends the search.
 template <class SA, class SB>
-double on_circle(const SA& sa, const SB& sb, const Eigen::Vector3d& axis, const Eigen::Vector3d& n0,
-                 Eigen::Vector3d& out, int& evaluations) {
-  const Eigen::Vector3d p = n0 - axis.dot(n0) * axis;
-  if (p.norm() < 1e-6) return 1e300;
-  const Eigen::Vector3d u = p.normalized(), w = axis.cross(u);
-  auto at = [&](double t) { return Eigen::Vector3d(std::cos(t) * u + std::sin(t) * w); };
-  auto slope = [&](double t) {
-    Eigen::Vector3d s;
-    h(sa, sb, at(t), s, evaluations);
-    return s.dot(Eigen::Vector3d(-std::sin(t) * u + std::cos(t) * w));
+struct SupportModel {
+  struct Point {
+    double f = 0.0;
+    Eigen::Vector3d s = Eigen::Vector3d::Zero();
   };
-  Eigen::Vector3d s;
-  double t = 0, ft = h(sa, sb, at(0), s, evaluations);
-  for (int it = 0; it < 10; ++it) {
-    const double g = slope(t);
-    if (std::abs(g) < 1e-13) break;
-    const double dt = 1e-6;
-    const double curvature = (slope(t + dt) - slope(t - dt)) / (2 * dt);
-    double step = curvature > 0 ? -g / curvature : -std::copysign(1e-3, g);
-    bool improved = false;
-    for (int k = 0; k < 4; ++k, step *= 0.25) {
-      const double fm = h(sa, sb, at(t + step), s, evaluations);
-      if (fm < ft) {
-        improved = ft - fm > 1e-16;
-        t += step;
-        ft = fm;
-        break;
-      }
-    }
-    if (!improved) break;
+  const SA& sa;
+  const SB& sb;
+  int& evaluations;
+  Point eval(const Eigen::Vector3d& n) {
+    Point p;
+    p.f = h(sa, sb, n, p.s, evaluations);
+    return p;
   }
-  out = at(t);
-  return ft;
-}
-
-// Newton on the sphere from n0, where h is f0 with support point s0.
-template <class SA, class SB>
-double on_sphere(const SA& sa, const SB& sb, const Eigen::Vector3d& n0, double f0, const Eigen::Vector3d& s0,
-                 Eigen::Vector3d& out, int& evaluations) {
-  Eigen::Vector3d n = n0, s = s0;
-  double fn = f0;
-  for (int it = 0; it < 8; ++it) {
-    const Eigen::Vector3d t1 = n.unitOrthogonal(), t2 = n.cross(t1);
-    const Eigen::Vector2d g(t1.dot(s), t2.dot(s));
-    if (g.norm() < 1e-13) break;
+  double value(const Point& p) const { return p.f; }
+  Eigen::Vector3d gradient(const Point& p) const { return p.s; }
+  bool converged(double gt2, const Point&) const { return std::sqrt(gt2) < 1e-13; }
+  Eigen::Matrix2d hessian(const Point& p, const Eigen::Vector3d& n, const Eigen::Vector3d& t1, const Eigen::Vector3d& t2) {
     const double dt = 1e-5;
     Eigen::Matrix2d H;
     for (int j = 0; j < 2; ++j) {
@@ -113,27 +88,46 @@ double on_sphere(const SA& sa, const SB& sb, const Eigen::Vector3d& n0, double f
       H(0, j) = t1.dot(sp - sm) / (2 * dt);
       H(1, j) = t2.dot(sp - sm) / (2 * dt);
     }
-    H = 0.5 * (H + H.transpose()) - fn * Eigen::Matrix2d::Identity();
-    const double det = H.determinant(), tr = H.trace();
-    Eigen::Vector2d step = det > 1e-12 * tr * tr && tr > 0 ? Eigen::Vector2d(-H.ldlt().solve(g))
-                                                           : Eigen::Vector2d(-g / std::max(1e-3, std::abs(tr)));
-    bool improved = false;
-    for (int k = 0; k < 4; ++k, step *= 0.25) {
-      const Eigen::Vector3d m = (n + step.x() * t1 + step.y() * t2).normalized();
-      Eigen::Vector3d sm;
-      const double fm = h(sa, sb, m, sm, evaluations);
-      if (fm < fn) {
-        improved = fn - fm > 1e-16;
-        n = m;
-        s = sm;
-        fn = fm;
-        break;
-      }
-    }
-    if (!improved) break;
+    return 0.5 * (H + H.transpose()) - p.f * Eigen::Matrix2d::Identity();
   }
-  out = n;
-  return fn;
+  double curvature(const Point&, double t, const Eigen::Vector3d& u, const Eigen::Vector3d& w, const Eigen::Vector3d&) {
+    auto slope = [&](double x) {
+      Eigen::Vector3d s;
+      h(sa, sb, Eigen::Vector3d(std::cos(x) * u + std::sin(x) * w), s, evaluations);
+      return s.dot(Eigen::Vector3d(-std::sin(x) * u + std::cos(x) * w));
+    };
+    const double dt = 1e-6;
+    return (slope(t + dt) - slope(t - dt)) / (2 * dt);
+  }
+  static constexpr sphere_newton::Options options() {
+    sphere_newton::Options o;
+    o.sphere_iterations = 8;
+    o.circle_fallback = 1e-3;
+    o.min_gain = 1e-16;
+    o.ldlt = true;
+    return o;
+  }
+};
+
+// Newton along the great circle perpendicular to `axis`, from the projection of n0.
+template <class SA, class SB>
+double on_circle(const SA& sa, const SB& sb, const Eigen::Vector3d& axis, const Eigen::Vector3d& n0,
+                 Eigen::Vector3d& out, int& evaluations) {
+  SupportModel<SA, SB> model{sa, sb, evaluations};
+  typename SupportModel<SA, SB>::Point v;
+  if (!sphere_newton::on_circle(model, axis, n0, out, v, model.options())) return 1e300;
+  return v.f;
+}
+
+// Newton on the sphere from n0, where h is f0 with support point s0.
+template <class SA, class SB>
+double on_sphere(const SA& sa, const SB& sb, const Eigen::Vector3d& n0, double f0, const Eigen::Vector3d& s0,
+                 Eigen::Vector3d& out, int& evaluations) {
+  SupportModel<SA, SB> model{sa, sb, evaluations};
+  typename SupportModel<SA, SB>::Point v{f0, s0};
+  out = n0;
+  sphere_newton::on_sphere(model, out, v, model.options());
+  return v.f;
 }
 
 }  // namespace polish_detail

@@ -21,6 +21,7 @@
 
 #include "axial_support.hpp"
 #include "side_contact_limits.hpp"
+#include "sphere_newton.hpp"
 #include "straight_sides.hpp"
 
 namespace posture::detail {
@@ -105,76 +106,55 @@ inline bool certify(const Axial& A, const Axial& B, const Eigen::Vector3d& n, Co
   return true;
 }
 
-// Newton on the sphere from n0; returns the last normal.
-inline Eigen::Vector3d on_sphere(const Axial& A, const Axial& B, const Eigen::Vector3d& n0, double tolerance,
-                                 int& evaluations) {
-  Eigen::Vector3d n = n0;
-  AxialPairValue v = axial_pair_value(A, B, n);
-  ++evaluations;
-  for (int it = 0; it < 10; ++it) {
-    const Eigen::Vector3d t1 = n.unitOrthogonal(), t2 = n.cross(t1), g = v.pa - v.pb;
-    const Eigen::Vector2d gt(t1.dot(g), t2.dot(g));
-    if (converged(gt.squaredNorm(), g.norm(), tolerance)) break;
+// The closed-form support function of the pair for sphere_newton.hpp: Hessians exact, Newton
+// stopped where the certificate can close (see converged), steps at most 0.3 rad.
+struct AxialModel {
+  using Point = AxialPairValue;
+  const Axial &A, &B;
+  double tolerance;
+  int& evaluations;
+  Point eval(const Eigen::Vector3d& n) {
+    ++evaluations;
+    return axial_pair_value(A, B, n);
+  }
+  double value(const Point& v) const { return v.h; }
+  Eigen::Vector3d gradient(const Point& v) const { return v.pa - v.pb; }
+  bool converged(double gt2, const Point& v) const { return separation_detail::converged(gt2, (v.pa - v.pb).norm(), tolerance); }
+  Eigen::Matrix2d hessian(const Point& v, const Eigen::Vector3d&, const Eigen::Vector3d& t1, const Eigen::Vector3d& t2) const {
     Eigen::Matrix2d H;
     H(0, 0) = axial_pair_hessian(A, B, v, t1, t1) - v.h;
     H(1, 1) = axial_pair_hessian(A, B, v, t2, t2) - v.h;
     H(0, 1) = H(1, 0) = axial_pair_hessian(A, B, v, t1, t2);
-    const double det = H.determinant(), tr = H.trace();
-    Eigen::Vector2d step = det > 1e-12 * tr * tr && tr > 0
-                               ? Eigen::Vector2d(-Eigen::Vector2d(H(1, 1) * gt.x() - H(0, 1) * gt.y(),
-                                                                  H(0, 0) * gt.y() - H(1, 0) * gt.x()) / det)
-                               : Eigen::Vector2d(-gt / std::max(1e-3, std::abs(tr)));
-    if (step.norm() > 0.3) step *= 0.3 / step.norm();
-    bool improved = false;
-    for (int k = 0; k < 4; ++k, step *= 0.25) {
-      const Eigen::Vector3d m = (n + step.x() * t1 + step.y() * t2).normalized();
-      const AxialPairValue vm = axial_pair_value(A, B, m);
-      ++evaluations;
-      if (vm.h < v.h) {
-        improved = true;
-        n = m;
-        v = vm;
-        break;
-      }
-    }
-    if (!improved) break;
+    return H;
   }
+  double curvature(const Point& v, double, const Eigen::Vector3d&, const Eigen::Vector3d&, const Eigen::Vector3d& dn) const {
+    return axial_pair_hessian(A, B, v, dn, dn) - v.h;
+  }
+  static constexpr sphere_newton::Options options() {
+    sphere_newton::Options o;
+    o.max_step = 0.3;
+    return o;
+  }
+};
+
+// Newton on the sphere from n0; returns the last normal.
+inline Eigen::Vector3d on_sphere(const Axial& A, const Axial& B, const Eigen::Vector3d& n0, double tolerance,
+                                 int& evaluations) {
+  AxialModel model{A, B, tolerance, evaluations};
+  Eigen::Vector3d n = n0;
+  AxialPairValue v = model.eval(n);
+  sphere_newton::on_sphere(model, n, v, AxialModel::options());
   return n;
 }
 
-// Newton on the great circle perpendicular to `axis` from the projection of n0 on it.
+// Newton on the great circle perpendicular to `axis` from the projection of n0 on it (n0 itself
+// when it is along the axis).
 inline Eigen::Vector3d on_circle(const Axial& A, const Axial& B, const Eigen::Vector3d& axis, const Eigen::Vector3d& n0,
                                  double tolerance, int& evaluations) {
-  const Eigen::Vector3d p = n0 - axis.dot(n0) * axis;
-  if (p.norm() < 1e-6) return n0;
-  const Eigen::Vector3d u = p.normalized(), w = axis.cross(u);
-  double t = 0.0;
-  Eigen::Vector3d n = u;
-  AxialPairValue v = axial_pair_value(A, B, n);
-  ++evaluations;
-  for (int it = 0; it < 10; ++it) {
-    const Eigen::Vector3d dn = -std::sin(t) * u + std::cos(t) * w, g = v.pa - v.pb;
-    const double f1 = dn.dot(g);
-    if (converged(f1 * f1, g.norm(), tolerance)) break;
-    const double f2 = axial_pair_hessian(A, B, v, dn, dn) - v.h;
-    double step = f2 > 0 ? -f1 / f2 : -std::copysign(1e-2, f1);
-    step = std::clamp(step, -0.3, 0.3);
-    bool improved = false;
-    for (int k = 0; k < 4; ++k, step *= 0.25) {
-      const Eigen::Vector3d m = std::cos(t + step) * u + std::sin(t + step) * w;
-      const AxialPairValue vm = axial_pair_value(A, B, m);
-      ++evaluations;
-      if (vm.h < v.h) {
-        improved = true;
-        t += step;
-        n = m;
-        v = vm;
-        break;
-      }
-    }
-    if (!improved) break;
-  }
-  return n;
+  AxialModel model{A, B, tolerance, evaluations};
+  Eigen::Vector3d n;
+  AxialPairValue v;
+  return sphere_newton::on_circle(model, axis, n0, n, v, AxialModel::options()) ? n : n0;
 }
 
 }  // namespace separation_detail
