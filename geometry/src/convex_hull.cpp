@@ -65,10 +65,12 @@ std::shared_ptr<const TriangleMesh> convex_hull(const std::vector<Eigen::Vector3
     for (auto h : CGAL::halfedges_around_face(sm.halfedge(f), sm))
       if (sm.is_border(sm.opposite(h)) || root(sm.face(sm.opposite(h)).idx()) != root(f.idx()))
         boundary[root(f.idx())].push_back(h);
+  // One pair of vertex-sized arrays for every face: `has` is cleared again for the face's own
+  // vertices after it (`from` is read only where `has` is set).
+  std::vector<SM::Halfedge_index> from(sm.num_vertices());
+  std::vector<char> has(sm.num_vertices(), 0);
   for (const auto& edges : boundary) {
     if (edges.empty()) continue;
-    std::vector<SM::Halfedge_index> from(sm.num_vertices());
-    std::vector<char> has(sm.num_vertices(), 0);
     for (auto h : edges) {
       from[sm.source(h).idx()] = h;
       has[sm.source(h).idx()] = 1;
@@ -87,6 +89,7 @@ std::shared_ptr<const TriangleMesh> convex_hull(const std::vector<Eigen::Vector3
       if (CGAL::collinear(sm.point(cycle[0]), sm.point(cycle[k]), sm.point(cycle[k + 1]))) continue;
       mesh->triangles.push_back({index[cycle[0].idx()], index[cycle[k].idx()], index[cycle[k + 1].idx()]});
     }
+    for (auto h : edges) has[sm.source(h).idx()] = 0;
   }
   std::sort(mesh->triangles.begin(), mesh->triangles.end());
   return mesh;
