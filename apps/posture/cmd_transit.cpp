@@ -6,6 +6,7 @@
 #include "command.hpp"
 #include "posture/collision_filter.hpp"
 #include "posture/error.hpp"
+#include "posture/goal_continuation.hpp"
 #include "posture/graph_file.hpp"
 #include "posture/motion_library.hpp"
 #include "posture/timeline.hpp"
@@ -97,6 +98,12 @@ std::function<int()> setup_transit(CLI::App& sub) {
       if (scene || avoid_options.mode != AvoidMode::Off)
         avoid = std::make_unique<CollisionFilter>(figure, scene ? &*scene : nullptr, avoid_options);
       traj = run_arcs(library, arcs, q_start, options, avoid.get(), &reports);
+      // A posture collision kept the last arc from meeting is continued toward as far as the
+      // filter's checks allow (goal_continuation.hpp).
+      std::optional<GoalContinuationResult> end_stage;
+      if (avoid && avoid_options.mode != AvoidMode::Off && !reports.empty() && !reports.back().check.ok())
+        end_stage = continue_toward_goal(figure, library.body(), library.seat(), library.goal(y), avoid->body(), traj,
+                                         &reports.back());
       if (avoid && !traj.frames.empty() && avoid->start_evaluation()) {
         // The first frame is the start pose, never proposed to the filter: the filter measured it
         // on the first frame it saw, with that frame's allowed touches.
@@ -124,6 +131,12 @@ std::function<int()> setup_transit(CLI::App& sub) {
                   << s.answers_swept << " corrected answers whose motion hit something corrected again ("
                   << s.answers_cut_back << " cut back to its last free pose), " << s.frames_colliding
                   << " frames still colliding, " << avoid_seconds << " s\n";
+        if (end_stage)
+          std::cout << "continued toward " << graph.postures()[y].name << ": " << end_stage->frames_added
+                    << " frames added (" << end_stage->steps << " solved, stopped: " << end_stage->stop << "), "
+                    << end_stage->before.angle_error << " -> " << end_stage->after.angle_error << " rad from its orientation, "
+                    << end_stage->before.pelvis_error * 100 << " -> " << end_stage->after.pelvis_error * 100
+                    << " cm from its pelvis height, min clearance " << end_stage->min_clearance * 100 << " cm\n";
         const AvoidanceTimes& w = s.times;
         std::cout << "avoidance time: " << w.total() << " s in the filter (checks " << w.checks << ", motion checks "
                   << w.motion_checks << " (" << s.motion_evaluations << " samples), descent " << w.descent

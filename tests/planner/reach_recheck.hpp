@@ -24,11 +24,12 @@ struct ReachRecheck {
 };
 
 // Whether the straight joint motion from a to b, sampled every 0.01 rad, passes through something
-// deeper than 1 mm (the floor aside when body's options leave it out).
+// deeper than body's penetration_tolerance (the floor aside when body's options leave it out).
 inline bool motion_blocked(BodyProximity& body, const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  const double tolerance = body.options().penetration_tolerance;
   const int k = std::max(1, int(std::ceil((b - a).lpNorm<Eigen::Infinity>() / 0.01)));
   for (int j = 1; j < k; ++j)
-    if (body.evaluate(a + (double(j) / k) * (b - a)).clearance < -1e-3) return true;
+    if (body.evaluate(a + (double(j) / k) * (b - a)).clearance < -tolerance) return true;
   return false;
 }
 

@@ -9,15 +9,23 @@
 // obstacle can reach between them by up to the shape's sensor gap (geometry's sensor_gap: 1.3 mm
 // on the head, 3.0 mm at most on the figure) with every sensor reading free. The exact re-check of
 // a sensor run therefore allows the filter's 1 mm plus that gap: the guarantee sensors give.
+//
+// Once arc b ends short of Stand, the transit continues toward it (goal_continuation.hpp): frames
+// whose motion is "continue toward Stand" are appended, and the figure ends straighter than the
+// per-frame avoidance left it; they are re-checked like every other frame, and their balance
+// against the feet independently.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <optional>
 
 #include "posture/avoidance_model.hpp"
+#include "posture/behaviour_state.hpp"
 #include "posture/collision_filter.hpp"
 #include "posture/distance.hpp"
+#include "posture/goal_continuation.hpp"
 #include "posture/graph_file.hpp"
 #include "posture/kinematics.hpp"
 #include "posture/sensor_gap.hpp"
@@ -48,7 +56,26 @@ struct Outcome {
   int missing_clearance = 0;        // frames without a recorded clearance
   int blocked_moves = 0;            // moves between consecutive frames passing through something
   double head_tolerance = 1e-3;     // m: how deep the head may be in the beam (1 mm; sensors: + its gap)
+  int continued = 0;                // frames appended by the end stage ("continue toward Stand")
+  int continued_unbalanced = 0;     // of those, with the COM outside the feet (re-computed here)
+  double arc_end_angle = 0;         // rad from upright (pelvis or thorax, the larger) where arc b ended
+  double final_angle = 0;           // the same at the last frame
+  Trajectory trajectory;            // what was re-checked
 };
+
+// How far the figure is from standing upright, rad: the larger of the pelvis's and the upper
+// thorax's rotation from the heading's frame (as Stand's posture check measures it).
+double upright_angle(const Figure& f, const KinematicsData& d, double heading) {
+  const Eigen::Matrix3d up = heading_rotation(heading, 0.0, 0.0);
+  const auto angle = [&](int segment) {
+    return Eigen::AngleAxisd(d.world[std::size_t(segment)].linear().transpose() * up).angle();
+  };
+  return std::max(angle(0), angle(f.segment_index("thorax_upper")));
+}
+
+bool continuing(const TrajectoryFrame& fr) {
+  return !fr.motions.empty() && fr.motions.front() == "continue toward Stand";
+}
 
 // The deepest an obstacle can be in `segment` (or, with segment < 0, in any part of the figure)
 // with every sensor at the planner's spacing outside it, by sensor_gap.
@@ -72,12 +99,16 @@ Outcome recheck(const Trajectory& t, bool sensors = false) {
   BodyProximityOptions o;
   o.ignore_obstacles = {"chair"};
   BodyProximity body(f, &s, o);
-  BodyProximityOptions obstacles_only = o;  // sensor runs: the obstacles with the gap, ...
-  obstacles_only.proximity.self_collision = false;
-  obstacles_only.penetration_tolerance += sensors ? sensor_slack(f, -1) : 0.0;
-  BodyProximity obstacle_body(f, &s, obstacles_only);
-  BodyProximity self_body(f, nullptr, o);  // ... the parts against each other with 1 mm
-  if (sensors) r.head_tolerance += sensor_slack(f, f.segment_index("head"));
+  // Sensor runs: the obstacles with the gap, the parts against each other with 1 mm.
+  std::optional<BodyProximity> obstacle_body, self_body;
+  if (sensors) {
+    BodyProximityOptions obstacles_only = o;
+    obstacles_only.proximity.self_collision = false;
+    obstacles_only.penetration_tolerance += sensor_slack(f, -1);
+    obstacle_body.emplace(f, &s, obstacles_only);
+    self_body.emplace(f, nullptr, o);
+    r.head_tolerance += sensor_slack(f, f.segment_index("head"));
+  }
   const Shape* beam = nullptr;
   for (const Obstacle& ob : s.obstacles)
     if (ob.name == "beam") beam = &ob.shape;
@@ -92,7 +123,7 @@ Outcome recheck(const Trajectory& t, bool sensors = false) {
   for (std::size_t i = 0; i < t.frames.size(); ++i) {
     const TrajectoryFrame& fr = t.frames[i];
     const BodyEvaluation e = body.evaluate(fr.q);
-    if (sensors ? !obstacle_body.evaluate(fr.q).free || !self_body.evaluate(fr.q).free : !e.free) ++r.penetrating;
+    if (sensors ? !obstacle_body->evaluate(fr.q).free || !self_body->evaluate(fr.q).free : !e.free) ++r.penetrating;
     r.min_clearance = std::min(r.min_clearance, e.clearance);
     r.unbalanced += fr.balanced ? 0 : 1;
     if (!std::isfinite(fr.clearance)) ++r.missing_clearance;
@@ -103,17 +134,32 @@ Outcome recheck(const Trajectory& t, bool sensors = false) {
       if (ws.segment[k] == head && beam) hb = std::min(hb, distance(ws.shapes[k], *beam).distance);
     r.min_head_beam = std::min(r.min_head_beam, hb);
     r.final_head_beam = hb;
+    std::vector<Eigen::Vector2d> feet;
     for (std::size_t k = 0; k < std::size(soles); ++k) {
       const Eigen::Vector3d p = site_position(f, d, f.site_index(soles[k]));
+      feet.push_back(p.head<2>());
       if (i == 0) sole0.push_back(p);
       else r.foot_drift = std::max(r.foot_drift, (p - sole0[k]).norm());
     }
+    if (continuing(fr)) {
+      ++r.continued;
+      if (polygon_inside_distance(convex_hull_2d(feet), d.com.head<2>()) < -1e-3) ++r.continued_unbalanced;
+    } else {
+      r.arc_end_angle = upright_angle(f, d, fr.q[3]);
+    }
+    r.final_angle = upright_angle(f, d, fr.q[3]);
     // The straight joint motion from the frame before, every 0.01 rad (the floor aside: a motion
-    // between two poses above it cannot pass through it).
-    if (i > 0 && test::motion_blocked(body, t.frames[i - 1].q, fr.q)) ++r.blocked_moves;
+    // between two poses above it cannot pass through it); in sensor runs with the frames' tolerances.
+    if (i > 0) {
+      const Eigen::VectorXd& a = t.frames[i - 1].q;
+      if (sensors ? test::motion_blocked(*obstacle_body, a, fr.q) || test::motion_blocked(*self_body, a, fr.q)
+                  : test::motion_blocked(body, a, fr.q))
+        ++r.blocked_moves;
+    }
     r.final_pelvis_z = fr.q[2];
     r.final_head_top = site_position(f, d, f.site_index("head_top")).z();
   }
+  r.trajectory = t;
   return r;
 }
 
@@ -128,7 +174,7 @@ Outcome run(const std::string& args, const std::string& tag) {
 }
 
 // The same transit through the library, with full avoidance under the given clearance-plane
-// settings (seed 3, analytic, as `posture transit` runs it).
+// settings (seed 3, analytic, as `posture transit` runs it: then continued toward Stand).
 Outcome run_with(const ClearanceConstraintOptions& clearance) {
   const Figure figure = load_figure(POSTURE_DATA_DIR "/figures/human.json");
   const PostureGraph graph = load_posture_graph(POSTURE_DATA_DIR "/graphs/paper.json");
@@ -140,14 +186,32 @@ Outcome run_with(const ClearanceConstraintOptions& clearance) {
   o.walk.seed = 3;
   o.clearance = clearance;
   CollisionFilter filter(figure, &scene, o);
-  const Trajectory t = run_arcs(library, transit(TransitionMatrix(graph), x, y),
-                                library.start_pose(x, scene.figure_root), {}, &filter);
+  std::vector<ArcReport> reports;
+  Trajectory t = run_arcs(library, transit(TransitionMatrix(graph), x, y), library.start_pose(x, scene.figure_root), {},
+                          &filter, &reports);
+  GoalContinuationOptions end;  // the end stage with the same planes
+  end.clearance = clearance;
+  end.clearance.priority = GoalContinuationOptions::default_clearance().priority;
+  if (!reports.empty() && !reports.back().check.ok())
+    continue_toward_goal(figure, library.body(), library.seat(), library.goal(y), filter.body(), t, &reports.back(), end);
   return recheck(t);
 }
 
-void expect_avoided(const Outcome& r, const Outcome& off, const std::string& what) {
+// The end stage's frames: some appended (at most its 2 s), each balanced over the feet, and the
+// figure ends straighter than the arc left it.
+void expect_continued(const Outcome& r, const Outcome& off) {
+  EXPECT_EQ(r.frames, off.frames + std::size_t(r.continued)) << "the arcs' frames, then the end stage's";
+  EXPECT_GE(r.continued, 1) << "the end stage continues toward Stand";
+  EXPECT_LE(r.continued, 60) << "within its 2 s at 30 fps";
+  EXPECT_EQ(r.continued_unbalanced, 0) << "every appended frame balanced over the feet";
+  EXPECT_LT(r.final_angle, r.arc_end_angle - 0.01) << "the end stage straightens the figure";
+}
+
+// `straight`: the largest angle from upright the figure may end with (rad).
+void expect_avoided(const Outcome& r, const Outcome& off, const std::string& what, double straight) {
   SCOPED_TRACE(what);
-  EXPECT_EQ(r.frames, off.frames);
+  expect_continued(r, off);
+  EXPECT_LT(r.final_angle, straight) << "as straight as the beam allows (arc b ended " << r.arc_end_angle << " rad)";
   EXPECT_EQ(r.penetrating, 0) << "no frame penetrates anything (min clearance " << r.min_clearance << " m)";
   EXPECT_EQ(r.blocked_moves, 0) << "no move between two frames passes through anything";
   EXPECT_GE(r.min_head_beam, -r.head_tolerance) << "the head never enters the beam";
@@ -161,11 +225,13 @@ void expect_avoided(const Outcome& r, const Outcome& off, const std::string& wha
   EXPECT_LT(r.final_head_beam, 0.02) << "the head ends just under the beam";
   EXPECT_GT(r.final_pelvis_z, off.final_pelvis_z - 0.02) << "the pelvis ends within 2 cm of Stand's height";
   EXPECT_LT(r.final_head_top, off.final_head_top - 0.04) << "the beam keeps it from standing upright";
-  std::printf("%s: final pelvis %.4f m (Stand %.4f m), head top %.4f m (upright %.4f m)\n", what.c_str(),
-              r.final_pelvis_z, off.final_pelvis_z, r.final_head_top, off.final_head_top);
-  // The Stand goal cannot be met exactly under the beam: exit 1, best result written and marked.
-  EXPECT_EQ(r.exit_code, 1);
-  EXPECT_FALSE(r.goal_reached);
+  std::printf("%s: final pelvis %.4f m (Stand %.4f m), head top %.4f m (upright %.4f m), %.4f rad from upright "
+              "(arc b ended %.4f rad), %d frames appended\n",
+              what.c_str(), r.final_pelvis_z, off.final_pelvis_z, r.final_head_top, off.final_head_top, r.final_angle,
+              r.arc_end_angle, r.continued);
+  // Under the beam Stand is met at best within its tolerances (0.05 rad, 1 cm): exit 1 with the
+  // best result written and marked, or exit 0 if the end stage got the figure that straight.
+  EXPECT_EQ(r.exit_code, r.goal_reached ? 0 : 1);
   EXPECT_EQ(r.missing_clearance, 0) << "every frame, the first included, records its clearance";
 }
 
@@ -182,12 +248,29 @@ TEST(AvoidTransit, Figs9to11WithoutAvoidanceTheHeadGoesThroughTheBeam) {
 
 TEST(AvoidTransit, Figs9to11FullAnalyticStandsAsStraightAsTheBeamAllows) {
   const Outcome off = run("--avoid off", "off2");
-  expect_avoided(run("--avoid full --distance analytic --seed 3", "full"), off, "full, analytic");
+  // The per-frame avoidance alone ended 0.184 rad from upright (2026-12-14, 4305f39).
+  expect_avoided(run("--avoid full --distance analytic --seed 3", "full"), off, "full, analytic", 0.16);
 }
 
 TEST(AvoidTransit, Figs9to11FullSensorStandsAsStraightAsTheBeamAllows) {
   const Outcome off = run("--avoid off", "off3");
-  expect_avoided(run("--avoid full --distance sensor --seed 3", "sensor"), off, "full, sensor");
+  // The per-frame avoidance alone ended 0.389 rad from upright (2026-12-14, 4305f39).
+  expect_avoided(run("--avoid full --distance sensor --seed 3", "sensor"), off, "full, sensor", 0.375);
+}
+
+// The end stage is a deterministic continuation: the same seed gives the same frames, appended
+// ones included.
+TEST(AvoidTransit, Figs9to11EndStageSameSeedSameFrames) {
+  const Outcome a = run("--avoid full --distance analytic --seed 3", "same_a");
+  const Outcome b = run("--avoid full --distance analytic --seed 3", "same_b");
+  ASSERT_GE(a.continued, 1);
+  EXPECT_EQ(a.continued, b.continued);
+  ASSERT_EQ(a.trajectory.frames.size(), b.trajectory.frames.size());
+  for (std::size_t i = 0; i < a.trajectory.frames.size(); ++i) {
+    SCOPED_TRACE("frame " + std::to_string(i));
+    EXPECT_EQ(a.trajectory.frames[i].motions, b.trajectory.frames[i].motions);
+    EXPECT_EQ((a.trajectory.frames[i].q - b.trajectory.frames[i].q).lpNorm<Eigen::Infinity>(), 0.0);
+  }
 }
 
 TEST(AvoidTransit, Figs9to11ReactiveDoesNotPenetrate) {
@@ -225,6 +308,9 @@ TEST(AvoidTransit, Figs9to11HoldAcrossClearancePlaneSettings) {
     EXPECT_GT(r.final_pelvis_z, off.final_pelvis_z - 0.02) << "the pelvis ends within 2 cm of Stand's";
     EXPECT_EQ(r.unbalanced, 0);
     EXPECT_LT(r.foot_drift, 5e-3);
-    std::printf("%s: final pelvis %.4f m, final head-beam distance %.4f m\n", k.what, r.final_pelvis_z, r.final_head_beam);
+    EXPECT_EQ(r.continued_unbalanced, 0);
+    EXPECT_LE(r.final_angle, r.arc_end_angle) << "the end stage never leaves the figure less straight";
+    std::printf("%s: final pelvis %.4f m, final head-beam distance %.4f m, %.4f rad from upright (arc b %.4f), %d appended\n",
+                k.what, r.final_pelvis_z, r.final_head_beam, r.final_angle, r.arc_end_angle, r.continued);
   }
 }

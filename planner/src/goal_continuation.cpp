@@ -1,0 +1,284 @@
+#include "posture/goal_continuation.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "posture/behaviour_state.hpp"
+#include "posture/goal_escape.hpp"
+
+namespace posture {
+
+namespace {
+
+// The rotation `s` of the way from a to b (about the one axis taking a to b).
+Eigen::Matrix3d turned(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b, double s) {
+  const Eigen::AngleAxisd d(a.transpose() * b);
+  return a * Eigen::AngleAxisd(s * d.angle(), d.axis()).toRotationMatrix();
+}
+
+double angle_between(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+  return Eigen::AngleAxisd(a.transpose() * b).angle();
+}
+
+// The note run_arcs writes for an arc that misses its posture, with this check.
+std::string miss_note(const std::string& arc, const PostureCheck& c, const std::string& posture) {
+  std::ostringstream s;
+  s << "arc " << arc << " ends " << c.contact_error << " m (contacts, " << c.worst << "), " << c.pelvis_error
+    << " m (pelvis), " << c.angle_error << " rad from posture '" << posture << "'; ";
+  return s.str();
+}
+
+// traj.note with the arc's sentence replaced by what `check` says now (dropped if it passes).
+void renote(Trajectory& traj, const std::string& arc, const PostureCheck& check, const std::string& posture) {
+  const std::string head = "arc " + arc + " ends ";
+  const std::size_t at = traj.note.find(head);
+  if (at == std::string::npos) return;
+  const std::size_t end = traj.note.find("; ", at);
+  const std::size_t len = end == std::string::npos ? std::string::npos : end + 2 - at;
+  traj.note.replace(at, len, check.ok() ? std::string() : miss_note(arc, check, posture));
+  if (check.ok() && traj.note.find(" ends ") == std::string::npos) traj.goal_reached = true;
+}
+
+}  // namespace
+
+GoalContinuationResult continue_toward_goal(const Figure& figure, const BodyMap& body, const Seat& seat,
+                                            const PostureGoal& goal, BodyProximity& checker, Trajectory& traj,
+                                            ArcReport* report, const GoalContinuationOptions& options) {
+  if (checker.options().near_within < options.clearance.activation)
+    throw std::invalid_argument("continue_toward_goal: the checker's near_within (" +
+                                std::to_string(checker.options().near_within) +
+                                " m) is below the clearance activation; set BodyProximityOptions::near_within");
+  GoalContinuationResult r;
+  if (traj.frames.empty()) {
+    r.stop = "no frames";
+    return r;
+  }
+  const TrajectoryFrame last = traj.frames.back();
+  Eigen::VectorXd q = figure.clamp(last.q);
+  const double heading = q[3];
+  KinematicsData data(figure);
+  forward_kinematics(figure, data, q);
+  r.before = r.after = check_posture(figure, data, body, goal, seat, heading);
+  if (r.before.ok()) {
+    r.stop = "goal met";
+    return r;
+  }
+  if (r.before.contact_error > 0.01) {  // the goal's contacts must be where the stage holds them
+    r.stop = "not planted";
+    return r;
+  }
+  const double tol = checker.options().penetration_tolerance;
+  BodyEvaluation e = checker.evaluate(q);
+  ++r.evaluations;
+  if (!e.free) {
+    r.stop = "colliding";
+    return r;
+  }
+  r.min_clearance = e.clearance;
+
+  // 0: the supports, where the last frame has them.
+  std::vector<IkConstraint> base;
+  std::vector<Eigen::Vector3d> planted;
+  std::vector<Eigen::Vector2d> feet;
+  std::vector<BodyPoint> points;
+  for (const GoalContact& c : goal.contacts)
+    for (const BodyPoint& p : body.contacts[std::size_t(c.group)].points) {
+      IkConstraint k;
+      k.type = IkConstraint::Type::PointToPoint;
+      k.name = "continue: hold " + body.contacts[std::size_t(c.group)].name;
+      k.point = p;
+      k.target = world_point(data, p.segment, p.local);
+      k.priority = 0;
+      k.is_support = true;
+      base.push_back(k);
+      planted.push_back(k.target);
+      points.push_back(p);
+      feet.push_back(k.target.head<2>());
+    }
+  const std::vector<Eigen::Vector2d> support = convex_hull_2d(feet);
+  if (goal.balance) {
+    IkConstraint b = IkConstraint::balance(support, options.balance_margin, JointSet::all(), 0);
+    b.name = "continue: balance";
+    b.is_support = true;
+    base.push_back(b);
+  }
+  // 2 and 3: the goal's own pose goals; the pelvis height held where it is, the orientations
+  // turned along the family.
+  std::vector<IkConstraint> goals;
+  append_pose_goals(figure, body, goal, seat, heading, 1.0, "continue: ", goals);
+  std::vector<Eigen::Matrix3d> from, to;
+  double span = 0.0;
+  for (IkConstraint& g : goals) {
+    if (g.type == IkConstraint::Type::Orientation) {
+      g.priority = 3;
+      g.weight = 1.0;  // the check takes the larger of the two angles: they weigh the same
+      from.push_back(data.world[std::size_t(g.point.segment)].linear());
+      to.push_back(g.rotation);
+      span = std::max(span, angle_between(from.back(), to.back()));
+    } else {
+      g.priority = 2;
+      if (g.type == IkConstraint::Type::PointToPlane) g.target = data.world[0].translation();
+    }
+  }
+  // The fingers are moved by nothing here (as in the timeline).
+  std::vector<bool> free_dofs(std::size_t(figure.dof_count()), true);
+  for (int s = 0; s < figure.segment_count(); ++s)
+    for (const ArmBinding& arm : body.arms) {
+      const int hand = figure.segment_index(arm.hand);
+      if (hand >= 0 && s != hand && figure.is_ancestor(hand, s))
+        for (int k = 0; k < figure.segments[std::size_t(s)].dof_count(); ++k)
+          free_dofs[std::size_t(figure.segments[std::size_t(s)].first_dof + k)] = false;
+    }
+
+  // The planes' margin: what the last frame keeps. A plane the start is already inside of (the
+  // filter's 3 mm margin where it settled 2 mm from the beam, or a sensor witness off the true
+  // closest point) would hold the lower levels still: the IK accepts no step that leaves it
+  // further in. So the margin is lowered, once for the whole stage, until the start meets every
+  // plane (a margin following the pose each step would let it creep into the obstacle).
+  ClearanceConstraintOptions clearance = options.clearance;
+  {
+    std::vector<IkConstraint> planes;
+    append_clearance_constraints(e, clearance, planes);
+    double inside = 0.0;
+    for (const IkConstraint& c : planes)
+      inside = std::max(inside, -c.normal.dot(world_point(data, c.point.segment, c.point.local) - c.target));
+    if (inside > 0.0) clearance.margin -= inside + 1e-4;
+  }
+  const int ramp = std::max(1, int(std::ceil(span / options.step)));
+  const int max_frames = std::max(0, int(std::floor(options.max_seconds * traj.fps + 1e-9)));
+  const double dt = 1.0 / traj.fps;
+  std::vector<TrajectoryFrame> added;
+  double best = r.before.angle_error;
+  std::size_t best_count = 0;  // frames up to the straightest
+  PostureCheck best_check = r.before;
+  double window_start = best;  // the error `patience` frames ago (at s = 1)
+  int held = 0;
+  r.stop = "time";
+  // One solve of the family at s from q with the planes of `planes`; on success `next` and `en`
+  // are the new frame and its evaluation, else `failed` says why (and en, for a collision, what).
+  std::vector<IkConstraint> constraints;
+  Eigen::VectorXd next;
+  BodyEvaluation en;
+  IkResult ik;
+  PostureCheck check;
+  Eigen::Vector3d com;
+  auto attempt = [&](double s, const ClearancePlanes& planes, std::string& failed) {
+    constraints = base;
+    const std::size_t first_plane = constraints.size();
+    planes.append_to(constraints);
+    for (std::size_t i = first_plane; i < constraints.size(); ++i) constraints[i].tolerance = options.plane_tolerance;
+    std::size_t o = 0;
+    for (IkConstraint g : goals) {
+      if (g.type == IkConstraint::Type::Orientation) {
+        g.rotation = turned(from[o], to[o], s);
+        ++o;
+      }
+      constraints.push_back(g);
+    }
+    IkOptions ik_options = options.ik;
+    ik_options.reference = q;
+    ik = solve_ik(figure, data, q, constraints, ik_options, &free_dofs);
+    ++r.steps;
+    next = figure.clamp(ik.q);
+    en = checker.evaluate(next);
+    ++r.evaluations;
+    if (!en.free) {
+      failed = "collision (" + en.closest_pair + ", " + std::to_string(en.clearance) + " m)";
+      return false;
+    }
+    forward_kinematics(figure, data, next);
+    double slip = 0.0;
+    for (std::size_t i = 0; i < points.size(); ++i)
+      slip = std::max(slip, (world_point(data, points[i].segment, points[i].local) - planted[i]).norm());
+    if (slip > options.support_tolerance) {
+      failed = "support";
+      return false;
+    }
+    com = data.com;
+    if (goal.balance && polygon_inside_distance(support, com.head<2>()) < 0.0) {
+      failed = "balance";
+      return false;
+    }
+    check = check_posture(figure, data, body, goal, seat, heading);
+    // The move from the frame before, every motion_step rad (motion_sample's poses).
+    const int n = motion_steps(q, next, options.motion_step);
+    for (int i = 1; i < n; ++i) {
+      ++r.evaluations;
+      const BodyEvaluation m = checker.evaluate(motion_sample(q, next, i, n));
+      if (!m.free && m.clearance < -tol) {
+        en = m;
+        failed = "motion (" + m.closest_pair + ", " + std::to_string(m.clearance) + " m)";
+        return false;
+      }
+    }
+    return true;
+  };
+  for (int k = 1; k <= max_frames; ++k) {
+    const double s = std::min(1.0, double(k) / ramp);
+    // The planes of what the frame before has near; a solve that closes another pair is solved
+    // again with that pair's planes from where it hit too (up to `retries` times).
+    ClearancePlanes planes(clearance);
+    planes.update(e);
+    std::string failed;
+    bool ok = attempt(s, planes, failed);
+    for (int retry = 0; !ok && retry < options.retries && !en.near.empty(); ++retry) {
+      planes.update(en);
+      ok = attempt(s, planes, failed);
+    }
+    if (!ok) {
+      r.stop = failed;
+      break;
+    }
+    q = next;
+    e = en;
+    TrajectoryFrame f = last;
+    f.t = last.t + k * dt;
+    f.q = q;
+    f.motions = {"continue toward " + goal.name};
+    f.com = com;
+    f.balanced = true;
+    f.clearance = en.clearance;
+    f.potential = en.potential;
+    f.iterations = ik.iterations;
+    f.escape.clear();
+    f.closest_pair = en.closest_pair;
+    added.push_back(std::move(f));
+    if (check.angle_error < best) {
+      best = check.angle_error;
+      best_count = added.size();
+      best_check = check;
+    }
+    if (check.ok()) {
+      r.stop = "goal met";
+      break;
+    }
+    if (s >= 1.0) {
+      if (++held >= options.patience) {
+        if (window_start - best < options.stationary) {
+          r.stop = "stationary";
+          break;
+        }
+        window_start = best;
+        held = 0;
+      }
+    } else {
+      window_start = best;
+    }
+  }
+  added.resize(best_count);
+  r.frames_added = int(added.size());
+  for (const TrajectoryFrame& f : added) r.min_clearance = std::min(r.min_clearance, f.clearance);
+  traj.frames.insert(traj.frames.end(), added.begin(), added.end());
+  r.after = best_check;
+  if (report && r.frames_added > 0) {
+    report->check = r.after;
+    report->frames += r.frames_added;
+    renote(traj, report->arc, r.after, goal.name);
+  }
+  return r;
+}
+
+}  // namespace posture
