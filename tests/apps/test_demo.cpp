@@ -34,7 +34,8 @@ TEST(Demo, RunsThePapersExamplesOnShippedData) {
   const Trajectory on = read_trajectory((dir / "sit_to_stand.json").string());
   const Trajectory off = read_trajectory((dir / "sit_to_stand_no_avoidance.json").string());
   ASSERT_GT(on.frames.size(), 30u);
-  ASSERT_EQ(on.frames.size(), off.frames.size());
+  // The arcs' frames, then (avoided) those of the end stage continuing toward Stand.
+  ASSERT_GE(on.frames.size(), off.frames.size());
   // Under the low beam the figure cannot stand fully: the best result is written and marked.
   EXPECT_FALSE(on.goal_reached);
   EXPECT_TRUE(off.goal_reached) << off.note;
@@ -45,7 +46,7 @@ TEST(Demo, RunsThePapersExamplesOnShippedData) {
   EXPECT_GT(min_clearance(on), -1e-3);
   // The two runs differ: avoidance changed the motion.
   double largest = 0.0;
-  for (std::size_t i = 0; i < on.frames.size(); ++i)
+  for (std::size_t i = 0; i < off.frames.size(); ++i)
     largest = std::max(largest, (on.frames[i].q - off.frames[i].q).cwiseAbs().maxCoeff());
   EXPECT_GT(largest, 0.05);
 
