@@ -14,6 +14,8 @@
 #include "posture/scene.hpp"
 // The same random shapes as the distance tests (one distribution for the oracle and the timing).
 #include "../../tests/geometry/random_shapes.hpp"
+// The switch of the EPA-free depth path, for its A/B in one binary.
+#include "../../geometry/src/axial_depth.hpp"
 
 #ifdef POSTURE_WITH_FCL
 #include "posture/fcl_geometry.hpp"
@@ -67,6 +69,53 @@ void BM_PairGeneral(benchmark::State& state) {
   pair_loop(state, req);
 }
 BENCHMARK(BM_PairGeneral)->Args({kCylinder, kCylinder})->Args({kEllipse, kEllipse})->Args({kEllipse, kCylinder})->Args({kCylinder, kCapsule})->Args({kCapsule, kCylinder});
+
+// The same pairs with overlapping axial pairs measured by EPA only (axial_depth.hpp off): the
+// A/B of the EPA-free depth path in one run.
+void BM_PairDepthEpa(benchmark::State& state) {
+  detail::ScopedEpaDepth epa;
+  pair_loop(state, DistanceRequest{});
+}
+BENCHMARK(BM_PairDepthEpa)->Args({kCylinder, kCapsule})->Args({kCapsule, kCylinder})->Args({kEllipse, kCapsule})
+    ->Args({kCapsule, kEllipse})->Args({kCylinder, kCylinder});
+
+// Overlapping pairs only (from the BM_Pair sets and 4 more sets of 256 of the same kinds), third
+// argument 1: the EPA-free depth path on (the default), 0: EPA only. Counter `certified`: the share
+// of the pairs axial_depth certifies (the rest go to EPA either way).
+void BM_PairOverlapping(benchmark::State& state) {
+  std::vector<std::pair<Shape, Shape>> ps;
+  for (int set = 0; set < 5; ++set) {
+    std::mt19937 rng(42 + 7 * state.range(0) + state.range(1) + 1000 * set);
+    for (int i = 0; i < 256; ++i) {
+      Shape sa = test::random_shape(rng, test::Kind(state.range(0)), 0.6);
+      Shape sb = test::random_shape(rng, test::Kind(state.range(1)), 0.6);
+      if (distance(sa, sb).distance < 0) ps.push_back({std::move(sa), std::move(sb)});
+    }
+  }
+  long certified = 0;
+  for (const auto& p : ps) {
+    detail::Axial A, B;
+    detail::AxialDepth d;
+    certified += detail::axial_of(p.first, A) && detail::axial_of(p.second, B) &&
+                 detail::axial_depth(A, B, p.first, p.second, 1e-9, d);
+  }
+  const bool on = state.range(2) != 0;
+  detail::ScopedEpaDepth epa;
+  detail::axial_depth_enabled() = on;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto& p = ps[i++ % ps.size()];
+    benchmark::DoNotOptimize(distance(p.first, p.second).distance);
+  }
+  state.counters["certified"] = double(certified) / double(ps.size());
+  state.SetLabel(std::string(kNames[state.range(0)]) + "-" + kNames[state.range(1)] + (on ? " axial depth" : " EPA") +
+                 ", " + std::to_string(ps.size()) + " pairs");
+}
+// (distance() takes the path only where a capsule is in the pair: the cylinder rows are the same
+// EPA path with and without it, a control.)
+BENCHMARK(BM_PairOverlapping)->ArgsProduct({{kCylinder, kEllipse}, {kCapsule}, {1, 0}})
+    ->ArgsProduct({{kCapsule}, {kCylinder, kEllipse}, {1, 0}})->Args({kCylinder, kCylinder, 1})
+    ->Args({kCylinder, kCylinder, 0});
 
 // Separated pairs only (the common case in a planner frame).
 void BM_PairSeparated(benchmark::State& state) {

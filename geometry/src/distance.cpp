@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "axial_depth.hpp"
 #include "capsule_sandwich.hpp"
 #include "convex_solver.hpp"
 #include "depth_polish.hpp"
@@ -168,6 +169,22 @@ DistanceResult convex_pair(const SA& sa, const SB& sb, const Eigen::Vector3d& gu
   // normal polished on the support functions' structure.
   detail::PolishAxis A, B;
   const bool polish = req.closed_forms && shape_a && shape_b && polish_axis(*shape_a, A) && polish_axis(*shape_b, B);
+  // Without EPA where two inscribed balls certify the closed-form Newton's depth (axial_depth.hpp),
+  // for a capsule against a cylinder or an elliptical cylinder: 88-90 % of the benchmark's
+  // overlapping pairs certified, 3.0 -> 2.1 us per overlapping pair. Two cylinders are certified
+  // only 41-51 % of the time and were slower than EPA alone (session 11), so they keep EPA.
+  if (detail::Axial xa, xb; polish && detail::axial_depth_enabled() && detail::axial_of(*shape_a, xa) &&
+                            detail::axial_of(*shape_b, xb) && (xa.capsule || xb.capsule)) {
+    if (detail::AxialDepth d; detail::axial_depth(xa, xb, *shape_a, *shape_b, req.tolerance, d)) {
+      DistanceResult out;
+      out.distance = -d.depth;
+      out.point_a = d.a;
+      out.point_b = d.b;
+      out.normal = d.normal;
+      out.iterations = r.iterations;
+      return out;
+    }
+  }
   const double epa_tolerance = polish ? std::max(req.tolerance, kPolishedEpaTolerance) : req.tolerance;
   ConvexResult e = detail::epa(sa, sb, simplex, epa_tolerance, std::max(8 * req.max_iterations, 1024),
                                req.depth_allowance);

@@ -1,0 +1,193 @@
+#pragma once
+// Penetration depth of two overlapping axial shapes (cylinder, elliptical cylinder, capsule)
+// without EPA: the minimiser of the closed-form support function h(n) = h_A(n) + h_B(-n)
+// (axial_support.hpp) searched by the separation polish's Newton (sphere_newton.hpp), certified
+// from below by two balls, else left to EPA. Internal to geometry (distance.cpp uses it where a
+// capsule is in the pair: two cylinders are certified too rarely for it to beat EPA).
+//
+// Upper bound: any h(n) (moving b by h(n) along n separates the pair). Lower bound: for any point
+// c, the ball of radius d_A(c) (c's depth in A) about c lies in A and the one of radius d_B(c) in
+// B, so A - B holds the ball of radius d_A(c) + d_B(c) about the origin and the depth is at least
+// that. With the witnesses a (on A) and b (on B), a - b = h n, c is taken on the segment from b to
+// a, where the two balls tangent at the witnesses can meet: split by each witness's ball room
+// (the largest ball inside the shape tangent there: a capsule's radius; a side's cross-section
+// room, b_minor² |∇ of the ellipse form|, and the room to the flat ends; a flat end's room to the
+// side and to the other end; 0 at a rim). The answer is taken only when h(n) - (d_A(c) + d_B(c))
+// <= tolerance, with d_A, d_B by point_distance (exact closed forms), so it is exact to
+// `tolerance` like EPA's. Where the rooms do not add up to the depth (a rim against a rim or
+// against a side thinner than the depth; deep pairs) the pair goes to EPA.
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+
+#include "posture/distance.hpp"
+#include "separation_polish.hpp"
+
+namespace posture::detail {
+
+/// Whether distance() tries axial_depth before EPA (on by default). Off only for A/B measurements
+/// of the EPA path in one binary (bench_geometry's BM_PairDepthEpa, the tests' comparisons); the
+/// flag is per thread (ScopedEpaDepth sets it for a scope).
+inline bool& axial_depth_enabled() {
+  thread_local bool on = true;
+  return on;
+}
+struct ScopedEpaDepth {
+  bool was = axial_depth_enabled();
+  ScopedEpaDepth() { axial_depth_enabled() = false; }
+  ~ScopedEpaDepth() { axial_depth_enabled() = was; }
+  ScopedEpaDepth(const ScopedEpaDepth&) = delete;
+  ScopedEpaDepth& operator=(const ScopedEpaDepth&) = delete;
+};
+
+struct AxialDepth {
+  double depth = 0.0;  // h(normal): an upper bound on the depth, within `lower` + tolerance of it
+  double lower = 0.0;  // the two balls' certified lower bound
+  Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();  // a - b = depth normal
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitX();  // the way b moves to separate
+  int evaluations = 0;  // evaluations of h
+  bool witnessed = false;  // the witnesses were on the surfaces (the certificate was tried)
+};
+
+namespace axial_depth_detail {
+
+enum class Witness { FromA, FromB, Crossing };
+
+// The radius of the largest ball inside X tangent at its surface point p, where X's outward
+// normal is `out` (0 at a rim). Only chooses where the certificate's balls meet; the certificate
+// itself measures the depths by point_distance.
+inline double ball_room(const Axial& X, const Eigen::Vector3d& p, const Eigen::Vector3d& out) {
+  if (X.capsule) return X.rx;
+  const Eigen::Vector3d d = p - X.c;
+  const double z = X.a.dot(d), za = X.a.dot(out), px = X.x.dot(d), py = X.y.dot(d);
+  const double minor = std::min(X.rx, X.ry);
+  if (std::abs(za) < 1e-9) {  // a side: the inward normal meets the ellipse's medial axis
+    const double g = std::sqrt(px * px / (X.rx2 * X.rx2) + py * py / (X.ry2 * X.ry2));
+    return std::max(0.0, std::min(minor * minor * g, X.half - std::abs(z)));
+  }
+  if (std::abs(za) > 1.0 - 1e-12) {  // a flat end: the disc about p inside the ellipse, the other end
+    const double e = px * px / X.rx2 + py * py / X.ry2;
+    return std::max(0.0, std::min(X.half, minor * (1.0 - std::sqrt(e))));
+  }
+  return 0.0;  // a rim
+}
+
+// The smallest h found, the normal and which witness is unique there.
+struct Best {
+  double h = 1e300;
+  Eigen::Vector3d n = Eigen::Vector3d::UnitX();
+  Witness witness = Witness::FromA;
+  void consider(double value, const Eigen::Vector3d& m, Witness w) {
+    if (value < h) {
+      h = value;
+      n = m;
+      witness = w;
+    }
+  }
+};
+
+// From the start n0: Newton on the sphere, then the circles of the sides it ends near, the flat
+// ends' normals and the two sides' normal on its side.
+inline void search(const Axial& A, const Axial& B, const Eigen::Vector3d& n0, double tolerance, Best& best,
+                   int& evaluations) {
+  using namespace separation_detail;
+  const Eigen::Vector3d n1 = on_sphere(A, B, n0, tolerance, evaluations);
+  AxialModel model{A, B, tolerance, evaluations};
+  best.consider(model.eval(n1).h, n1, Witness::FromA);
+  if (std::abs(A.a.dot(n1)) < kNearSide) {
+    const Eigen::Vector3d m = on_circle(A, B, A.a, n1, tolerance, evaluations);
+    best.consider(model.eval(m).h, m, Witness::FromB);
+  }
+  if (std::abs(B.a.dot(n1)) < kNearSide) {
+    const Eigen::Vector3d m = on_circle(A, B, B.a, n1, tolerance, evaluations);
+    best.consider(model.eval(m).h, m, Witness::FromA);
+  }
+  if (!A.capsule) {
+    const Eigen::Vector3d m = sign_of(A.a.dot(n1)) * A.a;
+    best.consider(model.eval(m).h, m, Witness::FromB);
+  }
+  if (!B.capsule) {
+    const Eigen::Vector3d m = sign_of(B.a.dot(n1)) * B.a;
+    best.consider(model.eval(m).h, m, Witness::FromA);
+  }
+  if (const Eigen::Vector3d c = A.a.cross(B.a); c.norm() > kCrossing) {
+    const Eigen::Vector3d m = c.dot(n1) >= 0 ? Eigen::Vector3d(c.normalized()) : Eigen::Vector3d(-c.normalized());
+    best.consider(model.eval(m).h, m, Witness::Crossing);
+  }
+}
+
+// The witnesses of the search's best normal and the two balls' certificate there.
+inline bool certify(const Axial& A, const Axial& B, const Shape& sa, const Shape& sb, const Best& best,
+                    double tolerance, AxialDepth& out) {
+  const AxialPairValue v = axial_pair_value(A, B, best.n);
+  ++out.evaluations;
+  const double D = v.h;
+  if (!(D > 0)) return false;
+  Eigen::Vector3d a, b;
+  if (best.witness == Witness::FromA) {
+    a = v.pa;
+    b = a - D * best.n;
+  } else if (best.witness == Witness::FromB) {
+    b = v.pb;
+    a = b + D * best.n;
+  } else {
+    const double k = A.a.dot(B.a);
+    double t, u;
+    side_line_crossing(v.ba - v.bb, A.a, B.a, 1.0 - k * k, t, u);
+    a = v.ba + t * A.a;
+    b = v.bb + u * B.a;
+  }
+  out.depth = D;
+  out.normal = best.n;
+  out.a = a;
+  out.b = b;
+  if (!(std::abs(point_distance(sa, a)) <= tolerance) || !(std::abs(point_distance(sb, b)) <= tolerance)) return false;
+  out.witnessed = true;
+  // The balls: A's tangent at a (inward -n), B's at b (inward +n), meeting at c = b + t n.
+  const double ra = ball_room(A, a, best.n), rb = ball_room(B, b, -best.n);
+  if (!(ra + rb >= D - tolerance)) return false;
+  const double t = 0.5 * (std::max(0.0, D - ra) + std::min(D, rb));
+  const Eigen::Vector3d c = b + t * best.n;
+  out.lower = -point_distance(sa, c) - point_distance(sb, c);
+  return D - out.lower <= tolerance;
+}
+
+}  // namespace axial_depth_detail
+
+/// The depth of the overlapping axial pair sa, sb (their models A, B), certified to `tolerance`;
+/// false when the certificate does not close (the caller runs EPA). The search starts from the
+/// centres' direction and, when that is not certified, from the lowest of the axes' and the two
+/// sides' normals.
+inline bool axial_depth(const Axial& A, const Axial& B, const Shape& sa, const Shape& sb, double tolerance,
+                        AxialDepth& out) {
+  using namespace axial_depth_detail;
+  out = AxialDepth{};
+  const double newton_tolerance = 1e-3 * tolerance;
+  Eigen::Vector3d n0 = B.c - A.c;
+  n0 = n0.norm() > 1e-12 ? Eigen::Vector3d(n0.normalized()) : Eigen::Vector3d(A.x);
+  Best best;
+  search(A, B, n0, newton_tolerance, best, out.evaluations);
+  if (certify(A, B, sa, sb, best, tolerance, out)) return true;
+  // The second start: the lowest of the axes' and the two sides' normals (either sign) other than
+  // where the first search ended; the smaller h of the two searches is certified.
+  Eigen::Vector3d seeds[6] = {A.a, -A.a, B.a, -B.a, A.a.cross(B.a), -A.a.cross(B.a)};
+  double lowest = 1e300;
+  Eigen::Vector3d n1 = n0;
+  for (Eigen::Vector3d& m : seeds) {
+    if (!(m.norm() > kCrossing)) continue;
+    m.normalize();
+    if (m.dot(best.n) > 0.99) continue;
+    const double hm = axial_pair_value(A, B, m).h;
+    ++out.evaluations;
+    if (hm < lowest) {
+      lowest = hm;
+      n1 = m;
+    }
+  }
+  if (!(lowest < 1e300)) return false;
+  const double before = best.h;
+  search(A, B, n1, newton_tolerance, best, out.evaluations);
+  return best.h < before && certify(A, B, sa, sb, best, tolerance, out);
+}
+
+}  // namespace posture::detail

@@ -1,0 +1,135 @@
+// Overlapping axial pairs measured without EPA (axial_depth.hpp: Newton on the closed-form support
+// function, certified by two inscribed balls; distance() uses it where a capsule is in the pair,
+// the test asks it of every axial pair): every certified depth against an independent one,
+// EPA on support.hpp's support maps (closed_forms off) asked for 1e-12, whose nearest face is a
+// lower bound on the depth and whose normal's support value (support.hpp, not axial_support.hpp)
+// an upper bound. Certified to 1e-9 means: lower - 1e-12 <= depth <= upper + 1e-9.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "posture/distance.hpp"
+#include "posture/support.hpp"
+#include "../../geometry/src/axial_depth.hpp"
+#include "random_shapes.hpp"
+#include "side_pairs.hpp"
+
+using namespace posture;
+using namespace posture::test;
+
+namespace {
+
+// h(n) of a - b on support.hpp's maps: an upper bound on the depth for any unit n.
+double support_value(const Shape& a, const Shape& b, const Eigen::Vector3d& n) {
+  return n.dot(support_world(a, n) - support_world(b, -n));
+}
+
+struct Tally {
+  int overlapping = 0, certified = 0, tight = 0;  // tight: the oracle's bounds within 1e-11
+  double worst_above = 0.0;                       // largest depth - upper bound
+};
+
+// One overlapping pair: the certified answer against the oracle, and distance() reporting it.
+void check(const Shape& a, const Shape& b, Tally& t, double lower_slack = 1e-11) {
+  DistanceRequest oracle = general();
+  oracle.tolerance = 1e-12;
+  const DistanceResult g = distance(a, b, oracle);
+  if (!(g.distance < 0)) return;
+  detail::Axial A, B;
+  ASSERT_TRUE(detail::axial_of(a, A) && detail::axial_of(b, B));
+  ++t.overlapping;
+  detail::AxialDepth d;
+  if (!detail::axial_depth(A, B, a, b, 1e-9, d)) return;
+  ++t.certified;
+  const double lower = -g.distance, upper = std::min(support_value(a, b, g.normal), 1e300);
+  t.tight += upper - lower <= 1e-11;
+  t.worst_above = std::max(t.worst_above, d.depth - upper);
+  // The reported normal's own support value (support.hpp) is the depth: it is an upper bound.
+  ASSERT_NEAR(d.normal.norm(), 1.0, 1e-12);
+  ASSERT_NEAR(support_value(a, b, d.normal), d.depth, 1e-12);
+  ASSERT_LE(d.depth, upper + 1e-9) << "more than 1e-9 above the oracle's upper bound " << upper << " by "
+                                   << d.depth - upper;
+  ASSERT_LE(d.depth - d.lower, 1e-9);
+  // EPA's nearest face, a lower bound (up to EPA's rounding: seen 1.8e-12; on nearly parallel sides more).
+  EXPECT_GE(d.depth, lower - lower_slack) << "below the oracle's lower bound " << lower << " by " << lower - d.depth;
+  // Witnesses on the surfaces, the depth apart along the normal.
+  EXPECT_LE(std::abs(point_distance(a, d.a)), 1e-9);
+  EXPECT_LE(std::abs(point_distance(b, d.b)), 1e-9);
+  EXPECT_NEAR((d.a - d.b - d.depth * d.normal).norm(), 0.0, 1e-11);
+  // distance() answers with it where a capsule is in the pair (else with EPA, the same depth to
+  // EPA's certificate; not where a side-contact closed form answers: iterations 0). A capsule's
+  // pair is answered by its core's GJK while the core is outside the other shape (a GJK stalled
+  // there was seen 2.6e-9 off, its witness 2.5e-9 inside), else asked the other way round.
+  const DistanceResult r = distance(a, b);
+  if (r.iterations > 0) {
+    EXPECT_NEAR(r.distance, -d.depth, 1e-8);
+  }
+  EXPECT_NEAR(distance(b, a).distance, r.distance, 1e-8);
+}
+
+}  // namespace
+
+TEST(AxialDepth, CertifiedDepthsAgreeWithAnIndependentDepthTo1e9) {
+  const Kind kinds[] = {Kind::Cylinder, Kind::EllipticalCylinder, Kind::Capsule};
+  Tally t;
+  for (Kind ka : kinds)
+    for (Kind kb : kinds) {
+      if (ka == Kind::Capsule && kb == Kind::Capsule) continue;  // a closed form
+      std::mt19937 rng(5150 + 10 * int(ka) + int(kb));
+      for (int i = 0; i < 4500; ++i) {
+        const Shape a = random_shape(rng, ka, 0.4), b = random_shape(rng, kb, 0.4);
+        SCOPED_TRACE(std::string(kind_name(ka)) + " vs " + kind_name(kb) + " pair " + std::to_string(i));
+        check(a, b, t);
+        if (HasFatalFailure()) return;
+      }
+    }
+  std::printf("overlapping %d, certified %d (%.1f %%), oracle tight on %d; largest depth - oracle upper %.2e\n",
+              t.overlapping, t.certified, 100.0 * t.certified / t.overlapping, t.tight, t.worst_above);
+  EXPECT_GE(t.certified, 10000);
+  // Measured 2026-12-14 (session 11): 65-66 % of random overlapping pairs certified.
+  EXPECT_GT(t.certified, t.overlapping / 2);
+  RecordProperty("certified", t.certified);
+  RecordProperty("overlapping", t.overlapping);
+}
+
+TEST(AxialDepth, NearDegenerateSidePairsAreCertifiedOrLeftToEpa) {
+  // Nearly parallel sides a hair from a rim (side_pairs.hpp): certified answers within 1e-9 of
+  // the oracle, the rest go to EPA (checked against the general solvers in test_depth_polish).
+  std::mt19937 rng(4242);
+  Tally t;
+  for (int i = 0; i < 6000; ++i) {
+    const Case c = i % 3 == 2 ? elliptical_side_case(rng, i % 2 == 0) : side_case(rng, i % 3 == 1);
+    SCOPED_TRACE("case " + std::to_string(i));
+    check(c.a, c.b, t, 1e-6);  // EPA is off by up to 6e-7 on such sides (docs/geometry.md)
+    if (HasFatalFailure()) return;
+  }
+  std::printf("side cases: overlapping %d, certified %d, oracle tight on %d\n", t.overlapping, t.certified, t.tight);
+  EXPECT_GT(t.certified, 0);
+}
+
+TEST(AxialDepth, TwoRimsAreNotCertifiedByTheBalls) {
+  // Two cylinders (r 0.1, 0.4 long) whose rims cross 1 mm into each other: a's top rim at
+  // (0.1, 0, 0.2), along Y there, and b's bottom rim along n x Y there, n = (1, 0, 1)/sqrt 2 (the
+  // normal of both rims) within both normal cones (b's axis (n + Y)/sqrt 2). A rim has no ball
+  // room, so the balls cannot certify the pair: it goes to EPA, and distance() gives the general
+  // answer.
+  const Shape a{Cylinder{0.1, 0.4}, Pose::Identity()};
+  const Eigen::Vector3d n = Eigen::Vector3d(1, 0, 1).normalized(), y = Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d u = (n + y).normalized(), radial = (y - n).normalized();
+  const Eigen::Vector3d rim_b = Eigen::Vector3d(0.1, 0.0, 0.2) - 1e-3 * n;
+  Pose p = Pose::Identity();
+  p.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), u).toRotationMatrix();
+  p.translation() = rim_b - 0.1 * radial + 0.2 * u;
+  const Shape b{Cylinder{0.1, 0.4}, p};
+  const DistanceResult g = distance(a, b, general());
+  ASSERT_LT(g.distance, 0.0);
+  detail::Axial A, B;
+  ASSERT_TRUE(detail::axial_of(a, A) && detail::axial_of(b, B));
+  detail::AxialDepth d;
+  const bool certified = detail::axial_depth(A, B, a, b, 1e-9, d);
+  std::printf("two rims: general %.9f along (%.3f %.3f %.3f), search %.9f (lower %.9f), certified %d\n", g.distance,
+              g.normal.x(), g.normal.y(), g.normal.z(), -d.depth, -d.lower, certified);
+  EXPECT_NEAR(g.normal.dot(n), 1.0, 1e-6);  // the rims' normal: a rim-rim contact
+  EXPECT_FALSE(certified);
+  EXPECT_NEAR(distance(a, b).distance, g.distance, 2e-9);
+}
