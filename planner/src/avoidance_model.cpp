@@ -154,6 +154,7 @@ BodyEvaluation BodyProximity::run(const Eigen::VectorXd& q) {
       };
       NearPair p{t.kind, t.distance, t.point, t.other_point, part(t.shape), {}};
       if (t.kind == ProximityTerm::Kind::Part) p.other = part(t.other);
+      else p.obstacle = t.other;
       e.near.push_back(std::move(p));
     }
   e.free = e.clearance >= -options_.penetration_tolerance && floor_min >= -options_.penetration_tolerance;

@@ -117,7 +117,7 @@ int ClearancePlanes::update(const BodyEvaluation& evaluation) {
   for (const NearPair& t : evaluation.near) {
     rows.clear();
     if (pair_planes(t, options_, scratch, rows) == 0) continue;
-    const Key k{int(t.kind), t.part.segment, t.kind == ProximityTerm::Kind::Obstacle ? -1 : t.other.segment};
+    const Key k{int(t.kind), t.part.segment, t.kind == ProximityTerm::Kind::Obstacle ? t.obstacle : t.other.segment};
     std::vector<IkConstraint>& f = fresh[k];
     added += int(rows.size());
     f.insert(f.end(), std::make_move_iterator(rows.begin()), std::make_move_iterator(rows.end()));

@@ -51,6 +51,47 @@ std::vector<Eigen::VectorXd> shortcut_path(const std::vector<Eigen::VectorXd>& p
   return out;
 }
 
+namespace {
+
+// Max-norm length of a joint-space path.
+double path_length(const std::vector<Eigen::VectorXd>& path) {
+  double len = 0.0;
+  for (std::size_t i = 1; i < path.size(); ++i) len += (path[i] - path[i - 1]).lpNorm<Eigen::Infinity>();
+  return len;
+}
+
+// Seeded random shortcuts of a path already cut into poses `step` apart: two poses i < j are
+// drawn, and if the straight motion between them is free and shorter than the path between them,
+// that part of the path is replaced by the straight motion's poses. Unlike shortcut_path (from a
+// corner to a later corner) this cuts corners in the middle of segments too, e.g. a grid path's
+// overshoot past where it turns back.
+std::vector<Eigen::VectorXd> random_shortcuts(std::vector<Eigen::VectorXd> path, double step, std::uint64_t seed,
+                                              const std::function<bool(const Eigen::VectorXd&, const Eigen::VectorXd&)>& motion_free,
+                                              const std::function<bool()>& more) {
+  std::mt19937_64 rng(seed ^ 0x2545f4914f6cdd1dULL);
+  for (int failures = 0; path.size() > 2 && failures < 64 && more();) {
+    const std::size_t n = path.size();
+    std::size_t i = std::size_t(rng() % n), j = std::size_t(rng() % n);
+    if (i > j) std::swap(i, j);
+    if (j < i + 2) continue;
+    const std::vector<Eigen::VectorXd> part(path.begin() + std::ptrdiff_t(i), path.begin() + std::ptrdiff_t(j) + 1);
+    const double direct = (path[j] - path[i]).lpNorm<Eigen::Infinity>();
+    if (!(direct < path_length(part) - 0.5 * step) || !motion_free(path[i], path[j])) {
+      ++failures;
+      continue;
+    }
+    failures = 0;
+    std::vector<Eigen::VectorXd> out(path.begin(), path.begin() + std::ptrdiff_t(i) + 1);
+    const int k = motion_steps(path[i], path[j], step);
+    for (int m = 1; m <= k; ++m) out.push_back(motion_sample(path[i], path[j], m, k));
+    out.insert(out.end(), path.begin() + std::ptrdiff_t(j) + 1, path.end());
+    path = std::move(out);
+  }
+  return path;
+}
+
+}  // namespace
+
 CSpaceProblem box_around(const Figure& figure, const Eigen::VectorXd& q, const std::vector<int>& dofs, double span) {
   const int d = int(dofs.size());
   CSpaceProblem p;
@@ -204,7 +245,9 @@ GoalEscapeResult escape_goal(const BodyProximity& full_body, const Eigen::Vector
       seeds.push_back(full(x));
     }
     double nearest = std::numeric_limits<double>::infinity();
+    const long before = body.evaluations();
     for (const Eigen::VectorXd& seed : seeds) {
+      if (options.goal_configuration_checks > 0 && body.evaluations() - before >= options.goal_configuration_checks) break;
       Eigen::VectorXd qg = solve_ik(fig, data, seed, {c}, io, &searched_mask).q;
       // Measured once (through free_at, so on_check sees it); a descended pose is measured again.
       const bool descended = !free_at(qg);
@@ -220,6 +263,7 @@ GoalEscapeResult escape_goal(const BodyProximity& full_body, const Eigen::Vector
       p.goal_state = x;
       out.goal_configuration = qg;
     }
+    out.goal_configuration_checks = body.evaluations() - before;
   }
   // A coarse grid first, then a finer one if the coarse one proved it has no path, each anchored
   // at the stuck pose, bidirectional when a goal configuration is known, trying the straight way
@@ -245,6 +289,7 @@ GoalEscapeResult escape_goal(const BodyProximity& full_body, const Eigen::Vector
     s = level;
     if (level.status != GridSearchResult::Status::NoPath) break;
   }
+  out.search_checks = body.evaluations() - (budget - std::max<long>(0, options.search_budget.max_checks));
   out.which = "search";
   out.searches = 1;
   if (!s.path.empty()) {
@@ -265,7 +310,10 @@ GoalEscapeResult escape_goal(const BodyProximity& full_body, const Eigen::Vector
   // with at most shortcut_checks more checks.
   if (out.success && options.shortcut_checks > 0) {
     const long cap = body.evaluations() + options.shortcut_checks;
-    out.path = shortcut_path(out.path, motion_free, [&] { return body.evaluations() < cap; });
+    auto more = [&] { return body.evaluations() < cap; };
+    out.path = shortcut_path(out.path, motion_free, more);
+    // Then seeded shortcuts between any two poses of it (each checked as a motion), within the same cap.
+    out.path = random_shortcuts(resample_path(out.path, step), step, options.walk.seed, motion_free, more);
   }
   out.checks = body.evaluations();
   out.path = resample_path(out.path, step);

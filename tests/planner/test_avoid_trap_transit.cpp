@@ -6,7 +6,6 @@
 // its frames re-checked independently of the filter (reach_recheck.hpp).
 #include <gtest/gtest.h>
 
-#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -16,9 +15,11 @@
 #include "posture/kinematics.hpp"
 #include "posture/trajectory_io.hpp"
 #include "planner/reach_recheck.hpp"
+#include "planner/transit_summary.hpp"
 #include "support/cli_run.hpp"
 
 using namespace posture;
+using posture::test::summary_count;
 
 namespace {
 
@@ -66,14 +67,6 @@ TrapRun run(const std::string& mode, const std::string& tag, int seed = 3) {
   return r;
 }
 
-// The number printed before `what` in the transit summary (e.g. "17 frames with a goal held back").
-long summary_count(const std::string& out, const std::string& what) {
-  const std::size_t at = out.find(" " + what);
-  if (at == std::string::npos) return -1;
-  std::size_t b = at;
-  while (b > 0 && std::isdigit(static_cast<unsigned char>(out[b - 1]))) --b;
-  return b == at ? -1 : std::stol(out.substr(b, at - b));
-}
 
 }  // namespace
 
@@ -114,6 +107,9 @@ TEST(AvoidTrapTransit, FullFreesTheHandBySearch) {
   EXPECT_GT(full.final_palm_z, kLidTop) << "above the lid";
   EXPECT_GE(summary_count(full.out, "reached, their path followed"), 1) << full.out;
   EXPECT_GT(full.search_frames, 10) << "the search's path was followed (recorded in the frames)";
+  // The path is shortcut (corner to corner, then between any two of its poses, each checked):
+  // 92-95 poses in session 11 against the grid path's 119-126 before.
+  EXPECT_LT(summary_count(full.out, "frames), "), 110) << "the escape path followed is shortcut\n" << full.out;
   EXPECT_EQ(full.walk_frames, 0) << "no random walk reached the target";
   // The escape that freed it: the last frame recording an escape records the search.
   std::string last;

@@ -2,10 +2,15 @@
 // one-line error and no output file.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "posture/goal_escape.hpp"
+#include "posture/kinematics.hpp"
+#include "posture/trajectory_io.hpp"
+#include "planner/transit_summary.hpp"
 #include "support/cli_run.hpp"
 
 namespace {
@@ -67,4 +72,42 @@ TEST(TransitCli, BadFpsIsBadInput) {
   const auto r = run_cli("transit --from Stand --to Squat --fps -3 --out " + ::testing::TempDir() + "/x.json");
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("--fps"), std::string::npos) << r.out;
+}
+
+
+// The shipped trap (data/scenes/hand_in_box.json, arc u of data/graphs/hand_in_box.json) as a user
+// runs it with full avoidance: exit 0 (the arc's goals met), the summary reports the held reach
+// escaped by the search (cells searched, within the search's check budget per escape) and no frame
+// left colliding, and the written trajectory ends with the right palm at the last reach's target
+// (the pelvis where that reach starts, 2 s, plus [0.50, -0.20, 0.72], as the motion reads it).
+TEST(TransitCli, TrapSceneFullAvoidanceEscapesToTheTarget) {
+  const std::string out = ::testing::TempDir() + "/trap_cli.json";
+  std::filesystem::remove(out);
+  const auto r = run_cli("transit --graph graphs/hand_in_box.json --from Stand --to \"Hand over Box\" --scene "
+                         "scenes/hand_in_box.json --avoid full --seed 3 --out " + out);
+  ASSERT_EQ(r.code, 0) << r.out;
+  using posture::test::summary_count;
+  const long escaped = summary_count(r.out, "motion goals escaped");
+  const long reached = summary_count(r.out, "motion goals escaped (");
+  const long searches = summary_count(r.out, "searches");
+  const long cells = summary_count(r.out, "searches (");
+  EXPECT_GE(escaped, 1) << r.out;
+  EXPECT_GE(reached, 1) << r.out;
+  EXPECT_GE(searches, 1) << r.out;
+  EXPECT_GT(cells, 0) << r.out;
+  EXPECT_LE(cells, searches * posture::GoalEscapeOptions::default_budget().max_checks) << r.out;
+  EXPECT_EQ(summary_count(r.out, "frames still colliding"), 0) << r.out;
+
+  const posture::Trajectory t = posture::read_trajectory(out);
+  const posture::Figure f = posture::load_figure(POSTURE_DATA_DIR "/figures/human.json");
+  ASSERT_GT(t.frames.size(), 60u);
+  posture::KinematicsData d(f);
+  posture::forward_kinematics(f, d, t.frames[std::size_t(std::lround(2.0 * t.fps)) - 1].q);
+  const Eigen::Vector3d target = d.world[0].translation() + Eigen::Vector3d(0.50, -0.20, 0.72);
+  posture::forward_kinematics(f, d, t.frames.back().q);
+  const double miss = (posture::site_position(f, d, f.site_index("right_palm")) - target).norm();
+  EXPECT_LT(miss, 0.01) << "the palm ends " << miss << " m from its target\n" << r.out;
+  int escape_frames = 0;
+  for (const posture::TrajectoryFrame& fr : t.frames) escape_frames += fr.escape == "search" ? 1 : 0;
+  EXPECT_GT(escape_frames, 10) << "the search's path is played over the frames that follow it";
 }

@@ -87,6 +87,7 @@ struct NearPair {
   Eigen::Vector3d other_point = Eigen::Vector3d::Zero();  // witness on the obstacle or `other`
   NearPart part;
   NearPart other;                        // part–part pairs only
+  int obstacle = -1;                     // obstacle pairs: the obstacle's index in the measured scene
 };
 
 /// One evaluation of the body against itself and the scene.

@@ -54,7 +54,7 @@ class ClearancePlanes {
   void append_to(std::vector<IkConstraint>& out) const;
 
  private:
-  using Key = std::array<int, 3>;  // pair kind, segment, other segment (-1: an obstacle)
+  using Key = std::array<int, 3>;  // pair kind, segment, other segment or obstacle index
   ClearanceConstraintOptions options_;
   std::map<Key, std::vector<IkConstraint>> planes_;
 };

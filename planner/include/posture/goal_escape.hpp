@@ -18,6 +18,8 @@
 //      collides; from it a second tree grows towards the stuck pose (bidirectional), and every
 //      cell that comes closer to it tries the straight motion there. A coarse grid (search_cells
 //      per DOF) first, then one twice as fine if the coarse one proves it has no path.
+// A path the search found is shortcut: corner to corner (shortcut_path), then between any two of
+// its poses drawn by a seeded generator, every shortcut checked as a motion (shortcut_checks).
 // The result is a collision-free path of full joint vectors from the stuck pose to where the
 // escape ended (consecutive poses at most `motion_step` apart in every DOF), which the collision
 // filter plays over the following frames.
@@ -50,10 +52,17 @@ struct GoalEscapeOptions {
   double search_span = 3.2;       // rad either side of the stuck pose (within the joint limits: all of it)
   bool goal_configuration = true; // solve the goal by IK for a goal state (bidirectional search)
   int goal_seeds = 6;             // random IK starts for it (besides the stuck pose and neutral)
+  /// Collision checks the goal configuration may spend (its own budget, not the search's): no
+  /// further start is tried once they are spent (0: no limit).
+  long goal_configuration_checks = 1000;  // it spends 90-330 in the trap transit
   Termination search_budget = default_budget();
   static Termination default_budget() {
     Termination t;
-    t.max_checks = 3000;          // collision checks of the search (the walk's come on top, ~200-500)
+    // Collision checks of the search (the walk's and the goal configuration's come on top). The
+    // trap transit's escape needs 2,900 to 9,100 of them depending on where the hand is stuck
+    // (session 11: 2,900 with the planes keyed by segment, 4,300 keyed by obstacle, 9,100 with
+    // other uncommitted edits in the tree); 3,000 was at the edge.
+    t.max_checks = 12000;
     t.max_expansions = 0;         // the check budget decides
     t.max_seconds = 20.0;         // a guard only: the check budget decides (runs repeat exactly)
     return t;
@@ -73,7 +82,9 @@ struct GoalEscapeResult {
   long cells_checked = 0;         // grid cells checked for collision
   long cells_visited = 0;         // grid cells expanded
   int iterations = 0;             // descent iterations of the walks
-  long checks = 0;                // collision checks in all (walk, goal configuration, search)
+  long checks = 0;                // collision checks in all (walk, goal configuration, search, shortcuts)
+  long goal_configuration_checks = 0;  // of those, the goal configuration's
+  long search_checks = 0;         // of those, the grid search's
   Eigen::VectorXd goal_configuration;  // the free goal state the search aimed at (empty: none found)
   double start_error = std::numeric_limits<double>::infinity();  // effector to target at the stuck pose, m
   double goal_error = std::numeric_limits<double>::infinity();   // at the end of `path`, m
