@@ -105,6 +105,7 @@ void CollisionFilter::begin(const Figure& /*figure*/, const Eigen::VectorXd& /*q
   touches_.clear();
   start_.reset();
   last_answer_ = {};
+  repeat_ = {};
 }
 
 DescentResult CollisionFilter::escape(const Eigen::VectorXd& stuck, const Eigen::VectorXd& proposed,
@@ -226,10 +227,27 @@ FrameVerdict CollisionFilter::accept(const ProposedFrame& frame) {
   }
 
   if (plan_.poses.empty() || options_.mode != AvoidMode::Full) {
+    if (std::optional<FrameVerdict> again = repeated(frame, mask)) {
+      if (options_.mode != AvoidMode::Off) watch_goals(frame, mask, *again);
+      return *again;
+    }
+    const std::array<int, 4> before{stats_.frames_corrected, stats_.frames_colliding, stats_.answers_swept,
+                                    stats_.answers_cut_back};
     FrameVerdict v = avoid(frame, *frame.proposed, mask);
+    if (frame.round == 0 && options_.mode != AvoidMode::Off && v.escape.empty() && frame.proposed && frame.previous) {
+      repeat_ = {true, *frame.proposed, *frame.previous,
+                 frame.constraints ? *frame.constraints : std::vector<IkConstraint>{}, mask,
+                 body_.allowed_touches(), v, last_answer_.free, {}};
+      const std::array<int, 4> after{stats_.frames_corrected, stats_.frames_colliding, stats_.answers_swept,
+                                     stats_.answers_cut_back};
+      for (std::size_t i = 0; i < 4; ++i) repeat_.counted[i] = after[i] - before[i];
+    } else if (frame.round == 0) {
+      repeat_.set = false;
+    }
     if (frame.round == 0 && options_.mode != AvoidMode::Off) watch_goals(frame, mask, v);
     return v;
   }
+  repeat_.set = false;
   // Following an escape path: its DOFs take the path's next pose, the rest of the body keeps its
   // behaviours (re-solved around them if a support or balance slipped) and its clearance.
   if (frame.round == 0) plan_.next = std::min(plan_.next + 1, plan_.poses.size() - 1);
@@ -257,6 +275,57 @@ FrameVerdict CollisionFilter::accept(const ProposedFrame& frame) {
   } else if (plan_.next + 1 >= plan_.poses.size()) {
     plan_ = {};  // arrived: the behaviours take over from the far side of the obstacle
   }
+  return v;
+}
+
+namespace {
+
+template <class A, class B>
+bool same_values(const A& a, const B& b) {
+  return a.rows() == b.rows() && a.cols() == b.cols() && (a.array() == b.array()).all();
+}
+
+// Whether two constraints are the same in every field (IkConstraint, kinematics/ik.hpp).
+bool same_constraint(const IkConstraint& a, const IkConstraint& b) {
+  if (a.type != b.type || a.name != b.name || a.point.segment != b.point.segment ||
+      !same_values(a.point.local, b.point.local) || !same_values(a.target, b.target) ||
+      !same_values(a.normal, b.normal) || a.one_sided != b.one_sided || !same_values(a.rotation, b.rotation) ||
+      a.axes != b.axes || a.margin != b.margin || a.hold_start != b.hold_start ||
+      !same_values(a.joint_target, b.joint_target) || a.weight != b.weight || a.priority != b.priority ||
+      a.joints.kind != b.joints.kind || a.joints.up_to != b.joints.up_to || a.joints.dofs != b.joints.dofs ||
+      a.tolerance != b.tolerance || a.is_support != b.is_support || a.support.size() != b.support.size())
+    return false;
+  for (std::size_t i = 0; i < a.support.size(); ++i)
+    if (!same_values(a.support[i], b.support[i])) return false;
+  return true;
+}
+
+}  // namespace
+
+std::optional<FrameVerdict> CollisionFilter::repeated(const ProposedFrame& frame, const std::vector<bool>& mask) {
+  const Repeat& r = repeat_;
+  if (!r.set || frame.round != 0 || !frame.proposed || !frame.previous || !same_values(*frame.proposed, r.proposed) ||
+      !same_values(*frame.previous, r.previous) || mask != r.mask)
+    return std::nullopt;
+  const std::size_t count = frame.constraints ? frame.constraints->size() : 0;
+  if (count != r.constraints.size()) return std::nullopt;
+  for (std::size_t i = 0; i < count; ++i)
+    if (!same_constraint((*frame.constraints)[i], r.constraints[i])) return std::nullopt;
+  const std::vector<AllowedTouch>& touches = body_.allowed_touches();
+  if (touches.size() != r.touches.size()) return std::nullopt;
+  for (std::size_t i = 0; i < touches.size(); ++i)
+    if (touches[i].segment != r.touches[i].segment || touches[i].obstacle != r.touches[i].obstacle ||
+        touches[i].depth != r.touches[i].depth)
+      return std::nullopt;
+  ++stats_.frames;
+  ++stats_.frames_repeated;
+  stats_.frames_corrected += r.counted[0];
+  stats_.frames_colliding += r.counted[1];
+  stats_.answers_swept += r.counted[2];
+  stats_.answers_cut_back += r.counted[3];
+  last_answer_ = {r.verdict.q, r.free};
+  FrameVerdict v = r.verdict;
+  v.iterations = 0;  // nothing was done this frame
   return v;
 }
 

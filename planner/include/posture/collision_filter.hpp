@@ -34,6 +34,7 @@
 // rest of the body keeps its behaviours and its clearance. A failed escape is retried for the
 // same goal after goal_retry frames at the earliest.
 #include <Eigen/Core>
+#include <array>
 #include <map>
 #include <memory>
 #include <optional>
@@ -162,6 +163,7 @@ struct AvoidanceStats {
   int frames_following = 0;         // frames that followed an escape path
   int answers_swept = 0;            // corrected answers whose own motion hit something (corrected again)
   int answers_cut_back = 0;         // of those, answers cut back to that motion's last free pose
+  int frames_repeated = 0;          // frames whose inputs repeated the frame before's: its answer, nothing measured
   long iterations = 0;
   long evaluations = 0;             // collision checks
   int resolves = 0;                 // behaviour re-solves of the correction rounds (solve_ik)
@@ -245,6 +247,26 @@ class CollisionFilter final : public PoseFilter {
     int misses = 0;                 // frames the path could not be followed
   };
   Plan plan_;
+  /// The last round-0 frame avoided outside an escape path, with its answer. A frame whose inputs
+  /// are all the same (the proposal, the previous pose, the constraints, the DOFs moved, the
+  /// allowed touches) gets the same answer without measuring anything again: a figure that
+  /// collision holds back proposes the same pose frame after frame (the trap's reactive run: 173
+  /// of 241 frames). Not when an escape ran for it (each escape is seeded anew).
+  struct Repeat {
+    bool set = false;
+    Eigen::VectorXd proposed, previous;
+    std::vector<IkConstraint> constraints;
+    std::vector<bool> mask;
+    std::vector<AllowedTouch> touches;
+    FrameVerdict verdict;
+    bool free = false;
+    // What the frame added to the per-frame counts (frames_corrected, frames_colliding,
+    // answers_swept, answers_cut_back), added again for each repeat.
+    std::array<int, 4> counted{};
+  };
+  Repeat repeat_;
+  /// The repeated frame's answer, if `frame` repeats repeat_ (and counts it as avoid() would).
+  std::optional<FrameVerdict> repeated(const ProposedFrame& frame, const std::vector<bool>& mask);
   std::map<std::string, GoalHold> holds_;  // by goal constraint name
   std::map<std::string, int> retry_at_;    // first frame a failed goal escape may be retried
   double last_t_ = 0.0;
