@@ -12,6 +12,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <utility>
 #include <vector>
 #include <mutex>
@@ -74,11 +75,26 @@ class SeededKPIECE : public og::KPIECE1 {
 /// it took up to sqrt(d) times as many samples as our motion checks on the same motion). The same
 /// order as DiscreteMotionValidator: the end state, then bisection; with lastValid, from the start
 /// on.
+///
+/// With a certifier (the suite's certified motion checks, bench_sweep.hpp), the same samples are
+/// proved free or checked as our methods' motions are: a sample a measured neighbour's distance
+/// covers under the swept bound is not checked. The answer is the same.
 class MaxNormMotionValidator : public ob::MotionValidator {
  public:
-  MaxNormMotionValidator(const ob::SpaceInformationPtr& si, double resolution)
-      : ob::MotionValidator(si), resolution_(resolution) {}
+  MaxNormMotionValidator(const ob::SpaceInformationPtr& si, double resolution, const OmplCertifier* cert,
+                         std::function<std::pair<bool, double>(const Eigen::VectorXd&)> measure)
+      : ob::MotionValidator(si), resolution_(resolution), cert_(cert), measure_(std::move(measure)) {}
   bool checkMotion(const ob::State* s1, const ob::State* s2) const override {
+    if (cert_) {
+      const Eigen::VectorXd a = vec(s1), b = vec(s2);
+      const int n = samples(s1, s2);
+      const double step = cert_->bound.displacement(b - a) / n;
+      const bool ok = certified_motion(n, step, cert_->known(a), std::numeric_limits<double>::quiet_NaN(),
+                                       /*check_0=*/false, /*check_n=*/true,
+                                       [&](int i) { return measure_(a + (b - a) * (double(i) / n)); });
+      ok ? ++valid_ : ++invalid_;
+      return ok;
+    }
     if (!si_->isValid(s2)) {
       ++invalid_;
       return false;
@@ -104,9 +120,24 @@ class MaxNormMotionValidator : public ob::MotionValidator {
     const int n = samples(s1, s2);
     ob::State* test = si_->allocState();
     bool ok = true;
+    // Certified: the last measured (or proved) sample's distance, and how many samples back it is.
+    const Eigen::VectorXd a = vec(s1), b = vec(s2);
+    const double step = cert_ ? cert_->bound.displacement(b - a) / n : 0.0;
+    double known = cert_ ? cert_->known(a) : std::numeric_limits<double>::quiet_NaN();
+    int known_at = 0;
     for (int j = 1; j <= n && ok; ++j) {
       si_->getStateSpace()->interpolate(s1, s2, double(j) / n, test);
-      if (!si_->isValid(test)) {
+      if (cert_ && !std::isnan(known) && known - (j - known_at) * step > kSweepMargin) continue;  // proved free
+      bool free;
+      if (cert_) {
+        const auto [f, d] = measure_(a + (b - a) * (double(j) / n));
+        free = f;
+        known = d;
+        known_at = j;
+      } else {
+        free = si_->isValid(test);
+      }
+      if (!free) {
         ok = false;
         if (last.first) si_->getStateSpace()->interpolate(s1, s2, double(j - 1) / n, last.first);
         last.second = double(j - 1) / n;
@@ -125,7 +156,15 @@ class MaxNormMotionValidator : public ob::MotionValidator {
     for (unsigned i = 0; i < si_->getStateDimension(); ++i) m = std::max(m, std::abs(b->values[i] - a->values[i]));
     return std::max(1, int(std::ceil(m / resolution_)));
   }
+  Eigen::VectorXd vec(const ob::State* s) const {
+    const auto* v = s->as<ob::RealVectorStateSpace::StateType>();
+    Eigen::VectorXd x(si_->getStateDimension());
+    for (unsigned i = 0; i < si_->getStateDimension(); ++i) x[i] = v->values[i];
+    return x;
+  }
   double resolution_;
+  const OmplCertifier* cert_;
+  std::function<std::pair<bool, double>(const Eigen::VectorXd&)> measure_;  // counted, within the budget
 };
 
 /// PRM with the roadmap grown and checked in one thread: grow, expand, then look for a start–goal
@@ -191,7 +230,7 @@ bool have_ompl() {
 OmplOutcome run_ompl(const std::string& planner, const Eigen::VectorXd& lower, const Eigen::VectorXd& upper,
                      const Eigen::VectorXd& start, const Eigen::VectorXd& goal,
                      const std::function<bool(const Eigen::VectorXd&)>& valid, std::uint64_t seed,
-                     const PlanningBudget& budget) {
+                     const PlanningBudget& budget, const OmplCertifier* certifier) {
   OmplOutcome out;
 #ifdef POSTURE_WITH_OMPL
   ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
@@ -216,18 +255,27 @@ OmplOutcome run_ompl(const std::string& planner, const Eigen::VectorXd& lower, c
       std::vector<unsigned>{0, 1}));
   auto si = std::make_shared<ob::SpaceInformation>(space);
   std::atomic<long> checks{0};
-  si->setStateValidityChecker([&](const ob::State* s) {
+  // With a certifier the checks are those it really makes (a state measured before is recalled).
+  auto measure = [&](const Eigen::VectorXd& x) -> std::pair<bool, double> {
     // Past the budget every state is refused unchecked: PRM connects a new milestone to its
     // neighbours before it looks at the termination condition again.
-    if (checks.load() >= budget.checks) return false;
-    ++checks;
+    if (checks.load() >= budget.checks) return {false, 0.0};
+    if (!certifier) {
+      ++checks;
+      return {valid(x), std::numeric_limits<double>::quiet_NaN()};
+    }
+    const auto r = certifier->measure(x);
+    checks.store(certifier->evaluations());
+    return r;
+  };
+  si->setStateValidityChecker([&](const ob::State* s) {
     const auto* v = s->as<ob::RealVectorStateSpace::StateType>();
     Eigen::VectorXd x(d);
     for (unsigned i = 0; i < d; ++i) x[i] = v->values[i];
-    return valid(x);
+    return measure(x).first;
   });
   si->setStateValidityCheckingResolution(0.05 / space->getMaximumExtent());
-  si->setMotionValidator(std::make_shared<MaxNormMotionValidator>(si, 0.05));
+  si->setMotionValidator(std::make_shared<MaxNormMotionValidator>(si, 0.05, certifier, measure));
   si->setup();
   auto pdef = std::make_shared<ob::ProblemDefinition>(si);
   ob::ScopedState<ob::RealVectorStateSpace> s(space), g(space);
@@ -266,7 +314,7 @@ OmplOutcome run_ompl(const std::string& planner, const Eigen::VectorXd& lower, c
     }
   }
 #else
-  (void)planner; (void)lower; (void)upper; (void)start; (void)goal; (void)valid; (void)seed; (void)budget;
+  (void)planner; (void)lower; (void)upper; (void)start; (void)goal; (void)valid; (void)seed; (void)budget; (void)certifier;
 #endif
   return out;
 }

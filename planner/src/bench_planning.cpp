@@ -13,8 +13,11 @@
 #include <random>
 #include <sstream>
 #include <thread>
+#include <unordered_map>
+#include <limits>
 
 #include "posture/avoidance_model.hpp"
+#include "posture/bench_sweep.hpp"
 #include "posture/bench_witness.hpp"
 #include "posture/descent.hpp"
 #include "posture/goal_escape.hpp"
@@ -23,6 +26,7 @@
 #include "posture/link_retreat.hpp"
 #include "posture/random_walk.hpp"
 #include "posture/statics.hpp"
+#include "posture/support.hpp"
 
 namespace posture::bench {
 namespace {
@@ -30,6 +34,48 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 const char* const kFamilies[] = {"box", "pillar", "shelf", "bars", "back"};
+
+}  // namespace
+
+SweepBound sweep_bound(const Figure& figure, const std::vector<int>& dofs, const std::vector<bool>& moving) {
+  SweepBound out;
+  const int segments = figure.segment_count();
+  // Each moving segment's extent: the farthest point of its shapes from its frame's origin.
+  std::vector<double> extent(std::size_t(segments), 0.0);
+  for (int s = 0; s < segments; ++s)
+    for (const Shape& shape : figure.segments[std::size_t(s)].shapes) {
+      const Aabb box = world_aabb(shape);  // in the segment frame
+      extent[std::size_t(s)] = std::max(extent[std::size_t(s)], box.min.cwiseAbs().cwiseMax(box.max.cwiseAbs()).norm());
+    }
+  Eigen::VectorXd levers(Eigen::Index(dofs.size()));
+  for (std::size_t k = 0; k < dofs.size(); ++k) {
+    const Dof& dof = figure.segments[std::size_t(figure.dof_segment(dofs[k]))]
+                         .joint.dofs[std::size_t(dofs[k] - figure.segments[std::size_t(figure.dof_segment(dofs[k]))].first_dof)];
+    if (dof.type != Dof::Type::Revolute) return {};
+    const int j = figure.dof_segment(dofs[k]);
+    double lever = 0.0;
+    for (int s = 0; s < segments; ++s) {
+      if (!moving[std::size_t(s)] || (s != j && !figure.is_ancestor(j, s))) continue;
+      // The joint chain from j's origin down to s's origin, then s's extent.
+      double chain = 0.0;
+      for (int m = s; m != j && m >= 0; m = figure.segments[std::size_t(m)].parent)
+        chain += figure.segments[std::size_t(m)].origin.translation().norm();
+      lever = std::max(lever, chain + extent[std::size_t(s)]);
+    }
+    levers[Eigen::Index(k)] = lever;
+  }
+  // Sibling branches: two moving shapes may both move; the bound is doubled.
+  bool one_chain = true;
+  for (int a : dofs)
+    for (int b : dofs) {
+      const int sa = figure.dof_segment(a), sb = figure.dof_segment(b);
+      if (sa != sb && !figure.is_ancestor(sa, sb) && !figure.is_ancestor(sb, sa)) one_chain = false;
+    }
+  out.levers = one_chain ? levers : Eigen::VectorXd(2.0 * levers);
+  return out;
+}
+
+namespace {
 
 BodyProximityOptions checker_options(const std::vector<int>& dofs) {
   BodyProximityOptions o;
@@ -41,14 +87,41 @@ BodyProximityOptions checker_options(const std::vector<int>& dofs) {
 }
 
 /// The shared checker of a problem: BodyProximity over the moving segments, the rest frozen.
+/// With `certify` (the planning runs; never the generator), a state measured once is recalled
+/// instead of checked again (the same pose gives the same answer), and segment_free proves
+/// samples free by the swept bound (bench_sweep.hpp) where a measured neighbour leaves room.
 struct Checker {
-  Checker(const Figure& f, const PlanningProblem& p)
-      : problem(&p), moving(posture::moving_segments(f, p.dofs)), body(f, &p.scene, checker_options(p.dofs), &moving, &p.q_base) {}
-  bool valid(const Eigen::VectorXd& x) { return body.evaluate(problem->full(x)).free; }
+  Checker(const Figure& f, const PlanningProblem& p, bool certify_motions = false)
+      : problem(&p), moving(posture::moving_segments(f, p.dofs)), body(f, &p.scene, checker_options(p.dofs), &moving, &p.q_base),
+        certify(certify_motions) {
+    if (certify) sweep = sweep_bound(f, p.dofs, moving);
+  }
+  bool valid(const Eigen::VectorXd& x) { return certify ? measure(x).first : body.evaluate(problem->full(x)).free; }
   double clearance(const Eigen::VectorXd& x) { return body.evaluate(problem->full(x)).clearance; }
+  /// {free, certified distance}: the smallest signed distance of every measured pair, the floor's
+  /// included, capped at the horizon (m). Recalled when x was measured before.
+  static std::string key(const Eigen::VectorXd& x) {  // the state bit for bit
+    return std::string(reinterpret_cast<const char*>(x.data()), std::size_t(x.size()) * sizeof(double));
+  }
+  std::pair<bool, double> measure(const Eigen::VectorXd& x) {
+    const std::string k = key(x);
+    if (auto it = seen.find(k); it != seen.end()) return it->second;
+    const BodyEvaluation e = body.evaluate(problem->full(x));
+    double d = e.clearance;
+    for (const ProximityTerm& t : body.report().terms) d = std::min(d, t.distance);
+    return seen[k] = {e.free, d};
+  }
+  /// The certified distance of a state measured before (NaN: not measured).
+  double known(const Eigen::VectorXd& x) const {
+    const auto it = seen.find(key(x));
+    return it == seen.end() || !it->second.first ? std::numeric_limits<double>::quiet_NaN() : it->second.second;
+  }
   const PlanningProblem* problem;
   std::vector<bool> moving;
   BodyProximity body;
+  bool certify = false;
+  SweepBound sweep;
+  std::unordered_map<std::string, std::pair<bool, double>> seen;
 };
 
 /// The straight motion a -> b sampled every `resolution` (max-norm): b (unless !check_b), a
@@ -59,6 +132,14 @@ struct Checker {
 bool segment_free(Checker& c, const Eigen::VectorXd& a, const Eigen::VectorXd& b, double resolution,
                   bool ends = true, bool check_b = true, const std::function<bool()>& more = {}) {
   const int n = std::max(1, int(std::ceil((b - a).lpNorm<Eigen::Infinity>() / resolution)));
+  if (c.certify) {  // the same samples, those a measured neighbour proves free skipped
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    return certified_motion(n, c.sweep.displacement(b - a) / n, ends ? nan : c.known(a), check_b ? nan : c.known(b), ends,
+                            check_b, [&](int i) -> std::pair<bool, double> {
+                              if (more && !more()) return {false, 0.0};
+                              return c.measure(a + (b - a) * (double(i) / n));
+                            });
+  }
   auto ok = [&](int i) { return (!more || more()) && c.valid(a + (b - a) * (double(i) / n)); };
   if (check_b && !ok(n)) return false;
   if (ends && !ok(0)) return false;
@@ -257,11 +338,21 @@ PlanningProblem make_escape_problem(const Figure& figure, int index, std::uint64
   if (!have) throw std::runtime_error("escape problem " + std::to_string(index) + ": no free start/goal found");
   if (neutral_checks > 0 && best.witness_kind == "RRTConnect") {
     Checker checker(figure, best);
-    const LatticeWitness w = lattice_witness(
-        [&](const Eigen::VectorXd& x) { return checker.valid(x); },
-        [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) { return segment_free(checker, a, b, 0.05); }, best.lower,
-        best.upper, best.start, best.goal, 0.05, neutral_checks);
-    best.witness_checks = w.checks;
+    // Coarse lattices first (0.2 rad, then 0.1, each step checked every 0.05 rad), finer only
+    // when a coarser one is exhausted (no lattice path at all, or its point at the goal
+    // collides), each with the checks left: the
+    // 0.05 rad lattice alone reached about 0.5 rad from the start within 200 000 checks.
+    LatticeWitness w;
+    best.witness_checks = 0;
+    for (const int edge_samples : {4, 2, 1}) {
+      w = lattice_witness(
+          [&](const Eigen::VectorXd& x) { return checker.valid(x); },
+          [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) { return segment_free(checker, a, b, 0.05); }, best.lower,
+          best.upper, best.start, best.goal, 0.05 * edge_samples, neutral_checks - best.witness_checks, edge_samples);
+      best.witness_checks += w.checks;
+      // A lattice with no free point at the goal (w.points == 0) or no path at all: the next, finer.
+      if (!w.path.empty() || (!w.exhausted && w.points > 0) || best.witness_checks >= neutral_checks) break;
+    }
     if (!w.path.empty() && polyline_free(checker, w.path, 0.05)) {
       best.witness = w.path;
       best.witness_kind = "lattice";
@@ -401,7 +492,8 @@ std::vector<Eigen::VectorXd> shortcut_path(Checker& c, const std::vector<Eigen::
 
 void run_planning_method(const Figure& figure, const PlanningProblem& problem, const std::string& method,
                          std::uint64_t seed, const PlanningBudget& budget, BenchRow& row) {
-  Checker checker(figure, problem);
+  // Every method, ours and OMPL's, checks states and motions through the same certified checker.
+  Checker checker(figure, problem, /*certify_motions=*/true);
   const double goal_tol = 0.02;  // rad (max-norm) for the descent methods to count as arrived
   std::vector<Eigen::VectorXd> path{problem.start};
   long checks = 0;
@@ -411,8 +503,13 @@ void run_planning_method(const Figure& figure, const PlanningProblem& problem, c
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
 
   if (method == "RRTConnect" || method == "PRM" || method == "KPIECE1") {
+    OmplCertifier cert;
+    cert.measure = [&](const Eigen::VectorXd& x) { return checker.measure(x); };
+    cert.known = [&](const Eigen::VectorXd& x) { return checker.known(x); };
+    cert.evaluations = [&] { return checker.body.evaluations(); };
+    cert.bound = checker.sweep;
     const OmplOutcome o = run_ompl(method, problem.lower, problem.upper, problem.start, problem.goal,
-                                   [&](const Eigen::VectorXd& x) { return checker.valid(x); }, seed, budget);
+                                   [&](const Eigen::VectorXd& x) { return checker.valid(x); }, seed, budget, &cert);
     solved = o.solved;
     checks = o.checks;
     if (!o.path.empty()) path = o.path;
@@ -439,18 +536,22 @@ void run_planning_method(const Figure& figure, const PlanningProblem& problem, c
     // checked at 0.05 rad: stuck (a local minimum) when the descent stalls, stops moving, or its
     // next step would collide. The path grows by the free iterates only.
     std::vector<Eigen::VectorXd> trace;
+    std::vector<TracedMeasure> measures;  // how the descent measured each traced iterate
     auto descend_until_stuck = [&]() {
       for (;;) {
         if (out_of_budget()) return false;
         trace.clear();
+        measures.clear();
         DescentOptions o = dopt;
         o.trace = &trace;
+        o.trace_measures = &measures;
         const DescentResult r = descend(checker.body, problem.full(x), q_goal, &mask, o);
         const Eigen::VectorXd before = x;
         bool blocked = false;
-        for (const Eigen::VectorXd& q : trace) {
-          const Eigen::VectorXd y = sub(q, problem.dofs);
-          if (!segment_free(checker, x, y, 0.05, /*ends=*/false)) {
+        for (std::size_t k = 0; k < trace.size(); ++k) {
+          const Eigen::VectorXd y = sub(trace[k], problem.dofs);
+          // The descent measured y (the same pose, the same answer): only the samples between.
+          if (!measures[k].free || !segment_free(checker, x, y, 0.05, /*ends=*/false, /*check_b=*/false)) {
             blocked = true;
             break;
           }
@@ -472,8 +573,10 @@ void run_planning_method(const Figure& figure, const PlanningProblem& problem, c
       // the suite's 0.05 rad resolution as it is made.
       const long walk_limit = std::min(budget.checks, checker.body.evaluations() + (search ? kWalkChecksBeforeSearch : kWalkChecks));
       auto walks_spent = [&] { return out_of_budget() || checker.body.evaluations() >= walk_limit; };
-      wopt.motion_valid = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
-        return !walks_spent() && segment_free(checker, sub(a, problem.dofs), sub(b, problem.dofs), 0.05, /*ends=*/false);
+      // The walk's descent measured b (the same pose, the same answer): only the samples between.
+      wopt.motion_valid_measured = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b, const TracedMeasure& mb) {
+        return !walks_spent() && mb.free &&
+               segment_free(checker, sub(a, problem.dofs), sub(b, problem.dofs), 0.05, /*ends=*/false, /*check_b=*/false);
       };
       wopt.exhausted = walks_spent;
       for (int round = 0; round < kWalkRounds && !solved && !walks_spent(); ++round) {
@@ -605,6 +708,7 @@ void run_planning_method(const Figure& figure, const PlanningProblem& problem, c
   // motion-checked while planning.
   if (row.solved && clearance < -checker_options(problem.dofs).penetration_tolerance) row.solved = false;
   row.comfort = samples ? comfort / samples : kNaN;
+
 }
 
 namespace {

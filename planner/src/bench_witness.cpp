@@ -12,7 +12,7 @@ namespace {
 
 struct Point {
   std::vector<int> k;  // lattice indices: start + k·step
-  int parent = -1;     // -1: a fill's root, -2: colliding (never entered)
+  int parent = -1;     // -1: a fill's root, -2: colliding (never entered), -3: free, not reached yet
   int fill = 0;        // 0: from the start, 1: from the goal
 };
 
@@ -29,7 +29,7 @@ struct IndexHash {
 LatticeWitness lattice_witness(const std::function<bool(const Eigen::VectorXd&)>& valid,
                                const std::function<bool(const Eigen::VectorXd&, const Eigen::VectorXd&)>& motion_free,
                                const Eigen::VectorXd& lower, const Eigen::VectorXd& upper, const Eigen::VectorXd& start,
-                               const Eigen::VectorXd& goal, double step, long max_checks) {
+                               const Eigen::VectorXd& goal, double step, long max_checks, int edge_samples) {
   LatticeWitness out;
   const Eigen::Index d = start.size();
   auto state = [&](const std::vector<int>& k) {
@@ -43,6 +43,12 @@ LatticeWitness lattice_witness(const std::function<bool(const Eigen::VectorXd&)>
   auto check = [&](const Eigen::VectorXd& x) {
     ++out.checks;
     return valid(x);
+  };
+  // The points between a lattice step's ends (none at the motion resolution itself).
+  auto edge_free = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+    for (int s = 1; s < edge_samples; ++s)
+      if (!check(a + (b - a) * (double(s) / edge_samples))) return false;
+    return true;
   };
   // The goal's nearest lattice point inside the bounds, and the goal's link to it.
   std::vector<int> kg(static_cast<std::size_t>(d));
@@ -82,12 +88,21 @@ LatticeWitness lattice_witness(const std::function<bool(const Eigen::VectorXd&)>
       for (int s : {-1, 1}) {
         std::vector<int> k = points[std::size_t(cur)].k;
         k[std::size_t(i)] += s;
+        const Eigen::VectorXd from = state(points[std::size_t(cur)].k);
         auto it = index.find(k);
         if (it != index.end()) {
-          const Point& o = points[std::size_t(it->second)];
-          if (o.parent != -2 && o.fill != f) {  // the other fill's (checked free): met
-            meet_from = f == 0 ? cur : it->second;
-            meet_to = f == 0 ? it->second : cur;
+          const int other = it->second;
+          const Point& o = points[std::size_t(other)];
+          if (o.parent == -3) {  // free, but its step from another point collided: try this one
+            if (!edge_free(from, state(k))) continue;
+            points[std::size_t(other)].parent = cur;
+            points[std::size_t(other)].fill = f;
+            frontier[f].push_back(other);
+            continue;
+          }
+          if (o.parent != -2 && o.fill != f && edge_free(from, state(k))) {  // the other fill's: met
+            meet_from = f == 0 ? cur : other;
+            meet_to = f == 0 ? other : cur;
             break;
           }
           continue;
@@ -96,6 +111,11 @@ LatticeWitness lattice_witness(const std::function<bool(const Eigen::VectorXd&)>
         if (!inside(x)) continue;
         if (!check(x)) {
           points.push_back({k, -2, f});  // colliding: recorded, never entered
+          index.emplace(std::move(k), int(points.size()) - 1);
+          continue;
+        }
+        if (!edge_free(from, x)) {
+          points.push_back({k, -3, f});  // free, not reached (the step collides)
           index.emplace(std::move(k), int(points.size()) - 1);
           continue;
         }

@@ -66,6 +66,7 @@ DescentResult descend(BodyProximity& body, const Eigen::VectorXd& q_start, const
   } else {
     eval(q0, cur);
   }
+  r.start = {cur.e.free, cur.e.clearance};
   double step = options.initial_step;
   int it = 0;
   while (!done(cur)) {
@@ -102,7 +103,10 @@ DescentResult descend(BodyProximity& body, const Eigen::VectorXd& q_start, const
       break;
     }
     std::swap(cur, trial);
-    if (options.trace) options.trace->push_back(cur.q);
+    if (options.trace) {
+      options.trace->push_back(cur.q);
+      if (options.trace_measures) options.trace_measures->push_back({cur.e.free, cur.e.clearance});
+    }
     step = std::min(step * 1.6, options.max_step);
   }
   r.q = cur.q;

@@ -50,8 +50,10 @@ RandomWalkResult random_walk(BodyProximity& body, const Eigen::VectorXd& q_stuck
   Eigen::VectorXd from = q_stuck;
   std::vector<Eigen::VectorXd> from_path{q_stuck};  // path from q_stuck to `from`
   std::vector<Eigen::VectorXd> trace;
+  std::vector<TracedMeasure> measures;
   DescentOptions dopt = options.descent;
   dopt.trace = &trace;
+  dopt.trace_measures = options.motion_valid_measured ? &measures : nullptr;
   for (int w = 0; w < options.max_walks; ++w) {
     if (options.exhausted && options.exhausted()) {
       out.budget_spent = true;
@@ -64,6 +66,7 @@ RandomWalkResult random_walk(BodyProximity& body, const Eigen::VectorXd& q_stuck
     }
     q = fig.clamp(q);
     trace.clear();
+    measures.clear();
     DescentResult r = descend(body, q, q_ref, mask, dopt, extra);
     ++out.walks;
     out.iterations += r.iterations;
@@ -71,16 +74,19 @@ RandomWalkResult random_walk(BodyProximity& body, const Eigen::VectorXd& q_stuck
     // ends at the last pose reached by free segments.
     std::vector<Eigen::VectorXd> walked = from_path;
     bool cut = false;
-    auto step_to = [&](const Eigen::VectorXd& y) {
+    auto step_to = [&](const Eigen::VectorXd& y, const TracedMeasure& m) {
       if (cut) return;
-      if (options.motion_valid && !options.motion_valid(walked.back(), y)) {
+      const bool free = options.motion_valid_measured ? options.motion_valid_measured(walked.back(), y, m)
+                        : options.motion_valid        ? options.motion_valid(walked.back(), y)
+                                                      : true;
+      if (!free) {
         cut = true;
         return;
       }
       walked.push_back(y);
     };
-    step_to(q);
-    for (const Eigen::VectorXd& y : trace) step_to(y);
+    step_to(q, r.start);
+    for (std::size_t k = 0; k < trace.size(); ++k) step_to(trace[k], k < measures.size() ? measures[k] : TracedMeasure{});
     if (cut) {
       ++out.truncated_walks;
       if (walked.size() == from_path.size()) continue;  // the perturbation itself collides

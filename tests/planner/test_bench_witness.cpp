@@ -61,3 +61,35 @@ TEST(BenchWitness, LatticeFloodFillFindsTheGapAndProvesAClosedWallHasNoPath) {
   EXPECT_TRUE(short_budget.path.empty());
   EXPECT_FALSE(short_budget.exhausted);
 }
+
+TEST(BenchWitness, CoarseLatticeChecksThePointsBetweenItsStepsAndDoesNotJumpAThinWall) {
+  // A wall 0.06 thick at x0 in [0.12, 0.18], open for 0.5 < x1 < 0.9: with 0.2 steps from x0 = -0.5 the
+  // lattice points are ... -0.1, 0.1, 0.3 ..., so every point misses the wall; only the points
+  // between the steps (every 0.05) find it.
+  struct Thin {
+    bool gap = true;
+    bool free(const Eigen::VectorXd& x) const { return !(x[0] > 0.12 && x[0] < 0.18 && !(gap && x[1] > 0.5 && x[1] < 0.9)); }
+  } wall;
+  const Eigen::VectorXd lower = Eigen::Vector2d(-1, -1), upper = Eigen::Vector2d(1, 1);
+  const Eigen::VectorXd start = Eigen::Vector2d(-0.5, 0.0), goal = Eigen::Vector2d(0.5, 0.0);
+  auto valid = [&](const Eigen::VectorXd& x) { return wall.free(x); };
+  auto motion = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+    const int n = std::max(1, int(std::ceil((b - a).lpNorm<Eigen::Infinity>() / 0.05)));
+    for (int k = 0; k <= n; ++k)
+      if (!wall.free(a + (b - a) * (double(k) / n))) return false;
+    return true;
+  };
+  const auto w = lattice_witness(valid, motion, lower, upper, start, goal, 0.2, 100000, 4);
+  ASSERT_GE(w.path.size(), 3u);
+  for (std::size_t i = 0; i + 1 < w.path.size(); ++i) EXPECT_TRUE(motion(w.path[i], w.path[i + 1])) << "segment " << i;
+  // Without the points between the steps the lattice jumps the wall on the straight way.
+  const auto jumped = lattice_witness(valid, motion, lower, upper, start, goal, 0.2, 100000, 1);
+  ASSERT_FALSE(jumped.path.empty());
+  bool crosses_wall = false;
+  for (std::size_t i = 0; i + 1 < jumped.path.size(); ++i) crosses_wall = crosses_wall || !motion(jumped.path[i], jumped.path[i + 1]);
+  EXPECT_TRUE(crosses_wall);
+  wall.gap = false;
+  const auto closed = lattice_witness(valid, motion, lower, upper, start, goal, 0.2, 100000, 4);
+  EXPECT_TRUE(closed.path.empty());
+  EXPECT_TRUE(closed.exhausted);
+}

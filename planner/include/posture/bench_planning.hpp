@@ -22,6 +22,7 @@
 
 #include "posture/bench_result.hpp"
 #include "posture/bench_suite.hpp"
+#include "posture/bench_sweep.hpp"
 #include "posture/figure.hpp"
 #include "posture/scene.hpp"
 
@@ -60,7 +61,8 @@ struct PlanningBudget {
 /// at most 2 per problem); a candidate without one is resampled, so every problem is solvable.
 /// With neutral_checks > 0 a problem whose witness came from RRTConnect also gets a
 /// planner-neutral one where it can (bench_witness.hpp's lattice flood fill within that many
-/// checks, the path re-checked every 0.05 rad): it replaces the RRTConnect witness (kind
+/// checks: 0.2 rad lattice steps first, then 0.1, then 0.05, each step checked every 0.05 rad;
+/// the path re-checked every 0.05 rad): it replaces the RRTConnect witness (kind
 /// "lattice"); the problem itself (scene, start, goal) is the same.
 PlanningProblem make_escape_problem(const Figure& figure, int index, std::uint64_t seed, long neutral_checks = 0);
 PlanningProblem make_reach_problem(const Figure& figure, int index, std::uint64_t seed);
@@ -80,13 +82,25 @@ struct OmplOutcome {
   double seconds = 0.0;
 };
 bool have_ompl();
+/// The suite's certified motion checks for an OMPL run (bench_sweep.hpp), the same ones our
+/// methods use: `measure` checks a state (or recalls it: a state measured before is not checked
+/// again) and returns {free, certified distance}; `known` recalls a state's certified distance
+/// without checking (NaN: not measured); `evaluations` counts the checks really made (the budget
+/// and the reported checks use it).
+struct OmplCertifier {
+  std::function<std::pair<bool, double>(const Eigen::VectorXd&)> measure;
+  std::function<double(const Eigen::VectorXd&)> known;
+  std::function<long()> evaluations;
+  SweepBound bound;
+};
 /// planner: "RRTConnect", "PRM" or "KPIECE1"; valid: the shared checker; seeded, deterministic
 /// under the check budget (PRM's solution check runs in-line every 32 checks instead of in
-/// OMPL's parallel thread).
+/// OMPL's parallel thread). With `certifier`, states are checked through it and motions by
+/// certified_motion (bench_sweep.hpp), as ours are; without, every motion sample is checked.
 OmplOutcome run_ompl(const std::string& planner, const Eigen::VectorXd& lower, const Eigen::VectorXd& upper,
                      const Eigen::VectorXd& start, const Eigen::VectorXd& goal,
                      const std::function<bool(const Eigen::VectorXd&)>& valid, std::uint64_t seed,
-                     const PlanningBudget& budget);
+                     const PlanningBudget& budget, const OmplCertifier* certifier = nullptr);
 
 /// True if the polyline `path` (subspace states) is collision-free under the problem's shared
 /// checker, sampled every `resolution` rad (max-norm) including its ends.

@@ -20,6 +20,12 @@
 
 namespace posture {
 
+/// How the descent's own evaluation measured a pose it accepted (DescentOptions::trace_measures).
+struct TracedMeasure {
+  bool free = false;       // BodyEvaluation::free
+  double clearance = 0.0;  // BodyEvaluation::clearance (m)
+};
+
 struct DescentOptions {
   int max_iterations = 60;
   double pose_weight = 1e-3;        // w, m² per rad²: how strongly q stays near q_ref
@@ -31,6 +37,11 @@ struct DescentOptions {
   bool stop_when_free = true;       // stop as soon as the pose is free (no penetration)
   /// If set, every accepted iterate (after the start) is appended: the path the descent took.
   std::vector<Eigen::VectorXd>* trace = nullptr;
+  /// If set (with `trace`), one entry per traced iterate, in the same order: whether the body's
+  /// evaluation found it free, and its clearance. A caller that checks the path the descent took
+  /// (e.g. as motions sampled every 0.05 rad) already knows these poses and need not measure them
+  /// again: the same pose gives the same answer.
+  std::vector<TracedMeasure>* trace_measures = nullptr;
 };
 
 /// Optional extra objective term: value and gradient (size dof_count) at the kinematic state of
@@ -46,6 +57,7 @@ struct DescentResult {
   bool stalled = false;             // no decrease possible before the goal (local minimum or done)
   bool budget_exhausted = false;    // max_iterations reached
   int iterations = 0;
+  TracedMeasure start;              // how the start pose (q_start clamped) measured
   std::string closest_pair;
   BodyEvaluation evaluation;        // of q (with its near pairs, if the body records them)
 };

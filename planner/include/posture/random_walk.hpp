@@ -26,6 +26,12 @@ struct RandomWalkOptions {
   /// Optional motion validator on full poses: true if the straight motion from -> to is free.
   /// Empty: the path's segments are not checked.
   std::function<bool(const Eigen::VectorXd& from, const Eigen::VectorXd& to)> motion_valid;
+  /// Optional, used instead of motion_valid when set: the same question, told how the walk's
+  /// descent measured `to` (every end of a walk segment is a pose the descent evaluated: the
+  /// perturbation is its start, the rest its iterates), so the validator need not measure `to`
+  /// again (a colliding `to` is a colliding motion).
+  std::function<bool(const Eigen::VectorXd& from, const Eigen::VectorXd& to, const TracedMeasure& to_measure)>
+      motion_valid_measured;
   /// An outside budget (e.g. the caller's collision checks): when set and true before a walk,
   /// no more walks are made (RandomWalkResult::budget_spent).
   std::function<bool()> exhausted;
