@@ -144,7 +144,8 @@ std::function<int()> setup_transit(CLI::App& sub) {
                   << ", answer sweeps " << w.sweeps << " (" << s.sweep_evaluations << " samples), cut-backs "
                   << w.cut_backs << ", goal escapes " << w.goal_escapes << ", following " << w.following << "), "
                   << s.evaluations << " collision checks, " << s.iterations << " iterations, " << s.resolves
-                  << " re-solves (" << s.resolve_iterations << " IK iterations)\n";
+                  << " re-solves (" << s.resolve_iterations << " IK iterations), " << s.frames_repeated
+                  << " frames repeating the frame before (answer reused, nothing measured)\n";
       }
     }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
