@@ -1,5 +1,6 @@
 #include "posture/behaviour_state.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace posture {
@@ -21,6 +22,22 @@ bool carries_weight(const ContactState& c) {
 }
 }  // namespace
 
+// While a contact comes down, the ones unloading keep the weight it has not taken yet
+// (LandingOptions::hold_unloading): their unload is at most the landing contacts' mean load.
+namespace {
+double pending_landing(const BehaviourState& state) {
+  double pending = 1.0;
+  if (state.landing_model.measured && state.landing_model.hold_unloading)
+    for (const ContactState& c : state.contacts)
+      if (c.phase == ContactState::Phase::Moving && c.descending) {
+        double mean = 0.0;
+        for (double l : c.point_load) mean += l;
+        pending = std::min(pending, c.point_load.empty() ? 0.0 : mean / double(c.point_load.size()));
+      }
+  return pending;
+}
+}  // namespace
+
 std::vector<Eigen::Vector2d> balance_support(const BodyMap& body, const BehaviourState& state) {
   std::vector<Eigen::Vector2d> firm, unloading;
   std::vector<double> weight;
@@ -33,14 +50,18 @@ std::vector<Eigen::Vector2d> balance_support(const BodyMap& body, const Behaviou
   for (const auto& p : firm) centre += p;
   if (!firm.empty()) centre /= double(firm.size());
   std::vector<Eigen::Vector2d> out = firm;
+  const double pending = pending_landing(state);
   for (std::size_t g = 0; g < body.contacts.size(); ++g) {
     const ContactState& c = state.contacts[g];
     const bool unloading = c.phase == ContactState::Phase::Unloading;
     const bool loading = c.phase == ContactState::Phase::Moving && c.load > 0.0;
     if (!unloading && !loading) continue;
-    const double shrink = unloading ? c.unload : 1.0 - c.load;
-    for (const auto& p : c.planted) {
-      Eigen::Vector2d xy = p.head<2>();
+    for (std::size_t i = 0; i < c.planted.size(); ++i) {
+      // A landing point counts only once it is down and loading (ContactMotion measures it).
+      const double load = unloading ? 1.0 : (i < c.point_load.size() ? c.point_load[i] : c.load);
+      if (!unloading && !(load > 0.0)) continue;
+      const double shrink = unloading ? std::min(c.unload, pending) : 1.0 - load;
+      Eigen::Vector2d xy = c.planted[i].head<2>();
       out.push_back(firm.empty() ? xy : xy + shrink * (centre - xy));
     }
   }
@@ -80,9 +101,13 @@ double balance_margin(const Figure& figure, const KinematicsData& data, const Bo
 void build_constraints(const Figure& figure, const KinematicsData& data, const BodyMap& body,
                        const BehaviourState& state, std::vector<IkConstraint>& out) {
   out.clear();
+  const double pending = pending_landing(state);
   for (std::size_t g = 0; g < body.contacts.size(); ++g) {
     const ContactState& c = state.contacts[g];
     if (!carries_weight(c)) continue;
+    double weight = kWeightSupport;
+    if (c.phase == ContactState::Phase::Unloading && state.landing_model.measured)
+      weight *= std::max(state.landing_model.fade_unloading, 1.0 - std::min(c.unload, pending));
     for (std::size_t i = 0; i < c.planted.size(); ++i) {
       IkConstraint k;
       k.type = IkConstraint::Type::PointToPoint;
@@ -90,7 +115,7 @@ void build_constraints(const Figure& figure, const KinematicsData& data, const B
       k.point = body.contacts[g].points[i];
       k.target = c.planted[i];
       k.priority = kPriorityContacts;
-      k.weight = kWeightSupport;
+      k.weight = weight;
       k.is_support = true;
       out.push_back(std::move(k));
     }

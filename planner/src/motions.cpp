@@ -97,8 +97,13 @@ class PelvisMotion final : public Motion {
 // where the target's reference layout puts it (BehaviourState::landing, every point's x, y);
 // otherwise the group's first point follows `shift` (or goes over the seat centre) and the others
 // only go to the surface height (their x, y are free).
+// Touch, then load (LandingOptions::measured; otherwise the contact takes weight over the last
+// kLoadShare of its travel, by time): the travel's target reaches the surface `press` seconds
+// before the motion ends and stays there; each point takes weight only once the pose accepted on
+// the previous frame has it within `touch` of the surface, over `load_time` seconds from then, so
+// the balance behaviour stays over the old support until the contact is really down.
 class ContactMotion final : public Motion {
-  static constexpr double kLoadShare = 0.1;
+  static constexpr double kLoadShare = 0.1;  // LandingOptions::measured off
 
  public:
   using Motion::Motion;
@@ -106,8 +111,12 @@ class ContactMotion final : public Motion {
     const ContactGroup& g = ctx.body.contacts[spec_.group];
     start_.clear();
     for (const auto& p : g.points) start_.push_back(world_point(ctx.data, p.segment, p.local));
+    down_since_.assign(g.points.size(), -1.0);
     ContactState& c = ctx.state.contacts[spec_.group];
     unload_ = (c.phase == ContactState::Phase::Planted) ? spec_.unload : 0.0;
+    measured_ = ctx.state.landing_model.measured;
+    const double press = measured_ && spec_.duration > 0 ? ctx.state.landing_model.press / spec_.duration : 0.0;
+    travel_end_ = std::max(unload_, 1.0 - press);
     height_ = surface_height_of(ctx);
     lead_goal_ = start_[0].head<2>() + arc_vector(ctx.state.heading, spec_.shift);
     if (spec_.to_seat_centre)
@@ -129,14 +138,36 @@ class ContactMotion final : public Motion {
       return;
     }
     c.phase = ContactState::Phase::Moving;
-    const double v = unload_ < 1.0 ? (u - unload_) / (1.0 - unload_) : 1.0;
+    const double v = travel_end_ > unload_ ? std::min(1.0, (u - unload_) / (travel_end_ - unload_)) : 1.0;
     const double sv = Motion::ease(v);
     const ContactGroup& g = ctx.body.contacts[spec_.group];
-    // Touching down: over the last `load` share of the travel the contact takes weight gradually.
+    const LandingOptions& model = ctx.state.landing_model;
+    const double t = u * spec_.duration;  // s since the motion started
     c.surface_z = height_;
-    c.load = v > 1.0 - kLoadShare ? Motion::ease((v - (1.0 - kLoadShare)) / kLoadShare) : 0.0;
     c.planted.clear();
     for (const auto& p : g.points) c.planted.push_back(world_point(ctx.data, p.segment, p.local));
+    c.point_load.assign(g.points.size(), 0.0);
+    c.load = 0.0;
+    c.descending = v >= 0.5;
+    if (!measured_) {
+      // By time: over the last kLoadShare of the travel the contact takes weight gradually.
+      c.point_load.clear();
+      c.load = v > 1.0 - kLoadShare ? Motion::ease((v - (1.0 - kLoadShare)) / kLoadShare) : 0.0;
+    }
+    for (std::size_t i = 0; measured_ && i < g.points.size(); ++i) {
+      // Measured: where the accepted pose of the previous frame has this point.
+      // Counted only once it is coming down (the second half of the travel: a contact that slides
+      // or lifts off its surface at the start carries nothing).
+      const Eigen::Vector3d& now = c.planted[i];
+      if (v < 0.5 || now.z() - height_ > model.touch) {
+        down_since_[i] = -1.0;  // up (again): carries nothing
+        continue;
+      }
+      if (down_since_[i] < 0) down_since_[i] = t;
+      const double share = model.load_time > 0 ? (t - down_since_[i] + 1e-9) / model.load_time : 1.0;
+      c.point_load[i] = share > 0 ? std::max(1e-3, Motion::ease(share)) : 1e-3;
+      c.load = std::max(c.load, c.point_load[i]);
+    }
     for (std::size_t i = 0; i < g.points.size(); ++i) {
       const double z = start_[i].z() + sv * (height_ - start_[i].z()) + spec_.lift * std::sin(M_PI * v);
       IkConstraint k;
@@ -157,6 +188,17 @@ class ContactMotion final : public Motion {
         k.normal = Eigen::Vector3d::UnitZ();
       }
       ctx.state.goals.push_back(std::move(k));
+      if (measured_ && v >= 1.0 && model.press_weight > 0.0) {
+        IkConstraint p;
+        p.name = g.name + " pressed down";
+        p.point = g.points[i];
+        p.priority = kPriorityGoals;
+        p.type = IkConstraint::Type::PointToPlane;
+        p.target = Eigen::Vector3d(0, 0, height_);
+        p.normal = Eigen::Vector3d::UnitZ();
+        p.weight = model.press_weight;
+        ctx.state.goals.push_back(std::move(p));
+      }
     }
   }
   void postaction(MotionContext& ctx) override {
@@ -166,6 +208,8 @@ class ContactMotion final : public Motion {
     c.phase = ContactState::Phase::Planted;
     c.unload = 0.0;
     c.load = 0.0;
+    c.point_load.clear();
+    c.descending = false;
     c.surface = spec_.surface;
     c.surface_z = height_;
     c.planted.clear();
@@ -180,9 +224,11 @@ class ContactMotion final : public Motion {
     return spec_.surface == "seat" ? ctx.seat.top.z() : 0.0;
   }
   std::vector<Eigen::Vector3d> start_, layout_;
+  std::vector<double> down_since_;  // per point: motion time (s) it was first measured down, -1: up
   Eigen::Vector2d lead_goal_ = Eigen::Vector2d::Zero();
   bool place_xy_ = false;
-  double unload_ = 0.0, height_ = 0.0;
+  double unload_ = 0.0, travel_end_ = 1.0, height_ = 0.0;
+  bool measured_ = false;
 };
 
 // A contact unloads over the motion, then lets go.

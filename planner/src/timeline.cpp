@@ -143,6 +143,7 @@ Trajectory run_arcs(const MotionLibrary& lib, const std::vector<std::size_t>& ar
       throw std::invalid_argument("run_arcs: arcs are not consecutive");
     const MotionSequence& seq = lib.sequence(arcs[k]);
     init_behaviours(lib, lib.goal(arc.from), data, state);
+    state.landing_model = options.landing;
     // How the arc's contacts are turned at its start relative to its initial posture's reference
     // pose: landing layouts with a single anchor group keep it (contact_layout.hpp).
     const std::optional<double> start_turn =

@@ -2,7 +2,8 @@
 // pairs of different postures), executed from the initial posture's reference pose: it must end
 // within 1 cm / 0.05 rad of the goal posture's constraints with the COM over the goal's support,
 // keep the COM over the support on every frame and never leave the joint limits. All 90 are
-// asserted, with automatic stepping off (the default) and on. Chained arcs start from where the
+// asserted, with automatic stepping off (the default) and on, and with landings taken by
+// measurement (LandingOptions::measured) with either IK. Chained arcs start from where the
 // previous arc left the body, not from the reference pose they were written for; what makes them
 // end in their postures anyway: landing contacts go to the target posture's reference layout,
 // fitted to the contacts that stay planted (with a single anchor group, turned as the arc's
@@ -130,6 +131,21 @@ TEST_P(AllPaths, EveryPathEndsInItsGoalPostureWithAutomaticStepping) {
   // Stepping must really act where balance needs it: arc f (Sit on Chair -> Squat) steps.
   if (shipped().graph.postures()[static_cast<std::size_t>(GetParam())].name == "Sit on Chair") {
     EXPECT_GT(steps, 0);
+  }
+}
+
+// The same with landings taken by measurement (LandingOptions::measured, behaviour_state.hpp: a
+// contact takes weight once it is measured down, the old support keeps it until then), with
+// either per-frame IK: the regularised one (TimelineOptions::regularized_ik; 83 of the 90 passed
+// with it and the default landings, session 10) and the default one.
+TEST_P(AllPaths, EveryPathEndsInItsGoalPostureWithMeasuredLandingsAndEitherIk) {
+  for (const IkOptions& ik : {TimelineOptions::regularized_ik(), TimelineOptions::default_ik()}) {
+    TimelineOptions options;
+    options.ik = ik;
+    options.landing.measured = true;
+    SCOPED_TRACE(ik.regularization > 0 ? "regularised IK" : "default IK");
+    RecordProperty(ik.regularization > 0 ? "paths_checked_regularised" : "paths_checked_default",
+                   check_paths_from(static_cast<std::size_t>(GetParam()), options));
   }
 }
 

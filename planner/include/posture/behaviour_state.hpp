@@ -28,12 +28,43 @@ constexpr int kPriorityGoals = 0;
 constexpr double kWeightSupport = 400.0;
 constexpr double kWeightGoal = 1.0;
 
+/// How a landing contact takes weight and the contacts it relieves give it up (motions.cpp,
+/// ContactMotion; behaviour_state.cpp). `measured` off (the default): a landing contact takes
+/// weight over the last 10 % of its travel, by time. On: touch, then load, by measurement, not by
+/// a share of the motion's time:
+///   - the travel's target reaches the surface `press` seconds before the motion ends and rests
+///     there, every point pulled onto the surface at `press_weight` (a support's weight), so a
+///     contact that lags its target, or that balance holds up, is pressed down before it is planted;
+///   - a point counts for balance only once the pose accepted on the previous frame has it within
+///     `touch` of its surface (the 1 cm `actual_support` records: balance never counts a point the
+///     recorded support leaves out), in the second half of its travel; from that frame it takes its
+///     share of the weight over `load_time` seconds (a point that lifts off again counts no more);
+///   - while a contact comes down (the second half of its travel, not yet fully loaded), every
+///     unloading contact keeps the weight it has not taken (`hold_unloading`: an unloading contact's
+///     unload is at most the landing contacts' mean load), so balance stays over the old support
+///     until the new one is really down; and an unloading contact is held at kWeightSupport times
+///     max(`fade_unloading`, 1 - unload): it gives up its hold as it gives up its weight.
+/// Measured 2026-12-14 (session 11, docs/motion.md): on, all 90 paths pass with either IK, with
+/// stepping off and on, and in the neighbourhood of each parameter; not the default because with
+/// the default IK it changes the Figs. 9-11 avoidance runs (one frame off balance).
+struct LandingOptions {
+  bool measured = false;
+  double touch = 0.01;                    // m
+  double load_time = 0.1;                 // s
+  double press = 0.15;                    // s
+  double press_weight = kWeightSupport;   // weight of the pull onto the surface while pressed
+  bool hold_unloading = true;
+  double fade_unloading = 0.025;          // share of kWeightSupport an unloaded contact is held with
+};
+
 struct ContactState {
   enum class Phase { Free, Planted, Unloading, Moving };
   Phase phase = Phase::Free;
   std::vector<Eigen::Vector3d> planted;  // world positions held while Planted/Unloading
   double unload = 0.0;                   // Unloading: 0 (full support) .. 1 (no longer carries weight)
-  double load = 0.0;                     // Moving, touching down: 0 (none) .. 1 (full support)
+  double load = 0.0;                     // Moving, touching down: largest of point_load
+  std::vector<double> point_load;        // Moving: per point, 0 (up, or not loaded yet) .. 1 (full support)
+  bool descending = false;               // Moving: coming down onto its surface (the travel's second half)
   double surface_z = 0.0;                // height of the surface it rests on / lands on, m
   std::string surface = "floor";         // what it rests on: "floor" or "seat"
 };
@@ -67,6 +98,7 @@ struct BehaviourState {
   bool balance = true;
   double balance_margin = 0.01;        // m inside the support polygon
   double heading = 0.0;                // yaw of the arc frame (motion goals are given in it), rad
+  LandingOptions landing_model;        // how landing contacts take weight (TimelineOptions::landing)
   /// Per contact group, set at the start of an arc: where a landing contact of the arc's target
   /// posture goes (world points, one per group point; empty: where the motion's data says).
   /// See contact_layout.hpp.
@@ -84,8 +116,9 @@ void build_constraints(const Figure& figure, const KinematicsData& data, const B
                        const BehaviourState& state, std::vector<IkConstraint>& out);
 
 /// Floor points of the support polygon the balance behaviour aims for: unloading contacts shrink
-/// toward the remaining supports as they unload, landing contacts grow out of them as they load
-/// (weight is shifted gradually, so balance never asks for a jump).
+/// toward the remaining supports as they unload, the points of landing contacts that are down
+/// grow out of them as they load (weight is shifted gradually, so balance never asks for a jump,
+/// and never counts a point the actual support leaves out).
 std::vector<Eigen::Vector2d> balance_support(const BodyMap& body, const BehaviourState& state);
 
 /// The actual support: points of planted and unloading contacts, and of landing contacts already

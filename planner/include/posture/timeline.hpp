@@ -40,14 +40,19 @@ struct TimelineOptions {
   /// Landing contacts of an arc's target posture go where its reference layout puts them
   /// relative to the contacts that stay planted (contact_layout.hpp). Off: where the data says.
   bool contact_layout = true;
+  /// How landing contacts take weight (behaviour_state.hpp): by time (default) or, with
+  /// landing.measured, touch, then load, by measurement.
+  LandingOptions landing;
   /// Automatic stepping when balance cannot keep the COM over the feet (stepping.hpp);
   /// stepping.enabled = false: the feet move only where a motion sequence says so.
   SteppingOptions stepping;
   /// The well-posed per-frame IK (docs/kinematics.md, "Regularisation"): default_ik() with a
   /// pull of weight 1e-2 toward the previous frame's pose (fading to a tenth over each arc's
-  /// settling, timeline.cpp) and a solve to a stationary point. Not the default yet: with it a
-  /// left-right asymmetric 1e-9 rad change of the start pose still grows to 0.05 rad in arc a, and
-  /// 83 of the 90 paths pass (81 with stepping; measured 2026-12-14, docs/kinematics.md).
+  /// settling, timeline.cpp) and a solve to a stationary point. Not the default yet: with
+  /// measured landings (LandingOptions::measured) all 90 paths pass with it (stepping off and on),
+  /// but as the default it makes the trap transit (AvoidTrapTransit, TransitCli; reaches only, no
+  /// landing) miss its target (measured 2026-12-14, docs/motion.md); and a left-right asymmetric
+  /// 1e-9 rad change of the start pose still grows to 0.05 rad in arc a.
   static IkOptions regularized_ik() {
     IkOptions o = default_ik();
     o.regularization = 1e-2;
