@@ -11,6 +11,7 @@
 #include "posture/distance.hpp"
 #include "posture/support.hpp"
 #include "../../geometry/src/axial_depth.hpp"
+#include "axial_pairs.hpp"
 #include "random_shapes.hpp"
 #include "side_pairs.hpp"
 
@@ -70,19 +71,9 @@ void check(const Shape& a, const Shape& b, Tally& t, double lower_slack = 1e-11)
 }  // namespace
 
 TEST(AxialDepth, CertifiedDepthsAgreeWithAnIndependentDepthTo1e9) {
-  const Kind kinds[] = {Kind::Cylinder, Kind::EllipticalCylinder, Kind::Capsule};
   Tally t;
-  for (Kind ka : kinds)
-    for (Kind kb : kinds) {
-      if (ka == Kind::Capsule && kb == Kind::Capsule) continue;  // a closed form
-      std::mt19937 rng(5150 + 10 * int(ka) + int(kb));
-      for (int i = 0; i < 4500; ++i) {
-        const Shape a = random_shape(rng, ka, 0.4), b = random_shape(rng, kb, 0.4);
-        SCOPED_TRACE(std::string(kind_name(ka)) + " vs " + kind_name(kb) + " pair " + std::to_string(i));
-        check(a, b, t);
-        if (HasFatalFailure()) return;
-      }
-    }
+  for_each_random_axial_pair(5150, 4500, 0.4, [&](const Shape& a, const Shape& b) { check(a, b, t); });
+  if (HasFatalFailure()) return;
   std::printf("overlapping %d, certified %d (%.1f %%), oracle tight on %d; largest depth - oracle upper %.2e\n",
               t.overlapping, t.certified, 100.0 * t.certified / t.overlapping, t.tight, t.worst_above);
   EXPECT_GE(t.certified, 10000);

@@ -8,6 +8,7 @@
 #include <random>
 
 #include "posture/distance.hpp"
+#include "axial_pairs.hpp"
 #include "random_shapes.hpp"
 #include "side_pairs.hpp"
 
@@ -50,18 +51,8 @@ void check_pair(const Shape& a, const Shape& b, Tally& t, bool surfaces = true) 
 }  // namespace
 
 TEST(DepthPolish, RandomAxialPairsAgreeWithTheGeneralSolvers) {
-  const Kind kinds[] = {Kind::Cylinder, Kind::EllipticalCylinder, Kind::Capsule};
   Tally t;
-  for (Kind ka : kinds)
-    for (Kind kb : kinds) {
-      if (ka == Kind::Capsule && kb == Kind::Capsule) continue;  // a closed form
-      std::mt19937 rng(9000 + 10 * int(ka) + int(kb));
-      for (int i = 0; i < 5000; ++i) {
-        const Shape a = random_shape(rng, ka, 0.4), b = random_shape(rng, kb, 0.4);
-        SCOPED_TRACE(std::string(kind_name(ka)) + " vs " + kind_name(kb) + " pair " + std::to_string(i));
-        check_pair(a, b, t);
-      }
-    }
+  for_each_random_axial_pair(9000, 5000, 0.4, [&](const Shape& a, const Shape& b) { check_pair(a, b, t); });
   EXPECT_GE(t.checked, 10000);
   // Polished or (rejected) EPA again at 1e-9: measured 2026-12-14, 17 618 of 17 618 within 2e-9.
   EXPECT_GT(t.exact, 0.99 * t.checked);

@@ -11,6 +11,7 @@
 #include "posture/distance.hpp"
 #include "posture/support.hpp"
 #include "../../geometry/src/separation_polish.hpp"
+#include "axial_pairs.hpp"
 #include "random_shapes.hpp"
 #include "side_pairs.hpp"
 
@@ -117,16 +118,7 @@ const Kind kAxial[] = {Kind::Cylinder, Kind::EllipticalCylinder, Kind::Capsule};
 
 TEST(SeparationPolish, RandomAxialPairsAgreeWithTheGeneralSolvers) {
   Tally t;
-  for (Kind ka : kAxial)
-    for (Kind kb : kAxial) {
-      if (ka == Kind::Capsule && kb == Kind::Capsule) continue;  // a closed form
-      std::mt19937 rng(4000 + 10 * int(ka) + int(kb));
-      for (int i = 0; i < 2000; ++i) {
-        const Shape a = random_shape(rng, ka, 0.6), b = random_shape(rng, kb, 0.6);
-        SCOPED_TRACE(std::string(kind_name(ka)) + " vs " + kind_name(kb) + " pair " + std::to_string(i));
-        check_pair(a, b, t);
-      }
-    }
+  for_each_random_axial_pair(4000, 2000, 0.6, [&](const Shape& a, const Shape& b) { check_pair(a, b, t); });
   EXPECT_GE(t.checked, 10000);
   // Measured 2026-12-14: 99 % of the separated random pairs are answered by the polish.
   EXPECT_GT(t.polished, 0.95 * t.checked);
