@@ -26,6 +26,7 @@ struct TransitOptions {
   std::string reference_cache;  // directory of solved reference poses ("" = memory only)
   bool stepping = false;        // automatic stepping (stepping.hpp)
   std::string ik = "default";   // per-frame IK: default or regularized (TimelineOptions)
+  std::string landing = "timed";  // how landing contacts take weight: timed or measured (LandingOptions)
 };
 
 std::function<int()> setup_transit(CLI::App& sub) {
@@ -47,6 +48,9 @@ std::function<int()> setup_transit(CLI::App& sub) {
                "Automatic stepping: a foot steps when balance cannot keep the centre of mass over the feet");
   sub.add_option("--ik", o->ik,
                  "Per-frame IK: default, or regularized (a pull toward the previous frame; continuous in its inputs)");
+  sub.add_option("--landing", o->landing,
+                 "How a landing contact takes weight: timed (default), or measured (it counts for balance once "
+                 "measured within 1 cm of its surface, then loads; the old support keeps the weight until then)");
   return [o] {
     using namespace posture;
     AvoidanceOptions avoid_options;
@@ -62,6 +66,8 @@ std::function<int()> setup_transit(CLI::App& sub) {
     avoid_options.walk.seed = o->seed;
     if (!(o->fps > 0) || o->fps > 1000) throw InputError("", "--fps", "must be in (0, 1000]");
     if (o->ik != "default" && o->ik != "regularized") throw InputError("", "--ik", "must be default or regularized");
+    if (o->landing != "timed" && o->landing != "measured")
+      throw InputError("", "--landing", "must be timed or measured");
     const Figure figure = load_figure(cli::data_path(o->figure));
     BodyMap body = load_body_map(figure, cli::data_path(o->body));
     const PostureGraph graph = load_posture_graph(cli::data_path(o->graph));
@@ -81,6 +87,7 @@ std::function<int()> setup_transit(CLI::App& sub) {
     options.fps = o->fps;
     options.stepping.enabled = o->stepping;
     if (o->ik == "regularized") options.ik = TimelineOptions::regularized_ik();
+    options.landing.measured = o->landing == "measured";
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<ArcReport> reports;
     Trajectory traj;

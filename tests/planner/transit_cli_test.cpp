@@ -2,6 +2,7 @@
 // one-line error and no output file.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -65,6 +66,36 @@ TEST(TransitCli, UnknownPostureIsBadInputAndWritesNothing) {
   const auto r = run_cli("transit --from Stand --to Fly --out " + out);
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("--to: unknown posture 'Fly'"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+// --landing measured (TimelineOptions::landing.measured): Stand -> Kneel on One Knee (arcs a e: the
+// right knee and toes land) ends in its posture either way (exit 0), and the measured landing moves
+// the figure otherwise than the timed one: the flag reaches the timeline.
+TEST(TransitCli, MeasuredLandingEndsInThePostureAndChangesTheMotion) {
+  const std::string timed = ::testing::TempDir() + "/landing_timed.json";
+  const std::string measured = ::testing::TempDir() + "/landing_measured.json";
+  std::filesystem::remove(measured);
+  const auto r0 = run_cli("transit --from Stand --to \"Kneel on One Knee\" --fps 20 --out " + timed);
+  ASSERT_EQ(r0.code, 0) << r0.out;
+  const auto r = run_cli("transit --from Stand --to \"Kneel on One Knee\" --fps 20 --landing measured --out " + measured);
+  ASSERT_EQ(r.code, 0) << r.out;
+  const nlohmann::json a = nlohmann::json::parse(std::ifstream(timed))["frames"];
+  const nlohmann::json b = nlohmann::json::parse(std::ifstream(measured))["frames"];
+  ASSERT_EQ(a.size(), b.size());
+  double largest = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    for (std::size_t k = 0; k < a[i]["q"].size(); ++k)
+      largest = std::max(largest, std::abs(a[i]["q"][k].get<double>() - b[i]["q"][k].get<double>()));
+  EXPECT_GT(largest, 1e-3) << "--landing measured gave the timed landing's frames";
+}
+
+TEST(TransitCli, UnknownLandingIsBadInputAndWritesNothing) {
+  const std::string out = ::testing::TempDir() + "/landing_never.json";
+  std::filesystem::remove(out);
+  const auto r = run_cli("transit --from Stand --to Squat --landing sideways --out " + out);
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--landing: must be timed or measured"), std::string::npos) << r.out;
   EXPECT_FALSE(std::filesystem::exists(out));
 }
 
