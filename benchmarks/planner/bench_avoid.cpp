@@ -1,8 +1,10 @@
 // Figs. 9-11 end to end with collision avoidance (Sit on Chair -> Stand under the low beam), and
-// the Fig. 8 reach. Counters: frames per second of output motion, cells visited/checked.
+// the Fig. 8 reach. Counters: frames per second of output motion (the end stage's frames
+// included, as `posture transit` writes them), cells visited/checked.
 #include <benchmark/benchmark.h>
 
 #include "posture/collision_filter.hpp"
+#include "posture/goal_continuation.hpp"
 #include "posture/graph_file.hpp"
 #include "posture/motion_library.hpp"
 #include "posture/reach.hpp"
@@ -29,7 +31,12 @@ static void BM_Figs9to11Transit(benchmark::State& state, AvoidMode mode) {
   for (auto _ : state) {
     // Mode off only measures (as the CLI does with a scene), so both pay for the checks.
     CollisionFilter filter(figure, &scene, o);
-    const Trajectory t = run_arcs(library, arcs, q0, {}, &filter);
+    std::vector<ArcReport> reports;
+    Trajectory t = run_arcs(library, arcs, q0, {}, &filter, &reports);
+    // As `posture transit` does: the posture the beam kept the last arc from is continued toward
+    // (goal_continuation.hpp), and its frames count.
+    if (mode != AvoidMode::Off && !reports.empty() && !reports.back().check.ok())
+      continue_toward_goal(figure, library.body(), library.seat(), library.goal(y), filter.body(), t, &reports.back());
     frames += t.frames.size();
     benchmark::DoNotOptimize(t.frames.back().q.data());
   }
