@@ -53,10 +53,10 @@ std::vector<Eigen::VectorXd> shortcut_path(const std::vector<Eigen::VectorXd>& p
 
 namespace {
 
-// Max-norm length of a joint-space path.
-double path_length(const std::vector<Eigen::VectorXd>& path) {
+// Max-norm length of a joint-space path from pose i to pose j.
+double path_length(const std::vector<Eigen::VectorXd>& path, std::size_t i, std::size_t j) {
   double len = 0.0;
-  for (std::size_t i = 1; i < path.size(); ++i) len += (path[i] - path[i - 1]).lpNorm<Eigen::Infinity>();
+  for (std::size_t k = i + 1; k <= j; ++k) len += (path[k] - path[k - 1]).lpNorm<Eigen::Infinity>();
   return len;
 }
 
@@ -74,9 +74,8 @@ std::vector<Eigen::VectorXd> random_shortcuts(std::vector<Eigen::VectorXd> path,
     std::size_t i = std::size_t(rng() % n), j = std::size_t(rng() % n);
     if (i > j) std::swap(i, j);
     if (j < i + 2) continue;
-    const std::vector<Eigen::VectorXd> part(path.begin() + std::ptrdiff_t(i), path.begin() + std::ptrdiff_t(j) + 1);
     const double direct = (path[j] - path[i]).lpNorm<Eigen::Infinity>();
-    if (!(direct < path_length(part) - 0.5 * step) || !motion_free(path[i], path[j])) {
+    if (!(direct < path_length(path, i, j) - 0.5 * step) || !motion_free(path[i], path[j])) {
       ++failures;
       continue;
     }
@@ -268,7 +267,8 @@ GoalEscapeResult escape_goal(const BodyProximity& full_body, const Eigen::Vector
   // A coarse grid first, then a finer one if the coarse one proved it has no path, each anchored
   // at the stuck pose, bidirectional when a goal configuration is known, trying the straight way
   // to it from every cell that comes closer to it than any before (within 1.2 rad).
-  budget = body.evaluations() + std::max<long>(0, options.search_budget.max_checks);
+  const long search_start = body.evaluations();
+  budget = search_start + std::max<long>(0, options.search_budget.max_checks);
   GridSearchResult s;
   for (const int cells : {std::max(2, options.search_cells), 2 * std::max(2, options.search_cells)}) {
     if (!in_budget()) break;
@@ -289,7 +289,7 @@ GoalEscapeResult escape_goal(const BodyProximity& full_body, const Eigen::Vector
     s = level;
     if (level.status != GridSearchResult::Status::NoPath) break;
   }
-  out.search_checks = body.evaluations() - (budget - std::max<long>(0, options.search_budget.max_checks));
+  out.search_checks = body.evaluations() - search_start;
   out.which = "search";
   out.searches = 1;
   if (!s.path.empty()) {
