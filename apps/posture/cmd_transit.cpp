@@ -6,11 +6,11 @@
 #include "command.hpp"
 #include "posture/collision_filter.hpp"
 #include "posture/error.hpp"
-#include "posture/goal_continuation.hpp"
 #include "posture/graph_file.hpp"
 #include "posture/motion_library.hpp"
 #include "posture/timeline.hpp"
 #include "posture/trajectory_io.hpp"
+#include "posture/transit_run.hpp"
 #include "posture/transition_matrix.hpp"
 
 namespace {
@@ -104,22 +104,12 @@ std::function<int()> setup_transit(CLI::App& sub) {
       std::unique_ptr<CollisionFilter> avoid;
       if (scene || avoid_options.mode != AvoidMode::Off)
         avoid = std::make_unique<CollisionFilter>(figure, scene ? &*scene : nullptr, avoid_options);
-      traj = run_arcs(library, arcs, q_start, options, avoid.get(), &reports);
       // A posture collision kept the last arc from meeting is continued toward as far as the
-      // filter's checks allow (goal_continuation.hpp).
-      std::optional<GoalContinuationResult> end_stage;
-      if (avoid && avoid_options.mode != AvoidMode::Off && !reports.empty() && !reports.back().check.ok())
-        end_stage = continue_toward_goal(figure, library.body(), library.seat(), library.goal(y), avoid->body(), traj,
-                                         &reports.back());
-      if (avoid && !traj.frames.empty() && avoid->start_evaluation()) {
-        // The first frame is the start pose, never proposed to the filter: the filter measured it
-        // on the first frame it saw, with that frame's allowed touches.
-        TrajectoryFrame& f0 = traj.frames.front();
-        const BodyEvaluation& e = *avoid->start_evaluation();
-        f0.clearance = e.clearance;
-        f0.potential = e.potential;
-        f0.closest_pair = e.closest_pair;
-      }
+      // filter's checks allow (goal_continuation.hpp); the first frame records the start's clearance.
+      TransitRun run = run_arcs_avoiding(library, arcs, q_start, options, avoid.get());
+      traj = std::move(run.trajectory);
+      reports = std::move(run.reports);
+      const std::optional<GoalContinuationResult>& end_stage = run.end_stage;
       if (avoid && !cli::global_options().quiet) {
         const AvoidanceStats& s = avoid->stats();
         double min_clearance = s.min_clearance;

@@ -4,11 +4,11 @@
 #include <benchmark/benchmark.h>
 
 #include "posture/collision_filter.hpp"
-#include "posture/goal_continuation.hpp"
 #include "posture/graph_file.hpp"
 #include "posture/motion_library.hpp"
 #include "posture/reach.hpp"
 #include "posture/timeline.hpp"
+#include "posture/transit_run.hpp"
 #include "posture/transition_matrix.hpp"
 
 using namespace posture;
@@ -31,12 +31,9 @@ static void BM_Figs9to11Transit(benchmark::State& state, AvoidMode mode) {
   for (auto _ : state) {
     // Mode off only measures (as the CLI does with a scene), so both pay for the checks.
     CollisionFilter filter(figure, &scene, o);
-    std::vector<ArcReport> reports;
-    Trajectory t = run_arcs(library, arcs, q0, {}, &filter, &reports);
-    // As `posture transit` does: the posture the beam kept the last arc from is continued toward
-    // (goal_continuation.hpp), and its frames count.
-    if (mode != AvoidMode::Off && !reports.empty() && !reports.back().check.ok())
-      continue_toward_goal(figure, library.body(), library.seat(), library.goal(y), filter.body(), t, &reports.back());
+    // As `posture transit` runs it: the posture the beam kept the last arc from is continued
+    // toward (goal_continuation.hpp), and its frames count.
+    const Trajectory t = run_arcs_avoiding(library, arcs, q0, {}, &filter).trajectory;
     frames += t.frames.size();
     benchmark::DoNotOptimize(t.frames.back().q.data());
   }

@@ -32,6 +32,7 @@
 #include "posture/motion_library.hpp"
 #include "posture/timeline.hpp"
 #include "posture/trajectory_io.hpp"
+#include "posture/transit_run.hpp"
 #include "posture/transition_matrix.hpp"
 #include "reach_recheck.hpp"
 
@@ -186,15 +187,12 @@ Outcome run_with(const ClearanceConstraintOptions& clearance) {
   o.walk.seed = 3;
   o.clearance = clearance;
   CollisionFilter filter(figure, &scene, o);
-  std::vector<ArcReport> reports;
-  Trajectory t = run_arcs(library, transit(TransitionMatrix(graph), x, y), library.start_pose(x, scene.figure_root), {},
-                          &filter, &reports);
   GoalContinuationOptions end;  // the end stage with the same planes
   end.clearance = clearance;
   end.clearance.priority = GoalContinuationOptions::default_clearance().priority;
-  if (!reports.empty() && !reports.back().check.ok())
-    continue_toward_goal(figure, library.body(), library.seat(), library.goal(y), filter.body(), t, &reports.back(), end);
-  return recheck(t);
+  const TransitRun t = run_arcs_avoiding(library, transit(TransitionMatrix(graph), x, y),
+                                         library.start_pose(x, scene.figure_root), {}, &filter, end);
+  return recheck(t.trajectory);
 }
 
 // The end stage's frames: some appended (at most its 2 s), each balanced over the feet, and the
