@@ -197,6 +197,13 @@ class ContactMotion final : public Motion {
         p.target = Eigen::Vector3d(0, 0, height_);
         p.normal = Eigen::Vector3d::UnitZ();
         p.weight = model.press_weight;
+        if (model.press_ramp && travel_end_ < 1.0) {
+          // Ramped in, not switched on at a support's weight (a point still a few cm up, or a
+          // heel free to swing about the toes, was yanked down in one frame): from a goal's
+          // weight to press_weight over the press interval, geometrically, eased.
+          const double s = Motion::ease((u - travel_end_) / (1.0 - travel_end_));
+          p.weight = kWeightGoal * std::pow(std::max(model.press_weight, kWeightGoal) / kWeightGoal, s);
+        }
         ctx.state.goals.push_back(std::move(p));
       }
     }
@@ -284,6 +291,14 @@ class ReachMotion final : public Motion {
     k.joints = joints_;
     k.priority = kPriorityGoals;
     ctx.state.goals.push_back(std::move(k));
+  }
+  bool end_goals(std::span<IkConstraint> goals) const override {
+    bool changed = false;
+    for (IkConstraint& k : goals) {  // the one point goal apply() sets, at its end: the reach's goal
+      changed = changed || k.target != goal_;
+      k.target = goal_;
+    }
+    return changed;
   }
   void postaction(MotionContext& ctx) override {
     ArmBehaviour& b = ctx.state.arms[spec_.arm];

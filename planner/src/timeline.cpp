@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <span>
 #include <sstream>
 #include <stdexcept>
 
@@ -151,6 +152,12 @@ Trajectory run_arcs(const MotionLibrary& lib, const std::vector<std::size_t>& ar
     if (k == 0) record(0.0, arc.letter, {}, nullptr);
 
     std::vector<RunningMotion> running;
+    struct GoalRange {
+      const Motion* motion;
+      std::size_t first, count;  // the motion's goals in BehaviourState::goals this frame
+    };
+    std::vector<GoalRange> goal_ranges;
+    std::vector<IkConstraint> final_constraints;  // constraints with the goals' targets at their motions' ends
     for (const MotionSpec& spec : seq.motions) running.push_back({make_motion(spec), false, false, false});
     const int steps = std::max(1, static_cast<int>(std::lround(seq.duration * options.fps)));
     const double dt = seq.duration / steps;
@@ -164,6 +171,7 @@ Trajectory run_arcs(const MotionLibrary& lib, const std::vector<std::size_t>& ar
       Eigen::VectorXd q_frame = q;
       MotionContext ctx{figure, body, lib.seat(), data, state, q_frame};
       std::vector<std::string> active;
+      goal_ranges.clear();
       for (RunningMotion& r : running) {
         const MotionSpec& spec = r.motion->spec();
         if (r.finished || t + 1e-9 < spec.start) continue;
@@ -175,7 +183,9 @@ Trajectory run_arcs(const MotionLibrary& lib, const std::vector<std::size_t>& ar
           r.started = true;
         }
         const double u = spec.duration > 0 ? std::min(1.0, (t - spec.start) / spec.duration) : 1.0;
+        const std::size_t first_goal = state.goals.size();
         r.motion->apply(ctx, u);
+        goal_ranges.push_back({r.motion.get(), first_goal, state.goals.size() - first_goal});
         active.push_back(spec.name);
         if (u >= 1.0 - 1e-9) {
           r.finished = true;
@@ -184,6 +194,7 @@ Trajectory run_arcs(const MotionLibrary& lib, const std::vector<std::size_t>& ar
       }
       for (std::size_t i = 0; i < free_dofs.size(); ++i) free_dofs[i] = !state.locked[i] && !still[i];
       build_constraints(figure, data, body, state, constraints);
+      const std::size_t goals_at = constraints.size() - state.goals.size();  // state.goals come last
       add_settling_goals(figure, body, lib.goal(arc.to), lib.seat(), state.heading, t / seq.duration, constraints);
       // The rest pull (not shown to the filter: it is not a behaviour the filter must keep).
       const double share = settle_share(t / seq.duration);
@@ -198,6 +209,15 @@ Trajectory run_arcs(const MotionLibrary& lib, const std::vector<std::size_t>& ar
       IkResult ik = solve_ik(figure, data, q_frame, constraints, ik_options, &free_dofs);
       if (settling) constraints.pop_back();
       Eigen::VectorXd proposed = ik.q;
+      // What the filter may aim at beyond this frame: the goals where their motions end.
+      bool copied = false, ends_differ = false;
+      for (const GoalRange& g : goal_ranges) {
+        if (g.count == 0) continue;
+        if (!copied) final_constraints = constraints;
+        copied = true;
+        ends_differ = g.motion->end_goals(std::span(final_constraints).subspan(goals_at + g.first, g.count)) ||
+                      ends_differ;
+      }
       FrameVerdict verdict;
       for (int round = 0; round < std::max(1, options.filter_rounds); ++round) {
         ProposedFrame pf;
@@ -208,6 +228,7 @@ Trajectory run_arcs(const MotionLibrary& lib, const std::vector<std::size_t>& ar
         pf.proposed = &proposed;
         pf.previous = &q;
         pf.constraints = &constraints;
+        pf.final_constraints = ends_differ ? &final_constraints : &constraints;
         pf.free_dofs = &free_dofs;
         verdict = hook.accept(pf);
         if (!verdict.changed || round + 1 == options.filter_rounds) break;

@@ -14,6 +14,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -79,6 +80,11 @@ class Motion {
   virtual void preaction(MotionContext& ctx) = 0;
   virtual void apply(MotionContext& ctx, double u) = 0;  // u: linear progress 0..1 (each kind eases it)
   virtual void postaction(MotionContext& ctx) = 0;
+  /// Where this motion's goals end: `goals` are the constraints its last apply() appended to
+  /// BehaviourState::goals (in that order); their targets are set to where they are at u = 1, so
+  /// a planner can aim past the interpolated target (collision avoidance's goal escape,
+  /// ProposedFrame::final_constraints). Returns whether it changed any. Default: leaves them.
+  virtual bool end_goals(std::span<IkConstraint> /*goals*/) const { return false; }
   /// Linear progress u in [0, 1] is eased with smoothstep (zero speed at both ends).
   static double ease(double u);
 

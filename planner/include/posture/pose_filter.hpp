@@ -27,6 +27,11 @@ struct ProposedFrame {
   const Eigen::VectorXd* previous = nullptr;      // the pose accepted on the previous frame
   const std::vector<IkConstraint>* constraints = nullptr;  // active behaviour constraints
   const std::vector<bool>* free_dofs = nullptr;   // DOFs the active motions move (size dof_count)
+  /// The same constraints (same size and order) with each motion goal's target where its motion
+  /// ends (Motion::end_goals: a reach in progress aims at its final point, not at this frame's
+  /// interpolated one); behaviours and goals whose end is not known as in `constraints`. May point
+  /// to `constraints` itself when no target differs; null: not known (use `constraints`).
+  const std::vector<IkConstraint>* final_constraints = nullptr;
 };
 
 /// The filter's answer.
