@@ -34,7 +34,8 @@ constexpr double kWeightGoal = 1.0;
 /// a share of the motion's time:
 ///   - the travel's target reaches the surface `press` seconds before the motion ends and rests
 ///     there, every point pulled onto the surface at `press_weight` (a support's weight), so a
-///     contact that lags its target, or that balance holds up, is pressed down before it is planted;
+///     contact that lags its target, or that balance holds up, is pressed down before it is planted
+///     (the press's weight ramped in from a goal's, `press_ramp`);
 ///   - a point counts for balance only once the pose accepted on the previous frame has it within
 ///     `touch` of its surface (the 1 cm `actual_support` records: balance never counts a point the
 ///     recorded support leaves out), in the second half of its travel; from that frame it takes its
@@ -53,6 +54,11 @@ struct LandingOptions {
   double load_time = 0.1;                 // s
   double press = 0.15;                    // s
   double press_weight = kWeightSupport;   // weight of the pull onto the surface while pressed
+  /// The press's weight rises from kWeightGoal to press_weight over the press interval (eased,
+  /// geometrically) instead of starting at press_weight: switched on at a support's weight in one
+  /// frame it swung the heel of e's right foot (on its toes, free to turn about them) 7.7 cm in
+  /// that frame (session 12, docs/motion.md).
+  bool press_ramp = true;
   bool hold_unloading = true;
   double fade_unloading = 0.025;          // share of kWeightSupport an unloaded contact is held with
 };
