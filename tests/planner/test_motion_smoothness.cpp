@@ -26,7 +26,10 @@ constexpr double kMaxSpeed = 2.0;  // m/s, any site
 // arc f before its seat contact was unloaded ahead of the rise). They are measured and reported,
 // not asserted; the others are. An arc that starts passing is reported, so the list can only
 // shrink.
-const std::set<std::string> kKnownJumps = {"a", "b", "c", "d", "e", "f", "g", "h", "i",
+// Session 12: measured with the regularised IK and measured landings (the options below); b passes
+// since session 11, a since its pelvis sits back as it lowers (it used to go straight down until the
+// ankles reached their dorsiflexion limit, then the pelvis moved 15 cm back in two frames).
+const std::set<std::string> kKnownJumps = {"c", "d", "e", "f", "g", "h", "i",
                                            "j", "k", "l", "m", "n", "o", "p"};
 
 struct Jump {
@@ -59,6 +62,8 @@ TEST_P(MotionSmoothness, NoSiteMovesFasterThanAPerson) {
   ASSERT_TRUE(arc);
   TimelineOptions options;
   options.fps = 30.0;
+  options.ik = TimelineOptions::regularized_ik();
+  options.landing.measured = true;
   const Trajectory t = run_arcs(*s.library, {*arc}, s.library->reference_pose(s.graph.arcs()[*arc].from), options);
   const Jump j = largest_step(s.figure, t);
   RecordProperty("largest_step_cm", std::to_string(100.0 * j.distance));
