@@ -154,6 +154,20 @@ inline bool certify(const Axial& A, const Axial& B, const Shape& sa, const Shape
 
 }  // namespace axial_depth_detail
 
+/// The depth from a start n0 near the minimiser (EPA's normal at a loose gap: from 1e-2 the search
+/// ends at the minimiser on 242 of 243 of the benchmark's overlapping cylinder pairs, 2026-12-14
+/// session 12): one search, then the balls' certificate. false when it does not close; then
+/// out.witnessed says whether out's depth, normal and witnesses (on the surfaces) are an upper
+/// bound the caller may still take with a certificate of its own.
+inline bool axial_depth_from(const Axial& A, const Axial& B, const Shape& sa, const Shape& sb, const Eigen::Vector3d& n0,
+                             double tolerance, AxialDepth& out) {
+  using namespace axial_depth_detail;
+  out = AxialDepth{};
+  Best best;
+  search(A, B, n0, 1e-3 * tolerance, best, out.evaluations);
+  return certify(A, B, sa, sb, best, tolerance, out);
+}
+
 /// The depth of the overlapping axial pair sa, sb (their models A, B), certified to `tolerance`;
 /// false when the certificate does not close (the caller runs EPA). The search starts from the
 /// centres' direction and, when that is not certified, from the lowest of the axes' and the two

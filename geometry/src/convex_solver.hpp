@@ -126,14 +126,28 @@ ConvexResult gjk(const SA& sa, const SB& sb, Eigen::Vector3d guess, double tol, 
   return r;
 }
 
+/// Where an EPA run stopped on its tolerance, so that the next call on the same thread can go on
+/// from its polytope to a smaller tolerance (the same iterates as one run to it): valid only if
+/// no other EPA with the same support map types ran on the thread in between (`call` checks).
+struct EpaState {
+  bool resumable = false;
+  unsigned long call = 0;
+  int iterations = 0;
+  std::size_t created = 0;
+};
+
 /// EPA from a GJK simplex (any size) for intersecting shapes: depth and witnesses. With
 /// stop_below > 0 it stops as soon as the depth is certified <= stop_below (a support plane of the
 /// Minkowski difference that close to the origin: the depth is at most its distance), with
 /// `within` set and distance = minus the nearest face's distance (a lower bound on the depth).
 /// Only live faces are kept (a face seen from the new vertex is swapped out), in buffers reused by
 /// the thread's next call: the scans per iteration are over the polytope's current faces.
+/// With `state`: a resumable state from the thread's last EPA call (same shapes, `s` unused) is
+/// continued (max_it counts the earlier iterations too, the result's iterations are the total),
+/// and the state is updated.
 template <class SA, class SB>
-ConvexResult epa(const SA& sa, const SB& sb, Simplex s, double tol, int max_it, double stop_below = 0.0) {
+ConvexResult epa(const SA& sa, const SB& sb, Simplex s, double tol, int max_it, double stop_below = 0.0,
+                 EpaState* state = nullptr) {
   ConvexResult r;
   r.intersecting = true;
   struct Face {
@@ -144,66 +158,76 @@ ConvexResult epa(const SA& sa, const SB& sb, Simplex s, double tol, int max_it, 
   thread_local std::vector<SimplexVertex> verts;
   thread_local std::vector<Face> faces;
   thread_local std::vector<std::pair<int, int>> edges;
-  verts.clear();
-  faces.clear();
-  for (int i = 0; i < s.n; ++i) verts.push_back(s.v[i]);
-  static const Eigen::Vector3d axes[6] = {Eigen::Vector3d::UnitX(),  -Eigen::Vector3d::UnitX(),
-                                          Eigen::Vector3d::UnitY(),  -Eigen::Vector3d::UnitY(),
-                                          Eigen::Vector3d::UnitZ(),  -Eigen::Vector3d::UnitZ()};
-  if (verts.empty()) verts.push_back(support_md(sa, sb, Eigen::Vector3d::UnitX()));
-  if (verts.size() == 1) {
-    for (const auto& d : axes) {
-      SimplexVertex w = support_md(sa, sb, d);
-      if ((w.w - verts[0].w).squaredNorm() > 1e-20) {
-        verts.push_back(w);
-        break;
+  thread_local unsigned long calls = 0;
+  int it = 0;
+  std::size_t created = 0;  // every face ever made, swapped-out ones too: the stop rule
+  const bool resume = state && state->resumable && state->call == calls;
+  if (state) state->resumable = false;
+  if (resume) {
+    it = state->iterations;
+    created = state->created;
+  } else {
+    ++calls;
+    verts.clear();
+    faces.clear();
+    for (int i = 0; i < s.n; ++i) verts.push_back(s.v[i]);
+    static const Eigen::Vector3d axes[6] = {Eigen::Vector3d::UnitX(),  -Eigen::Vector3d::UnitX(),
+                                            Eigen::Vector3d::UnitY(),  -Eigen::Vector3d::UnitY(),
+                                            Eigen::Vector3d::UnitZ(),  -Eigen::Vector3d::UnitZ()};
+    if (verts.empty()) verts.push_back(support_md(sa, sb, Eigen::Vector3d::UnitX()));
+    if (verts.size() == 1) {
+      for (const auto& d : axes) {
+        SimplexVertex w = support_md(sa, sb, d);
+        if ((w.w - verts[0].w).squaredNorm() > 1e-20) {
+          verts.push_back(w);
+          break;
+        }
       }
     }
-  }
-  if (verts.size() == 2) {
-    const Eigen::Vector3d d = (verts[1].w - verts[0].w).normalized();
-    Eigen::Vector3d p = d.cross(std::abs(d.x()) < 0.6 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY()).normalized();
-    for (int k = 0; k < 6 && verts.size() == 2; ++k) {
-      SimplexVertex w = support_md(sa, sb, p);
-      if ((w.w - verts[0].w).cross(d).norm() > 1e-10) verts.push_back(w);
-      p = Eigen::AngleAxisd(M_PI / 3, d) * p;
+    if (verts.size() == 2) {
+      const Eigen::Vector3d d = (verts[1].w - verts[0].w).normalized();
+      Eigen::Vector3d p = d.cross(std::abs(d.x()) < 0.6 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY()).normalized();
+      for (int k = 0; k < 6 && verts.size() == 2; ++k) {
+        SimplexVertex w = support_md(sa, sb, p);
+        if ((w.w - verts[0].w).cross(d).norm() > 1e-10) verts.push_back(w);
+        p = Eigen::AngleAxisd(M_PI / 3, d) * p;
+      }
     }
-  }
-  if (verts.size() == 3) {
-    const Eigen::Vector3d n = (verts[1].w - verts[0].w).cross(verts[2].w - verts[0].w);
-    SimplexVertex w = support_md(sa, sb, n);
-    if (std::abs(n.normalized().dot(w.w - verts[0].w)) < 1e-10) w = support_md(sa, sb, -n);
-    verts.push_back(w);
-  }
-  if (verts.size() < 4) {
-    r.distance = 0.0;
-    r.a = verts[0].a;
-    r.b = verts[0].b;
-    return r;
-  }
-  const Eigen::Vector3d centroid = 0.25 * (verts[0].w + verts[1].w + verts[2].w + verts[3].w);
-  auto make_face = [&](int i, int j, int k) {
-    Face f{i, j, k, (verts[j].w - verts[i].w).cross(verts[k].w - verts[i].w), 0.0};
-    double nn = f.n.norm();
-    if (nn < 1e-300) {
-      f.n = Eigen::Vector3d::UnitX();
-      f.d = 1e300;
+    if (verts.size() == 3) {
+      const Eigen::Vector3d n = (verts[1].w - verts[0].w).cross(verts[2].w - verts[0].w);
+      SimplexVertex w = support_md(sa, sb, n);
+      if (std::abs(n.normalized().dot(w.w - verts[0].w)) < 1e-10) w = support_md(sa, sb, -n);
+      verts.push_back(w);
+    }
+    if (verts.size() < 4) {
+      r.distance = 0.0;
+      r.a = verts[0].a;
+      r.b = verts[0].b;
+      return r;
+    }
+    const Eigen::Vector3d centroid = 0.25 * (verts[0].w + verts[1].w + verts[2].w + verts[3].w);
+    auto make_face = [&](int i, int j, int k) {
+      Face f{i, j, k, (verts[j].w - verts[i].w).cross(verts[k].w - verts[i].w), 0.0};
+      double nn = f.n.norm();
+      if (nn < 1e-300) {
+        f.n = Eigen::Vector3d::UnitX();
+        f.d = 1e300;
+        return f;
+      }
+      f.n /= nn;
+      if (f.n.dot(verts[i].w - centroid) < 0) {
+        std::swap(f.j, f.k);
+        f.n = -f.n;
+      }
+      f.d = f.n.dot(verts[i].w);
       return f;
+    };
+    for (const auto& [i, j, k] : {std::array<int, 3>{0, 1, 2}, {0, 1, 3}, {0, 2, 3}, {1, 2, 3}}) {
+      const Face f = make_face(i, j, k);
+      if (f.d < 1e300) faces.push_back(f);  // a degenerate face is left out
     }
-    f.n /= nn;
-    if (f.n.dot(verts[i].w - centroid) < 0) {
-      std::swap(f.j, f.k);
-      f.n = -f.n;
-    }
-    f.d = f.n.dot(verts[i].w);
-    return f;
-  };
-  for (const auto& [i, j, k] : {std::array<int, 3>{0, 1, 2}, {0, 1, 3}, {0, 2, 3}, {1, 2, 3}}) {
-    const Face f = make_face(i, j, k);
-    if (f.d < 1e300) faces.push_back(f);  // a degenerate face is left out
+    created = faces.size();
   }
-  int it = 0;
-  std::size_t created = faces.size();  // every face ever made, swapped-out ones too: the stop rule
   Face F{};
   for (; it < max_it && !faces.empty(); ++it) {
     std::size_t best = 0;
@@ -212,7 +236,10 @@ ConvexResult epa(const SA& sa, const SB& sb, Simplex s, double tol, int max_it, 
     F = faces[best];
     SimplexVertex w = support_md(sa, sb, F.n);
     const double sd = F.n.dot(w.w);
-    if (sd - F.d <= tol) break;
+    if (sd - F.d <= tol) {
+      if (state) *state = EpaState{true, calls, it, created};
+      break;
+    }
     if (sd <= stop_below) {
       r.within = true;
       break;

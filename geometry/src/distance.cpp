@@ -7,7 +7,6 @@
 #include "axial_depth.hpp"
 #include "capsule_sandwich.hpp"
 #include "convex_solver.hpp"
-#include "depth_polish.hpp"
 #include "mesh_bvh.hpp"
 #include "mesh_depth.hpp"
 #include "posture/support.hpp"
@@ -67,36 +66,16 @@ DistanceResult from_convex(const ConvexResult& r) {
 
 constexpr double kTouching = 1e-10;  // m: a GJK distance this small may be a missed overlap
 
-// EPA's certified gap for pairs of axial shapes whose normal is then polished (depth_polish.hpp):
-// 1e-5 takes 14.3 EPA iterations on overlapping random cylinder pairs instead of 22.7 at 1e-9
-// (1e-7: 18.6, 1e-6: 16.4; 2026-12-14), and the polish brings the depth to within ~1e-11 where it
-// is taken. At 1e-7 and 1e-6 the polish cost what the saved iterations did (no measurable gain).
+// EPA's certified gap for overlapping pairs of axial shapes whose depth the closed-form search
+// found but the two balls do not certify: 1e-5 takes 14.3 EPA iterations on overlapping random
+// cylinder pairs instead of 22.7 at 1e-9 (1e-7: 18.6, 1e-6: 16.4; 2026-12-14), and the search's
+// depth is within ~1e-11 of the exact one where it is taken.
 constexpr double kPolishedEpaTolerance = 1e-5;
 
-bool polish_axis(const Shape& s, detail::PolishAxis& out) {
-  const bool capsule = std::holds_alternative<Capsule>(s.geometry);
-  if (!capsule && !std::holds_alternative<Cylinder>(s.geometry) && !std::holds_alternative<EllipticalCylinder>(s.geometry))
-    return false;
-  out.axis = s.pose.linear().col(2);
-  out.flat = !capsule;
-  return true;
-}
-
-// The polished normal's depth and witnesses replace EPA's when the polish found a smaller upper
-// bound (not below EPA's certified lower bound) and its witnesses are on the surfaces; returns
-// whether they did.
-template <class SA, class SB>
-bool polish_epa_depth(const SA& sa, const SB& sb, const Shape& a, const Shape& b, const detail::PolishAxis& A,
-                      const detail::PolishAxis& B, double tolerance, ConvexResult& e) {
-  const detail::PolishResult p = detail::polish_depth(sa, sb, A, B, e.normal);
-  if (!(p.depth < p.start) || !(p.depth >= -e.distance - tolerance)) return false;
-  if (!(std::abs(point_distance(a, p.a)) <= tolerance) || !(std::abs(point_distance(b, p.b)) <= tolerance)) return false;
-  e.distance = -p.depth;
-  e.normal = p.normal;
-  e.a = p.a;
-  e.b = p.b;
-  return true;
-}
+// EPA's gap before the closed-form depth search from its normal (axial_depth_from): on the
+// benchmark's overlapping cylinder pairs 6.9 EPA iterations instead of 15.3 at 1e-5, and the
+// search from there ends at the minimiser on 242 of 243 (2026-12-14 session 12).
+constexpr double kSearchEpaTolerance = 1e-2;
 
 // GJK's certified gaps at which a separated axial pair's normal is polished
 // (separation_polish.hpp), in turn until the polish certifies: at 1e-2, on the benchmark's random
@@ -165,33 +144,52 @@ DistanceResult convex_pair(const SA& sa, const SB& sb, const Eigen::Vector3d& gu
     out.iterations = r.iterations;
     return out;
   }
-  // Axial pairs (with the closed forms on): EPA certified to kPolishedEpaTolerance, then the
-  // normal polished on the support functions' structure.
-  detail::PolishAxis A, B;
-  const bool polish = req.closed_forms && shape_a && shape_b && polish_axis(*shape_a, A) && polish_axis(*shape_b, B);
+  // Axial pairs (with the closed forms on): EPA to a loose gap, then the closed-form search from
+  // its normal, certified by two balls or else by EPA continued to kPolishedEpaTolerance.
+  detail::Axial xa, xb;
+  const bool axial = req.closed_forms && shape_a && shape_b && detail::axial_of(*shape_a, xa) && detail::axial_of(*shape_b, xb);
+  auto depth_result = [&](const detail::AxialDepth& d, int iterations) {
+    DistanceResult out;
+    out.distance = -d.depth;
+    out.point_a = d.a;
+    out.point_b = d.b;
+    out.normal = d.normal;
+    out.iterations = iterations;
+    return out;
+  };
   // Without EPA where two inscribed balls certify the closed-form Newton's depth (axial_depth.hpp),
   // for a capsule against a cylinder or an elliptical cylinder: 88-90 % of the benchmark's
   // overlapping pairs certified, 3.0 -> 2.1 us per overlapping pair. Two cylinders are certified
-  // only 41-51 % of the time and were slower than EPA alone (session 11), so they keep EPA.
-  if (detail::Axial xa, xb; polish && detail::axial_depth_enabled() && detail::axial_of(*shape_a, xa) &&
-                            detail::axial_of(*shape_b, xb) && (xa.capsule || xb.capsule)) {
-    if (detail::AxialDepth d; detail::axial_depth(xa, xb, *shape_a, *shape_b, req.tolerance, d)) {
-      DistanceResult out;
-      out.distance = -d.depth;
-      out.point_a = d.a;
-      out.point_b = d.b;
-      out.normal = d.normal;
-      out.iterations = r.iterations;
-      return out;
+  // only 41-51 % of the time from the centres' direction (session 11): they start from EPA's.
+  if (detail::AxialDepth d; axial && detail::axial_depth_enabled() && (xa.capsule || xb.capsule) &&
+                            detail::axial_depth(xa, xb, *shape_a, *shape_b, req.tolerance, d))
+    return depth_result(d, r.iterations);
+  const int epa_iterations = std::max(8 * req.max_iterations, 1024);
+  ConvexResult e;
+  if (axial) {
+    detail::EpaState state;
+    e = detail::epa(sa, sb, simplex, std::max(req.tolerance, kSearchEpaTolerance), epa_iterations, req.depth_allowance,
+                    &state);
+    if (!e.within && e.distance < 0) {
+      detail::AxialDepth d;
+      if (detail::axial_depth_from(xa, xb, *shape_a, *shape_b, e.normal, req.tolerance, d))
+        return depth_result(d, r.iterations + e.iterations);
+      // Not certified by the balls: EPA goes on to kPolishedEpaTolerance, and the search's depth
+      // is taken when it is no deeper than EPA's upper bound and not below its lower bound.
+      e = detail::epa(sa, sb, simplex, std::max(req.tolerance, kPolishedEpaTolerance), epa_iterations,
+                      req.depth_allowance, &state);
+      if (!e.within && e.distance < 0) {
+        if (d.witnessed && d.depth <= detail::axial_pair_value(xa, xb, e.normal).h &&
+            d.depth >= -e.distance - req.tolerance)
+          return depth_result(d, r.iterations + e.iterations);
+        // Otherwise EPA again at `tolerance`, so such a pair gets the general solvers' answer.
+        e = detail::epa(sa, sb, simplex, req.tolerance, epa_iterations, req.depth_allowance);
+      }
     }
+  } else {
+    e = detail::epa(sa, sb, simplex, req.tolerance, epa_iterations, req.depth_allowance);
   }
-  const double epa_tolerance = polish ? std::max(req.tolerance, kPolishedEpaTolerance) : req.tolerance;
-  ConvexResult e = detail::epa(sa, sb, simplex, epa_tolerance, std::max(8 * req.max_iterations, 1024),
-                               req.depth_allowance);
   if (touching && !(e.distance < 0)) return from_convex(r);
-  // Not polished: EPA again at `tolerance`, so such a pair gets the general solvers' answer.
-  if (polish && !e.within && e.distance < 0 && !polish_epa_depth(sa, sb, *shape_a, *shape_b, A, B, req.tolerance, e))
-    e = detail::epa(sa, sb, simplex, req.tolerance, std::max(8 * req.max_iterations, 1024), req.depth_allowance);
   DistanceResult out = from_convex(e);
   out.iterations += r.iterations;
   out.within_allowance = e.within;

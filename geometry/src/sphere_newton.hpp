@@ -1,7 +1,8 @@
 #pragma once
 // Newton minimisation of a support function h on the unit sphere of directions, and on a great
-// circle of it: the one loop the separation polish (separation_polish.hpp, closed-form h of two
-// axial shapes) and the depth polish (depth_polish.hpp, h of general support maps) share.
+// circle of it: the loop of the separation polish and the depth search (separation_polish.hpp,
+// axial_depth.hpp: closed-form h of two axial shapes); until 2026-12-14 session 12 also of a depth
+// polish on general support maps (central differences: the ldlt and min_gain options).
 // Internal to geometry.
 //
 // A model says how h, its gradient and second derivatives are had:

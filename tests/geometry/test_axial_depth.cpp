@@ -11,6 +11,7 @@
 #include "posture/distance.hpp"
 #include "posture/support.hpp"
 #include "../../geometry/src/axial_depth.hpp"
+#include "../../geometry/src/convex_solver.hpp"
 #include "axial_pairs.hpp"
 #include "random_shapes.hpp"
 #include "side_pairs.hpp"
@@ -30,17 +31,16 @@ struct Tally {
   double worst_above = 0.0;                       // largest depth - upper bound
 };
 
-// One overlapping pair: the certified answer against the oracle, and distance() reporting it.
-void check(const Shape& a, const Shape& b, Tally& t, double lower_slack = 1e-11) {
+// The oracle for pair a, b: EPA on support.hpp's maps asked for 1e-12.
+DistanceResult oracle_depth(const Shape& a, const Shape& b) {
   DistanceRequest oracle = general();
   oracle.tolerance = 1e-12;
-  const DistanceResult g = distance(a, b, oracle);
-  if (!(g.distance < 0)) return;
-  detail::Axial A, B;
-  ASSERT_TRUE(detail::axial_of(a, A) && detail::axial_of(b, B));
-  ++t.overlapping;
-  detail::AxialDepth d;
-  if (!detail::axial_depth(A, B, a, b, 1e-9, d)) return;
+  return distance(a, b, oracle);
+}
+
+// A certified depth d of an overlapping pair against the oracle's answer g.
+void check_certified(const Shape& a, const Shape& b, const detail::AxialDepth& d, const DistanceResult& g, Tally& t,
+                     double lower_slack) {
   ++t.certified;
   const double lower = -g.distance, upper = std::min(support_value(a, b, g.normal), 1e300);
   t.tight += upper - lower <= 1e-11;
@@ -57,6 +57,19 @@ void check(const Shape& a, const Shape& b, Tally& t, double lower_slack = 1e-11)
   EXPECT_LE(std::abs(point_distance(a, d.a)), 1e-9);
   EXPECT_LE(std::abs(point_distance(b, d.b)), 1e-9);
   EXPECT_NEAR((d.a - d.b - d.depth * d.normal).norm(), 0.0, 1e-11);
+}
+
+// One overlapping pair: the certified answer against the oracle, and distance() reporting it.
+void check(const Shape& a, const Shape& b, Tally& t, double lower_slack = 1e-11) {
+  const DistanceResult g = oracle_depth(a, b);
+  if (!(g.distance < 0)) return;
+  detail::Axial A, B;
+  ASSERT_TRUE(detail::axial_of(a, A) && detail::axial_of(b, B));
+  ++t.overlapping;
+  detail::AxialDepth d;
+  if (!detail::axial_depth(A, B, a, b, 1e-9, d)) return;
+  check_certified(a, b, d, g, t, lower_slack);
+  if (::testing::Test::HasFatalFailure()) return;
   // distance() answers with it where a capsule is in the pair (else with EPA, the same depth to
   // EPA's certificate; not where a side-contact closed form answers: iterations 0). A capsule's
   // pair is answered by its core's GJK while the core is outside the other shape (a GJK stalled
@@ -79,6 +92,55 @@ TEST(AxialDepth, CertifiedDepthsAgreeWithAnIndependentDepthTo1e9) {
   EXPECT_GE(t.certified, 10000);
   // Measured 2026-12-14 (session 11): 65-66 % of random overlapping pairs certified.
   EXPECT_GT(t.certified, t.overlapping / 2);
+  RecordProperty("certified", t.certified);
+  RecordProperty("overlapping", t.overlapping);
+}
+
+// EPA at a 1e-2 gap on support.hpp's maps, from GJK's simplex: its normal (distance()'s start for
+// the closed-form search of two cylinders, axial_depth_from); false when GJK finds them apart.
+bool loose_epa_normal(const Shape& a, const Shape& b, Eigen::Vector3d& normal) {
+  const auto sa = [&](const Eigen::Vector3d& d) { return support_world(a, d); };
+  const auto sb = [&](const Eigen::Vector3d& d) { return support_world(b, d); };
+  detail::Simplex s;
+  const detail::ConvexResult r =
+      detail::gjk(sa, sb, Eigen::Vector3d(a.pose.translation() - b.pose.translation()), 1e-9, 128, s);
+  if (!r.intersecting) return false;
+  normal = detail::epa(sa, sb, s, 1e-2, 1024).normal;
+  return true;
+}
+
+TEST(AxialDepth, SearchFromALooseEpaNormalIsCertifiedTo1e9) {
+  // The search from EPA's normal at a 1e-2 gap (distance()'s path for overlapping axial pairs
+  // without a capsule, and for the capsule pairs the centres' start leaves uncertified): every
+  // certified depth against the oracle as above, on the random pairs of every axial kind.
+  Tally t;
+  int witnessed = 0;
+  for_each_random_axial_pair(5150, 3000, 0.4, [&](const Shape& a, const Shape& b) {
+    const DistanceResult g = oracle_depth(a, b);
+    Eigen::Vector3d n0;
+    if (!(g.distance < 0) || !loose_epa_normal(a, b, n0)) return;
+    detail::Axial A, B;
+    ASSERT_TRUE(detail::axial_of(a, A) && detail::axial_of(b, B));
+    ++t.overlapping;
+    detail::AxialDepth d;
+    const bool certified = detail::axial_depth_from(A, B, a, b, n0, 1e-9, d);
+    witnessed += d.witnessed;
+    if (certified) {
+      check_certified(a, b, d, g, t, 1e-11);
+    } else if (d.witnessed) {
+      // Not certified by the balls: still an upper bound with its witnesses on the surfaces.
+      EXPECT_NEAR(support_value(a, b, d.normal), d.depth, 1e-12);
+      EXPECT_GE(d.depth, -g.distance - 1e-11);
+      EXPECT_LE(std::abs(point_distance(a, d.a)), 1e-9);
+      EXPECT_LE(std::abs(point_distance(b, d.b)), 1e-9);
+    }
+  });
+  if (HasFatalFailure()) return;
+  std::printf("from EPA's normal: overlapping %d, certified %d (%.1f %%), witnessed %d; largest depth - oracle upper %.2e\n",
+              t.overlapping, t.certified, 100.0 * t.certified / t.overlapping, witnessed, t.worst_above);
+  EXPECT_GE(t.overlapping, 5000);
+  EXPECT_GT(t.certified, t.overlapping / 2);
+  EXPECT_GT(witnessed, 0.95 * t.overlapping);
   RecordProperty("certified", t.certified);
   RecordProperty("overlapping", t.overlapping);
 }

@@ -1,5 +1,6 @@
 // Penetration depth of overlapping axial pairs (cylinder, elliptical cylinder, capsule) by EPA
-// certified to 1e-5 and then a polish of the normal (depth_polish.hpp), against the general
+// to a loose gap and the closed-form search from its normal (certified to 1e-9 by two balls, else
+// to 1e-5 by EPA continued from the same polytope; distance.cpp, axial_depth.hpp), against the general
 // solvers (closed_forms = false: EPA certified to 1e-9) and bisection on the overlap test, on
 // random pairs, pairs drawn side to side (nearly parallel axes, closest points a hair from a rim)
 // and nearly touching pairs (1e-8 to 1e-6 deep).
@@ -8,6 +9,8 @@
 #include <random>
 
 #include "posture/distance.hpp"
+#include "posture/support.hpp"
+#include "../../geometry/src/convex_solver.hpp"
 #include "axial_pairs.hpp"
 #include "random_shapes.hpp"
 #include "side_pairs.hpp"
@@ -128,4 +131,52 @@ TEST(DepthPolish, DepthIsTheShortestSeparatingTranslation) {
       EXPECT_GE(separating(a, b, Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized()), -r.distance - 1e-6);
   }
   EXPECT_EQ(tested, 300);
+}
+
+// A shape's support map as one type, so that two pairs' EPA runs share their thread's polytope.
+struct WorldMap {
+  const Shape* s;
+  Eigen::Vector3d operator()(const Eigen::Vector3d& d) const { return support_world(*s, d); }
+};
+
+TEST(DepthPolish, ResumedEpaIsOneRunToTheSmallerGap) {
+  // distance() runs EPA to 1e-2 and, where the search's depth is not certified by the balls, on
+  // to 1e-5 from the same polytope (detail::EpaState): the same answer as one run to 1e-5, bit
+  // for bit; with another EPA run in between the state is stale and EPA starts afresh (a resumed
+  // foreign polytope would give another pair's depth).
+  std::mt19937 rng(9001);
+  int resumed = 0, stale = 0;
+  Shape prev_a = random_shape(rng, Kind::Cylinder, 0.4), prev_b = random_shape(rng, Kind::Cylinder, 0.4);
+  for (int i = 0; resumed < 300 && i < 5000; ++i) {
+    const Shape a = random_shape(rng, Kind::Cylinder, 0.4), b = random_shape(rng, Kind::EllipticalCylinder, 0.4);
+    const WorldMap sa{&a}, sb{&b};
+    detail::Simplex s;
+    const detail::ConvexResult r =
+        detail::gjk(sa, sb, Eigen::Vector3d(a.pose.translation() - b.pose.translation()), 1e-9, 128, s);
+    if (!r.intersecting) continue;
+    SCOPED_TRACE("pair " + std::to_string(i));
+    const detail::ConvexResult one = detail::epa(sa, sb, s, 1e-5, 1024);
+    detail::EpaState state;
+    const detail::ConvexResult loose = detail::epa(sa, sb, s, 1e-2, 1024, 0.0, &state);
+    ASSERT_TRUE(state.resumable);
+    if (i % 2 == 1) {  // another pair's EPA (the same support map types) in between
+      const WorldMap pa{&prev_a}, pb{&prev_b};
+      detail::Simplex t;
+      if (detail::gjk(pa, pb, Eigen::Vector3d(prev_a.pose.translation() - prev_b.pose.translation()), 1e-9, 128, t)
+              .intersecting) {
+        detail::epa(pa, pb, t, 1e-5, 1024);
+        ++stale;
+      }
+    }
+    const detail::ConvexResult two = detail::epa(sa, sb, s, 1e-5, 1024, 0.0, &state);
+    EXPECT_EQ(two.distance, one.distance);
+    EXPECT_EQ(two.normal, one.normal);
+    EXPECT_EQ(two.iterations, one.iterations);
+    EXPECT_LE(loose.iterations, one.iterations);
+    ++resumed;
+    prev_a = a;
+    prev_b = b;
+  }
+  EXPECT_EQ(resumed, 300);
+  EXPECT_GT(stale, 50);
 }
