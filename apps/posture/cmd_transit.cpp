@@ -25,8 +25,8 @@ struct TransitOptions {
   std::uint64_t seed = 1;
   std::string reference_cache;  // directory of solved reference poses ("" = memory only)
   bool stepping = false;        // automatic stepping (stepping.hpp)
-  std::string ik = "default";   // per-frame IK: default or regularized (TimelineOptions)
-  std::string landing = "timed";  // how landing contacts take weight: timed or measured (LandingOptions)
+  std::string ik = "regularized";  // per-frame IK: regularized or default (TimelineOptions)
+  std::string landing = "measured";  // how landing contacts take weight: measured or timed (LandingOptions)
 };
 
 std::function<int()> setup_transit(CLI::App& sub) {
@@ -47,10 +47,12 @@ std::function<int()> setup_transit(CLI::App& sub) {
   sub.add_flag("--stepping", o->stepping,
                "Automatic stepping: a foot steps when balance cannot keep the centre of mass over the feet");
   sub.add_option("--ik", o->ik,
-                 "Per-frame IK: default, or regularized (a pull toward the previous frame; continuous in its inputs)");
+                 "Per-frame IK: regularized (the default: a pull toward the previous frame; continuous in its "
+                 "inputs), or default (the unregularised solve used before 2026-12-14)");
   sub.add_option("--landing", o->landing,
-                 "How a landing contact takes weight: timed (default), or measured (it counts for balance once "
-                 "measured within 1 cm of its surface, then loads; the old support keeps the weight until then)");
+                 "How a landing contact takes weight: measured (the default: it counts for balance once measured "
+                 "within 1 cm of its surface, then loads; the old support keeps the weight until then), or timed "
+                 "(over the last 10% of its travel)");
   return [o] {
     using namespace posture;
     AvoidanceOptions avoid_options;
@@ -86,7 +88,7 @@ std::function<int()> setup_transit(CLI::App& sub) {
     TimelineOptions options;
     options.fps = o->fps;
     options.stepping.enabled = o->stepping;
-    if (o->ik == "regularized") options.ik = TimelineOptions::regularized_ik();
+    options.ik = o->ik == "regularized" ? TimelineOptions::regularized_ik() : TimelineOptions::default_ik();
     options.landing.measured = o->landing == "measured";
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<ArcReport> reports;

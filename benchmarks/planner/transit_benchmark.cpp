@@ -1,6 +1,7 @@
 // The motion system without collision checks: Stand -> Prone (arcs a e k m o, the longest path of
-// the paper's graph, 9 s of motion) at 30 frames per second, and one arc (Stand -> Squat); and
-// Stand -> Prone with the regularised per-frame IK.
+// the paper's graph, 9 s of motion) at 30 frames per second, and one arc (Stand -> Squat), with the
+// library's defaults (the regularised per-frame IK and measured landings since 2026-12-14 session
+// 12); and Stand -> Prone with the unregularised IK and timed landings (the defaults before).
 // Reported counter: frames per second of computation (aim: >= 2000 on one core).
 #include <benchmark/benchmark.h>
 
@@ -22,12 +23,15 @@ Setup& setup() {
   return s;
 }
 
-void run(benchmark::State& state, const char* from, const char* to, bool regularized = false) {
+void run(benchmark::State& state, const char* from, const char* to, bool old_defaults = false) {
   auto& s = setup();
   const auto arcs = posture::transit(posture::TransitionMatrix(s.graph), s.graph.resolve(from, ""), s.graph.resolve(to, ""));
   const Eigen::VectorXd q0 = s.library.reference_pose(s.graph.resolve(from, ""));
   posture::TimelineOptions options;
-  if (regularized) options.ik = posture::TimelineOptions::regularized_ik();
+  if (old_defaults) {
+    options.ik = posture::TimelineOptions::default_ik();
+    options.landing.measured = false;
+  }
   std::size_t frames = 0;
   for (auto _ : state) {
     posture::Trajectory t = posture::run_arcs(s.library, arcs, q0, options);
@@ -39,11 +43,11 @@ void run(benchmark::State& state, const char* from, const char* to, bool regular
 
 void BM_TransitStandToProne30fps(benchmark::State& state) { run(state, "Stand", "Prone"); }
 void BM_TransitStandToSquat30fps(benchmark::State& state) { run(state, "Stand", "Squat"); }
-// The same with the well-posed per-frame IK (TimelineOptions::regularized_ik).
-void BM_TransitStandToProne30fpsRegularized(benchmark::State& state) { run(state, "Stand", "Prone", true); }
+// The same with TimelineOptions::default_ik() (no regularisation) and landings by time.
+void BM_TransitStandToProne30fpsDefaultIk(benchmark::State& state) { run(state, "Stand", "Prone", true); }
 
 }  // namespace
 
 BENCHMARK(BM_TransitStandToProne30fps)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TransitStandToSquat30fps)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_TransitStandToProne30fpsRegularized)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TransitStandToProne30fpsDefaultIk)->Unit(benchmark::kMillisecond);

@@ -69,25 +69,34 @@ TEST(TransitCli, UnknownPostureIsBadInputAndWritesNothing) {
   EXPECT_FALSE(std::filesystem::exists(out));
 }
 
-// --landing measured (TimelineOptions::landing.measured): Stand -> Kneel on One Knee (arcs a e: the
-// right knee and toes land) ends in its posture either way (exit 0), and the measured landing moves
-// the figure otherwise than the timed one: the flag reaches the timeline.
+// --landing measured (TimelineOptions::landing.measured, the default since 2026-12-14 session 12)
+// and --landing timed: Stand -> Kneel on One Knee (arcs a e: the right knee and toes land) ends in
+// its posture either way (exit 0), the timed landing moves the figure otherwise than the measured
+// one (the flag reaches the timeline), and without the flag the frames are the measured landing's.
 TEST(TransitCli, MeasuredLandingEndsInThePostureAndChangesTheMotion) {
   const std::string timed = ::testing::TempDir() + "/landing_timed.json";
   const std::string measured = ::testing::TempDir() + "/landing_measured.json";
-  std::filesystem::remove(measured);
-  const auto r0 = run_cli("transit --from Stand --to \"Kneel on One Knee\" --fps 20 --out " + timed);
+  const std::string plain = ::testing::TempDir() + "/landing_default.json";
+  for (const std::string& f : {timed, measured, plain}) std::filesystem::remove(f);
+  const auto r0 = run_cli("transit --from Stand --to \"Kneel on One Knee\" --fps 20 --landing timed --out " + timed);
   ASSERT_EQ(r0.code, 0) << r0.out;
   const auto r = run_cli("transit --from Stand --to \"Kneel on One Knee\" --fps 20 --landing measured --out " + measured);
   ASSERT_EQ(r.code, 0) << r.out;
+  const auto r1 = run_cli("transit --from Stand --to \"Kneel on One Knee\" --fps 20 --out " + plain);
+  ASSERT_EQ(r1.code, 0) << r1.out;
   const nlohmann::json a = nlohmann::json::parse(std::ifstream(timed))["frames"];
   const nlohmann::json b = nlohmann::json::parse(std::ifstream(measured))["frames"];
+  const nlohmann::json c = nlohmann::json::parse(std::ifstream(plain))["frames"];
   ASSERT_EQ(a.size(), b.size());
-  double largest = 0.0;
+  ASSERT_EQ(b.size(), c.size());
+  double largest = 0.0, from_default = 0.0;
   for (std::size_t i = 0; i < a.size(); ++i)
-    for (std::size_t k = 0; k < a[i]["q"].size(); ++k)
+    for (std::size_t k = 0; k < a[i]["q"].size(); ++k) {
       largest = std::max(largest, std::abs(a[i]["q"][k].get<double>() - b[i]["q"][k].get<double>()));
-  EXPECT_GT(largest, 1e-3) << "--landing measured gave the timed landing's frames";
+      from_default = std::max(from_default, std::abs(c[i]["q"][k].get<double>() - b[i]["q"][k].get<double>()));
+    }
+  EXPECT_GT(largest, 1e-3) << "--landing timed gave the measured landing's frames";
+  EXPECT_EQ(from_default, 0.0) << "the default landing is the measured one";
 }
 
 TEST(TransitCli, UnknownLandingIsBadInputAndWritesNothing) {

@@ -46,8 +46,8 @@ constexpr double kWeightGoal = 1.0;
 ///     until the new one is really down; and an unloading contact is held at kWeightSupport times
 ///     max(`fade_unloading`, 1 - unload): it gives up its hold as it gives up its weight.
 /// Measured 2026-12-14 (session 11, docs/motion.md): on, all 90 paths pass with either IK, with
-/// stepping off and on, and in the neighbourhood of each parameter; not the default because with
-/// the default IK it changes the Figs. 9-11 avoidance runs (one frame off balance).
+/// stepping off and on, and in the neighbourhood of each parameter. TimelineOptions turns it on by
+/// default since 2026-12-14 session 12 (with the regularised IK); measured = false: by time.
 struct LandingOptions {
   bool measured = false;
   double touch = 0.01;                    // m

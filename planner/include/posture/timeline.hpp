@@ -30,7 +30,9 @@ namespace posture {
 
 struct TimelineOptions {
   double fps = 30.0;        // frames per second (each arc gets round(duration * fps) frames)
-  IkOptions ik = default_ik();
+  /// The per-frame IK: the regularised one since 2026-12-14 session 12 (docs/kinematics.md,
+  /// "Regularisation"); default_ik() is the unregularised solve of before (posture transit --ik default).
+  IkOptions ik = regularized_ik();
   int filter_rounds = 3;    // filter / behaviour alternations per frame
   /// Over the last 30% of each arc, pull the joints no behaviour decides toward the target
   /// posture's reference pose (lowest IK priority; see timeline.cpp). Off by default: on the
@@ -40,19 +42,19 @@ struct TimelineOptions {
   /// Landing contacts of an arc's target posture go where its reference layout puts them
   /// relative to the contacts that stay planted (contact_layout.hpp). Off: where the data says.
   bool contact_layout = true;
-  /// How landing contacts take weight (behaviour_state.hpp): by time (default) or, with
-  /// landing.measured, touch, then load, by measurement.
-  LandingOptions landing;
+  /// How landing contacts take weight (behaviour_state.hpp): by measurement, touch then load
+  /// (landing.measured, the default since 2026-12-14 session 12), or with measured = false by
+  /// time (the last 10% of the travel; posture transit --landing timed).
+  LandingOptions landing = measured_landing();
   /// Automatic stepping when balance cannot keep the COM over the feet (stepping.hpp);
   /// stepping.enabled = false: the feet move only where a motion sequence says so.
   SteppingOptions stepping;
-  /// The well-posed per-frame IK (docs/kinematics.md, "Regularisation"): default_ik() with a
-  /// pull of weight 1e-2 toward the previous frame's pose (fading to a tenth over each arc's
-  /// settling, timeline.cpp) and a solve to a stationary point. Not the default yet: with
-  /// measured landings (LandingOptions::measured) all 90 paths pass with it (stepping off and on),
-  /// but as the default it makes the trap transit (AvoidTrapTransit, TransitCli; reaches only, no
-  /// landing) miss its target (measured 2026-12-14, docs/motion.md); and a left-right asymmetric
-  /// 1e-9 rad change of the start pose still grows to 0.05 rad in arc a.
+  /// The well-posed per-frame IK (docs/kinematics.md, "Regularisation"), the default: default_ik()
+  /// with a pull of weight 1e-2 toward the previous frame's pose (fading to a tenth over each arc's
+  /// settling, timeline.cpp) and a solve to a stationary point. With measured landings all 90 paths
+  /// pass with it (stepping off and on), the trap transit reaches its target and Figs. 9-11 end
+  /// nearer Stand than with default_ik() (measured 2026-12-14 session 12, docs/motion.md); a
+  /// left-right asymmetric 1e-9 rad change of the start pose still grows to 0.05 rad in arc a.
   static IkOptions regularized_ik() {
     IkOptions o = default_ik();
     o.regularization = 1e-2;
@@ -60,11 +62,17 @@ struct TimelineOptions {
     o.fast_step = true;  // well-posed: rounding-sized changes stay rounding-sized
     return o;
   }
+  /// The unregularised per-frame IK (the default until 2026-12-14 session 12).
   static IkOptions default_ik() {
     IkOptions o;
     o.max_iterations = 30;
     o.tolerance = 2e-4;
     return o;
+  }
+  static LandingOptions measured_landing() {
+    LandingOptions l;
+    l.measured = true;
+    return l;
   }
 };
 
