@@ -132,7 +132,8 @@ std::function<int()> setup_transit(CLI::App& sub) {
                   << " frames still colliding, " << avoid_seconds << " s\n";
         if (end_stage)
           std::cout << "continued toward " << graph.postures()[y].name << ": " << end_stage->frames_added
-                    << " frames added (" << end_stage->steps << " solved, stopped: " << end_stage->stop << "), "
+                    << " frames added (continuation " << end_stage->variant + 1 << " of " << end_stage->variants_run << ", "
+                    << end_stage->steps << " solved, stopped: " << end_stage->stop << "), "
                     << end_stage->before.angle_error << " -> " << end_stage->after.angle_error << " rad from its orientation, "
                     << end_stage->before.pelvis_error * 100 << " -> " << end_stage->after.pelvis_error * 100
                     << " cm from its pelvis height, min clearance " << end_stage->min_clearance * 100 << " cm\n";

@@ -7,7 +7,7 @@
 #include <stdexcept>
 
 #include "posture/behaviour_state.hpp"
-#include "posture/goal_escape.hpp"
+#include "posture/motion_check.hpp"
 
 namespace posture {
 
@@ -70,7 +70,6 @@ GoalContinuationResult continue_toward_goal(const Figure& figure, const BodyMap&
     r.stop = "not planted";
     return r;
   }
-  const double tol = checker.options().penetration_tolerance;
   BodyEvaluation e = checker.evaluate(q);
   ++r.evaluations;
   if (!e.free) {
@@ -147,128 +146,179 @@ GoalContinuationResult continue_toward_goal(const Figure& figure, const BodyMap&
       inside = std::max(inside, -c.normal.dot(world_point(data, c.point.segment, c.point.local) - c.target));
     if (inside > 0.0) clearance.margin -= inside + 1e-4;
   }
-  const int ramp = std::max(1, int(std::ceil(span / options.step)));
   const int max_frames = std::max(0, int(std::floor(options.max_seconds * traj.fps + 1e-9)));
   const double dt = 1.0 / traj.fps;
-  std::vector<TrajectoryFrame> added;
-  double best = r.before.angle_error;
-  std::size_t best_count = 0;  // frames up to the straightest
-  PostureCheck best_check = r.before;
-  double window_start = best;  // the error `patience` frames ago (at s = 1)
-  int held = 0;
-  r.stop = "time";
-  // One solve of the family at s from q with the planes of `planes`; on success `next` and `en`
-  // are the new frame and its evaluation, else `failed` says why (and en, for a collision, what).
-  std::vector<IkConstraint> constraints;
-  Eigen::VectorXd next;
-  BodyEvaluation en;
-  IkResult ik;
-  PostureCheck check;
-  Eigen::Vector3d com;
-  auto attempt = [&](double s, const ClearancePlanes& planes, std::string& failed) {
-    constraints = base;
-    const std::size_t first_plane = constraints.size();
-    planes.append_to(constraints);
-    for (std::size_t i = first_plane; i < constraints.size(); ++i) constraints[i].tolerance = options.plane_tolerance;
-    std::size_t o = 0;
-    for (IkConstraint g : goals) {
-      if (g.type == IkConstraint::Type::Orientation) {
-        g.rotation = turned(from[o], to[o], s);
-        ++o;
+  const Eigen::VectorXd q_start = q;
+  const BodyEvaluation e_start = e;
+  const int head = figure.segment_index("head");
+  const Eigen::Matrix3d head_from = head >= 0 ? Eigen::Matrix3d(data.world[std::size_t(head)].linear()) : Eigen::Matrix3d::Identity();
+  // One continuation of the family with `variant` from the last frame: its frames up to its
+  // straightest one (among those within the posture's pelvis tolerance), that frame's check,
+  // why it ended, and how many steps it solved.
+  struct Run {
+    std::vector<TrajectoryFrame> added;
+    PostureCheck check;
+    std::string stop = "time";
+  };
+  auto run_variant = [&](const ContinuationVariant& variant) {
+    Run run;
+    run.check = r.before;
+    Eigen::VectorXd q = q_start;
+    BodyEvaluation e = e_start;
+    const double step = variant.step > 0 ? variant.step : options.step;
+    const int ramp = std::max(1, int(std::ceil(span / step)));
+    double best = r.before.angle_error;
+    std::size_t best_count = 0;  // frames up to the straightest
+    double window_start = best;  // the error `patience` frames ago (at s = 1)
+    int held = 0;
+    // One solve of the family at s from q with the planes of `planes`; on success `next` and `en`
+    // are the new frame and its evaluation, else `failed` says why (and en, for a collision, what).
+    std::vector<IkConstraint> constraints;
+    Eigen::VectorXd next;
+    BodyEvaluation en;
+    IkResult ik;
+    PostureCheck check;
+    Eigen::Vector3d com;
+    double lowered = 0.0;  // m below the held pelvis height, this frame
+    bool dipping = false;   // still going down or coming back up
+    auto attempt = [&](double s, const ClearancePlanes& planes, std::string& failed) {
+      constraints = base;
+      const std::size_t first_plane = constraints.size();
+      planes.append_to(constraints);
+      for (std::size_t i = first_plane; i < constraints.size(); ++i) constraints[i].tolerance = options.plane_tolerance;
+      std::size_t o = 0;
+      for (IkConstraint g : goals) {
+        if (g.type == IkConstraint::Type::Orientation) {
+          g.rotation = turned(from[o], to[o], s);
+          ++o;
+        } else if (g.type == IkConstraint::Type::PointToPlane) {
+          g.target.z() -= lowered;
+        }
+        constraints.push_back(g);
       }
-      constraints.push_back(g);
-    }
-    IkOptions ik_options = options.ik;
-    ik_options.reference = q;
-    ik = solve_ik(figure, data, q, constraints, ik_options, &free_dofs);
-    ++r.steps;
-    next = figure.clamp(ik.q);
-    en = checker.evaluate(next);
-    ++r.evaluations;
-    if (!en.free) {
-      failed = "collision (" + en.closest_pair + ", " + std::to_string(en.clearance) + " m)";
-      return false;
-    }
-    forward_kinematics(figure, data, next);
-    double slip = 0.0;
-    for (std::size_t i = 0; i < points.size(); ++i)
-      slip = std::max(slip, (world_point(data, points[i].segment, points[i].local) - planted[i]).norm());
-    if (slip > options.support_tolerance) {
-      failed = "support";
-      return false;
-    }
-    com = data.com;
-    if (goal.balance && polygon_inside_distance(support, com.head<2>()) < 0.0) {
-      failed = "balance";
-      return false;
-    }
-    check = check_posture(figure, data, body, goal, seat, heading);
-    // The move from the frame before, every motion_step rad (motion_sample's poses).
-    const int n = motion_steps(q, next, options.motion_step);
-    for (int i = 1; i < n; ++i) {
+      if (variant.head_pitch && head >= 0 && dipping) {
+        IkConstraint h;
+        h.type = IkConstraint::Type::Orientation;
+        h.name = "continue: head down";
+        h.point = {head, Eigen::Vector3d::Zero()};
+        h.rotation = turned(head_from, heading_rotation(heading, 0.0, *variant.head_pitch), s);
+        h.priority = variant.head_priority;
+        h.weight = variant.head_weight;
+        constraints.push_back(h);
+      }
+      IkOptions ik_options = options.ik;
+      ik_options.reference = q;
+      ik = solve_ik(figure, data, q, constraints, ik_options, &free_dofs);
+      ++r.steps;
+      next = figure.clamp(ik.q);
+      en = checker.evaluate(next);
       ++r.evaluations;
-      const BodyEvaluation m = checker.evaluate(motion_sample(q, next, i, n));
-      if (!m.free && m.clearance < -tol) {
-        en = m;
-        failed = "motion (" + m.closest_pair + ", " + std::to_string(m.clearance) + " m)";
+      if (!en.free) {
+        failed = "collision (" + en.closest_pair + ", " + std::to_string(en.clearance) + " m)";
         return false;
       }
-    }
-    return true;
-  };
-  for (int k = 1; k <= max_frames; ++k) {
-    const double s = std::min(1.0, double(k) / ramp);
-    // The planes of what the frame before has near; a solve that closes another pair is solved
-    // again with that pair's planes from where it hit too (up to `retries` times).
-    ClearancePlanes planes(clearance);
-    planes.update(e);
-    std::string failed;
-    bool ok = attempt(s, planes, failed);
-    for (int retry = 0; !ok && retry < options.retries && !en.near.empty(); ++retry) {
-      planes.update(en);
-      ok = attempt(s, planes, failed);
-    }
-    if (!ok) {
-      r.stop = failed;
-      break;
-    }
-    q = next;
-    e = en;
-    TrajectoryFrame f = last;
-    f.t = last.t + k * dt;
-    f.q = q;
-    f.motions = {"continue toward " + goal.name};
-    f.com = com;
-    f.balanced = true;
-    f.clearance = en.clearance;
-    f.potential = en.potential;
-    f.iterations = ik.iterations;
-    f.escape.clear();
-    f.closest_pair = en.closest_pair;
-    added.push_back(std::move(f));
-    if (check.angle_error < best) {
-      best = check.angle_error;
-      best_count = added.size();
-      best_check = check;
-    }
-    if (check.ok()) {
-      r.stop = "goal met";
-      break;
-    }
-    if (s >= 1.0) {
-      if (++held >= options.patience) {
-        if (window_start - best < options.stationary) {
-          r.stop = "stationary";
-          break;
-        }
-        window_start = best;
-        held = 0;
+      forward_kinematics(figure, data, next);
+      double slip = 0.0;
+      for (std::size_t i = 0; i < points.size(); ++i)
+        slip = std::max(slip, (world_point(data, points[i].segment, points[i].local) - planted[i]).norm());
+      if (slip > options.support_tolerance) {
+        failed = "support";
+        return false;
       }
-    } else {
-      window_start = best;
+      com = data.com;
+      if (goal.balance && polygon_inside_distance(support, com.head<2>()) < 0.0) {
+        failed = "balance";
+        return false;
+      }
+      check = check_posture(figure, data, body, goal, seat, heading);
+      // The move from the frame before, every motion_step rad (motion_sample's poses).
+      MotionCheck m = check_motion(checker, q, next, options.motion_step);
+      r.evaluations += m.checked;
+      if (!m.free) {
+        en = std::move(m.hit);
+        failed = "motion (" + en.closest_pair + ", " + std::to_string(en.clearance) + " m)";
+        return false;
+      }
+      return true;
+    };
+    // The pelvis: lowered by the dip over the ramp, then back up at dip_rate.
+    const int down = ramp;
+    const int up = variant.dip > 0 ? int(std::ceil(variant.dip / variant.dip_rate - 1e-9)) : 0;
+    for (int k = 1; k <= max_frames; ++k) {
+      const double s = std::min(1.0, double(k) / ramp);
+      dipping = variant.dip > 0 && k <= down + up;
+      if (variant.dip > 0)
+        lowered = k <= down ? variant.dip * k / down : std::max(0.0, variant.dip * (1.0 - double(k - down) / up));
+      // The planes of what the frame before has near; a solve that closes another pair is solved
+      // again with that pair's planes from where it hit too (up to `retries` times).
+      ClearancePlanes planes(clearance);
+      planes.update(e);
+      std::string failed;
+      bool ok = attempt(s, planes, failed);
+      for (int retry = 0; !ok && retry < options.retries && !en.near.empty(); ++retry) {
+        planes.update(en);
+        ok = attempt(s, planes, failed);
+      }
+      if (!ok) {
+        run.stop = failed;
+        break;
+      }
+      q = next;
+      e = en;
+      TrajectoryFrame f = last;
+      f.t = last.t + k * dt;
+      f.q = q;
+      f.motions = {"continue toward " + goal.name};
+      f.com = com;
+      f.balanced = true;
+      f.clearance = en.clearance;
+      f.potential = en.potential;
+      f.iterations = ik.iterations;
+      f.escape.clear();
+      f.closest_pair = en.closest_pair;
+      run.added.push_back(std::move(f));
+      if (check.angle_error < best && check.pelvis_error <= std::max(r.before.pelvis_error, options.pelvis_tolerance)) {
+        best = check.angle_error;
+        best_count = run.added.size();
+        run.check = check;
+      }
+      if (check.ok()) {
+        run.stop = "goal met";
+        break;
+      }
+      if (s >= 1.0 && !dipping) {
+        if (++held >= options.patience) {
+          if (window_start - best < options.stationary) {
+            run.stop = "stationary";
+            break;
+          }
+          window_start = best;
+          held = 0;
+        }
+      } else {
+        window_start = best;
+      }
     }
+    run.added.resize(best_count);
+    return run;
+  };
+  // Each variant from the same start; the straightest end is kept (the first of equals).
+  std::vector<TrajectoryFrame> added;
+  PostureCheck best_check = r.before;
+  r.stop = "time";
+  const std::vector<ContinuationVariant> variants =
+      options.variants.empty() ? std::vector<ContinuationVariant>{ContinuationVariant{}} : options.variants;
+  for (std::size_t v = 0; v < variants.size(); ++v) {
+    Run run = run_variant(variants[v]);
+    ++r.variants_run;
+    if (v == 0 || run.check.angle_error < best_check.angle_error - options.stationary) {
+      added = std::move(run.added);
+      best_check = run.check;
+      r.stop = run.stop;
+      r.variant = int(v);
+    }
+    if (best_check.ok()) break;
   }
-  added.resize(best_count);
   r.frames_added = int(added.size());
   for (const TrajectoryFrame& f : added) r.min_clearance = std::min(r.min_clearance, f.clearance);
   traj.frames.insert(traj.frames.end(), added.begin(), added.end());

@@ -10,6 +10,7 @@
 
 #include "posture/avoidance_model.hpp"
 #include "posture/kinematics.hpp"
+#include "posture/motion_check.hpp"
 #include "posture/trajectory_io.hpp"
 
 namespace posture::test {
@@ -25,12 +26,9 @@ struct ReachRecheck {
 
 // Whether the straight joint motion from a to b, sampled every 0.01 rad, passes through something
 // deeper than body's penetration_tolerance (the floor aside when body's options leave it out).
+// (posture's one motion check, motion_check.hpp).
 inline bool motion_blocked(BodyProximity& body, const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
-  const double tolerance = body.options().penetration_tolerance;
-  const int k = std::max(1, int(std::ceil((b - a).lpNorm<Eigen::Infinity>() / 0.01)));
-  for (int j = 1; j < k; ++j)
-    if (body.evaluate(a + (double(j) / k) * (b - a)).clearance < -tolerance) return true;
-  return false;
+  return !check_motion(body, a, b, 0.01).free;
 }
 
 inline ReachRecheck recheck_reach(const Trajectory& t, const std::string& scene_file, double reach_start,

@@ -174,25 +174,30 @@ Outcome run(const std::string& args, const std::string& tag) {
   return r;
 }
 
+// The Figs. 9-11 transit's data for library runs: Sit on Chair -> Stand in the low-beam scene.
+struct Fig911 {
+  Figure figure = load_figure(POSTURE_DATA_DIR "/figures/human.json");
+  PostureGraph graph = load_posture_graph(POSTURE_DATA_DIR "/graphs/paper.json");
+  Scene scene = load_scene(kScene);
+  MotionLibrary library{figure, load_body_map(figure, POSTURE_DATA_DIR "/postures/body.json"), graph,
+                        seat_from_scene(kScene), POSTURE_DATA_DIR};
+  std::size_t x = graph.resolve("Sit on Chair", "from"), y = graph.resolve("Stand", "to");
+  std::vector<std::size_t> arcs() const { return transit(TransitionMatrix(graph), x, y); }
+  Eigen::VectorXd start() const { return library.start_pose(x, scene.figure_root); }
+};
+
 // The same transit through the library, with full avoidance under the given clearance-plane
 // settings (seed 3, analytic, as `posture transit` runs it: then continued toward Stand).
 Outcome run_with(const ClearanceConstraintOptions& clearance) {
-  const Figure figure = load_figure(POSTURE_DATA_DIR "/figures/human.json");
-  const PostureGraph graph = load_posture_graph(POSTURE_DATA_DIR "/graphs/paper.json");
-  const Scene scene = load_scene(kScene);
-  MotionLibrary library(figure, load_body_map(figure, POSTURE_DATA_DIR "/postures/body.json"), graph,
-                        seat_from_scene(kScene), POSTURE_DATA_DIR);
-  const std::size_t x = graph.resolve("Sit on Chair", "from"), y = graph.resolve("Stand", "to");
+  const Fig911 p;
   AvoidanceOptions o;
   o.walk.seed = 3;
   o.clearance = clearance;
-  CollisionFilter filter(figure, &scene, o);
+  CollisionFilter filter(p.figure, &p.scene, o);
   GoalContinuationOptions end;  // the end stage with the same planes
   end.clearance = clearance;
   end.clearance.priority = GoalContinuationOptions::default_clearance().priority;
-  const TransitRun t = run_arcs_avoiding(library, transit(TransitionMatrix(graph), x, y),
-                                         library.start_pose(x, scene.figure_root), {}, &filter, end);
-  return recheck(t.trajectory);
+  return recheck(run_arcs_avoiding(p.library, p.arcs(), p.start(), {}, &filter, end).trajectory);
 }
 
 // The end stage's frames: some appended (at most its 2 s), each balanced over the feet, and the
@@ -246,14 +251,16 @@ TEST(AvoidTransit, Figs9to11WithoutAvoidanceTheHeadGoesThroughTheBeam) {
 
 TEST(AvoidTransit, Figs9to11FullAnalyticStandsAsStraightAsTheBeamAllows) {
   const Outcome off = run("--avoid off", "off2");
-  // The per-frame avoidance alone ended 0.184 rad from upright (2026-12-14, 4305f39).
-  expect_avoided(run("--avoid full --distance analytic --seed 3", "full"), off, "full, analytic", 0.16);
+  // The per-frame avoidance alone ended 0.184 rad from upright (2026-12-14, 4305f39), 0.437 in
+  // session 12's tree; the end stage with its dips 0.114 (0.108 from the 4305f39-like start).
+  expect_avoided(run("--avoid full --distance analytic --seed 3", "full"), off, "full, analytic", 0.14);
 }
 
 TEST(AvoidTransit, Figs9to11FullSensorStandsAsStraightAsTheBeamAllows) {
   const Outcome off = run("--avoid off", "off3");
-  // The per-frame avoidance alone ended 0.389 rad from upright (2026-12-14, 4305f39).
-  expect_avoided(run("--avoid full --distance sensor --seed 3", "sensor"), off, "full, sensor", 0.375);
+  // The per-frame avoidance alone ended 0.389 rad from upright (2026-12-14, 4305f39), 0.405 in
+  // session 12's tree; the end stage with its dips 0.112 (0.117 from the lead's start).
+  expect_avoided(run("--avoid full --distance sensor --seed 3", "sensor"), off, "full, sensor", 0.14);
 }
 
 // The end stage is a deterministic continuation: the same seed gives the same frames, appended
@@ -311,4 +318,67 @@ TEST(AvoidTransit, Figs9to11HoldAcrossClearancePlaneSettings) {
     std::printf("%s: final pelvis %.4f m, final head-beam distance %.4f m, %.4f rad from upright (arc b %.4f), %d appended\n",
                 k.what, r.final_pelvis_z, r.final_head_beam, r.final_angle, r.arc_end_angle, r.continued);
   }
+}
+
+// "As straight as it can": the end stage's answer is the straightest of its family's
+// continuations it tries (the plain one and three dips, goal_continuation.hpp). A denser sweep of
+// the same family from the same start (the arcs' last frame), each continuation run on its own
+// and kept only if this file's own re-check passes it (nothing penetrating, no move through
+// anything, balanced, feet planted, the pelvis within Stand's 1 cm), finds nothing straighter by
+// more than 0.01 rad. Measured 2026-12-14 (session 12's tree, arc b at 0.437 rad): returned
+// 0.1138, the sweep's straightest 0.1118 (a 3 cm dip, head to 0.45 rad).
+TEST(AvoidTransit, Figs9to11EndStageIsTheStraightestOfADenserSweepOfItsFamily) {
+  const Fig911 p;
+  AvoidanceOptions o;
+  o.walk.seed = 3;
+  CollisionFilter filter(p.figure, &p.scene, o);
+  std::vector<ArcReport> reports;
+  const Trajectory arcs = run_arcs(p.library, p.arcs(), p.start(), {}, &filter, &reports);
+  ASSERT_FALSE(reports.empty());
+  ASSERT_FALSE(reports.back().check.ok()) << "the beam keeps arc b from Stand";
+  const Outcome off = run("--avoid off", "off5");
+  auto stage = [&](const GoalContinuationOptions& end) {
+    Trajectory t = arcs;
+    continue_toward_goal(p.figure, p.library.body(), p.library.seat(), p.library.goal(p.y), filter.body(), t, nullptr,
+                         end);
+    return recheck(t);
+  };
+  auto passes = [&](const Outcome& r) {
+    return r.penetrating == 0 && r.blocked_moves == 0 && r.unbalanced == 0 && r.continued_unbalanced == 0 &&
+           r.foot_drift < 5e-3 && std::abs(r.final_pelvis_z - off.final_pelvis_z) <= 0.011;
+  };
+  const Outcome returned = stage({});
+  ASSERT_GE(returned.continued, 1);
+  EXPECT_TRUE(passes(returned)) << "the returned end passes the re-check";
+  std::vector<std::pair<std::string, GoalContinuationOptions>> sweep;
+  for (double step : {0.0035, 0.0075, 0.01, 0.04}) {  // the plain continuation at other steps
+    GoalContinuationOptions end;
+    end.variants = {ContinuationVariant{}};
+    end.variants[0].step = step;
+    sweep.emplace_back("step " + std::to_string(step), end);
+  }
+  for (double dip : {0.02, 0.03, 0.05, 0.07, 0.1})  // dips between and beyond the shipped 4, 6, 8 cm
+    for (double head : {0.15, 0.25, 0.35, 0.45}) {
+      GoalContinuationOptions end;
+      end.variants = {ContinuationVariant::dipping(dip, head)};
+      sweep.emplace_back("dip " + std::to_string(dip) + ", head " + std::to_string(head), end);
+    }
+  double straightest = 1e9;
+  std::string which;
+  int kept = 0;
+  for (const auto& [what, end] : sweep) {
+    const Outcome r = stage(end);
+    if (!passes(r)) continue;
+    ++kept;
+    if (r.final_angle < straightest) {
+      straightest = r.final_angle;
+      which = what;
+    }
+  }
+  EXPECT_GE(kept, int(sweep.size()) / 2) << "most of the sweep's continuations pass the re-check";
+  EXPECT_GE(straightest, returned.final_angle - 0.01)
+      << "a denser sweep of the family found " << straightest << " rad (" << which << ") against the returned "
+      << returned.final_angle << " rad";
+  std::printf("end stage: %.4f rad (arc b %.4f); denser sweep: %d of %zu kept, straightest %.4f rad (%s)\n",
+              returned.final_angle, returned.arc_end_angle, kept, sweep.size(), straightest, which.c_str());
 }

@@ -28,7 +28,15 @@
 // check passes, when the orientation error stops decreasing, or after max_seconds of motion. The
 // frames up to the straightest one are appended, so the trajectory ends straighter than the last
 // arc left it, or nothing is appended.
+//
+// One continuation ends where its IK becomes stationary, mostly against joint limits, and which
+// stationary point depends on the start (session 11: from one arc end 0.11 rad, from another
+// 0.33 with the head tilted back to its limit under the beam). So several continuations of the
+// family are run from the same last frame (`variants`: the plain one, and dips: the held pelvis
+// height lowered a few cm over the ramp and raised back, the head brought forward meanwhile), each
+// with every check above, and the straightest end among them is the stage's answer.
 #include <Eigen/Core>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -42,6 +50,29 @@
 #include "posture/trajectory.hpp"
 
 namespace posture {
+
+/// One continuation of the family (see above), tried from the same start as the others.
+struct ContinuationVariant {
+  double step = 0.0;  // rad per frame the orientation targets turn (0: GoalContinuationOptions::step)
+  /// m: a dip: the held pelvis height goes this far down over the ramp and back up at dip_rate m
+  /// per frame, to leave a basin the held height keeps the figure in (measured: the head tilted
+  /// back against its limit under the beam, which it cannot bring forward without first rising
+  /// into the beam). Frames further down than the posture's pelvis tolerance are not ends. 0: none.
+  double dip = 0.0;
+  double dip_rate = 0.005;
+  /// With a dip: a head goal, the head's frame turned (with the ramp's s) toward this pitch
+  /// forward of the heading (rad), chin toward the chest, at `head_priority` (3: with the
+  /// orientations) while the dip lasts. Unset: none.
+  std::optional<double> head_pitch;
+  int head_priority = 3;
+  double head_weight = 1.0;
+  static ContinuationVariant dipping(double dip, double head_pitch) {
+    ContinuationVariant v;
+    v.dip = dip;
+    v.head_pitch = head_pitch;
+    return v;
+  }
+};
 
 struct GoalContinuationOptions {
   double step = 0.02;               // rad: how far the orientation targets turn per frame
@@ -62,6 +93,21 @@ struct GoalContinuationOptions {
   /// frame, starting there, could take no step that leaves it further in.
   double plane_tolerance = 1e-5;
   IkOptions ik = default_ik();
+  /// m: a frame counts as an end only while its pelvis is within this of the posture's height
+  /// (or no farther than the last frame's), the posture check's tolerance.
+  double pelvis_tolerance = 0.01;
+  /// The continuations tried from the last frame, each to its own end; the straightest is
+  /// appended (a later one only when straighter by more than `stationary`). Empty: one, the default.
+  std::vector<ContinuationVariant> variants = default_variants();
+  /// The continuation as it was (session 11) at `step` and at 0.005 rad per frame, then dips of
+  /// 6, 4 and 8 cm with the head brought forward to 0.3 rad (measured 2026-12-14 on five starts
+  /// of Figs. 9-11, docs/avoidance.md).
+  static std::vector<ContinuationVariant> default_variants() {
+    ContinuationVariant fine;
+    fine.step = 0.005;
+    return {ContinuationVariant{}, fine, ContinuationVariant::dipping(0.06, 0.3), ContinuationVariant::dipping(0.04, 0.3),
+            ContinuationVariant::dipping(0.08, 0.3)};
+  }
   static ClearanceConstraintOptions default_clearance() {
     ClearanceConstraintOptions c;
     c.priority = 1;
@@ -77,12 +123,14 @@ struct GoalContinuationOptions {
 
 struct GoalContinuationResult {
   int frames_added = 0;
-  int steps = 0;                    // family steps solved (frames tried)
+  int steps = 0;                    // family steps solved (frames tried), all continuations
   std::string stop;                 // why it ended: "goal met", "stationary", "time", "collision", "motion",
                                     // "support", "balance", or why it did not start ("not planted", "colliding")
   PostureCheck before, after;       // the posture's check on the last frame before and after the stage
   double min_clearance = 0.0;       // m, the checker's, over the appended frames and the frame before them
-  long evaluations = 0;             // checks made (poses and motion samples)
+  long evaluations = 0;             // checks made (poses and motion samples), all variants
+  int variants_run = 0;             // continuations tried
+  int variant = -1;                 // the one appended (index into GoalContinuationOptions::variants)
 };
 
 /// Continues `traj` from its last frame toward `goal` (see above), appending the frames of the
