@@ -28,9 +28,9 @@ constexpr double kMaxSpeed = 2.0;  // m/s, any site
 // shrink.
 // Session 12: measured with the regularised IK and measured landings (the options below); b passes
 // since session 11, a since its pelvis sits back as it lowers (it used to go straight down until the
-// ankles reached their dorsiflexion limit, then the pelvis moved 15 cm back in two frames).
-const std::set<std::string> kKnownJumps = {"c", "d", "e", "f", "g", "h", "i",
-                                           "j", "k", "l", "m", "n", "o", "p"};
+// ankles reached their dorsiflexion limit, then the pelvis moved 15 cm back in two frames), e since
+// its toes have 1.05 s to get behind and the press ramps in (the heel swung 7.7 cm when it began).
+const std::set<std::string> kKnownJumps = {"c", "d", "f", "g", "h", "i", "j", "k", "l", "m", "n", "o", "p"};
 
 struct Jump {
   double distance = 0.0;
