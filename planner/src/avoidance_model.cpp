@@ -157,7 +157,14 @@ BodyEvaluation BodyProximity::run(const Eigen::VectorXd& q) {
       else p.obstacle = t.other;
       e.near.push_back(std::move(p));
     }
-  e.free = e.clearance >= -options_.penetration_tolerance && floor_min >= -options_.penetration_tolerance;
+  bool margins_kept = true;  // obstacle_margins
+  for (const ProximityTerm& t : report_->terms) {
+    if (t.kind != ProximityTerm::Kind::Obstacle || options_.obstacle_margins.empty()) continue;
+    const std::size_t seg = std::size_t(shape_segment_[std::size_t(t.shape)]);
+    if (seg < options_.obstacle_margins.size() && t.distance < options_.obstacle_margins[seg] - options_.penetration_tolerance)
+      margins_kept = false;
+  }
+  e.free = e.clearance >= -options_.penetration_tolerance && floor_min >= -options_.penetration_tolerance && margins_kept;
   return e;
 }
 

@@ -10,6 +10,7 @@
 #include "posture/behaviour_state.hpp"
 #include "posture/distance.hpp"
 #include "posture/local_minimum.hpp"
+#include "posture/sensor_margin.hpp"
 #include "posture/support.hpp"
 
 namespace posture {
@@ -46,7 +47,10 @@ std::string to_string(AvoidMode m) {
 }
 
 CollisionFilter::CollisionFilter(const Figure& figure, const Scene* scene, AvoidanceOptions options)
-    : figure_(&figure), options_(with_near_pairs(std::move(options))), body_(figure, scene, options_.body), ik_data_(figure) {
+    : figure_(&figure),
+      options_(with_sensor_margins(figure, with_near_pairs(std::move(options)))),
+      body_(figure, scene, options_.body),
+      ik_data_(figure) {
   // Pose-independent reach of every segment's subtree from its joint origin: the farthest corner
   // of its shapes' boxes (segment frame), and each child's offset plus the child's reach.
   const int segs = figure.segment_count();
@@ -92,6 +96,12 @@ CollisionFilter::CollisionFilter(const Figure& figure, const Scene* scene, Avoid
 
 AvoidanceOptions CollisionFilter::with_near_pairs(AvoidanceOptions o) {
   o.body.near_within = std::max(o.body.near_within, o.clearance.activation);
+  return o;
+}
+
+AvoidanceOptions CollisionFilter::with_sensor_margins(const Figure& figure, AvoidanceOptions o) {
+  if (o.sensor_gap_margins && o.body.distance == "sensor" && o.body.obstacle_margins.empty())
+    o.body.obstacle_margins = segment_sensor_gaps(figure, o.body.sensor_spacing);
   return o;
 }
 
@@ -725,12 +735,21 @@ void CollisionFilter::watch_goals(const ProposedFrame& frame, const std::vector<
   const Figure& fig = *figure_;
   const int n = fig.dof_count();
   // The limb goals of this frame's motions: point goals (not supports) moving a few DOFs.
+  // Each escape aims at its goal where the goal's motion ends (ProposedFrame::final_constraints):
+  // a reach still moving through an obstacle has its final point beyond it.
+  const std::vector<IkConstraint>* ends =
+      options_.escape_to_final_goal && frame.final_constraints &&
+              frame.final_constraints->size() == frame.constraints->size()
+          ? frame.final_constraints
+          : nullptr;
   struct Goal {
     const IkConstraint* c;
     std::vector<bool> dofs;
+    const IkConstraint* aim;  // what an escape aims at: c, or c where its motion ends
   };
   std::vector<Goal> goals;
-  for (const IkConstraint& c : *frame.constraints) {
+  for (std::size_t i = 0; i < frame.constraints->size(); ++i) {
+    const IkConstraint& c = (*frame.constraints)[i];
     if (c.is_support || c.type != IkConstraint::Type::PointToPoint || c.point.segment < 0) continue;
     std::vector<bool> d = c.joints.resolve(fig, c.point.segment);
     int count = 0;
@@ -738,7 +757,12 @@ void CollisionFilter::watch_goals(const ProposedFrame& frame, const std::vector<
       d[std::size_t(i)] = d[std::size_t(i)] && mask[std::size_t(i)] && i >= 6;
       count += d[std::size_t(i)] ? 1 : 0;
     }
-    if (count > 0 && count <= options_.goal_max_dofs) goals.push_back({&c, std::move(d)});
+    const IkConstraint* aim = &c;
+    if (ends) {
+      const IkConstraint& e = (*ends)[i];
+      if (e.type == c.type && e.name == c.name && e.point.segment == c.point.segment) aim = &e;
+    }
+    if (count > 0 && count <= options_.goal_max_dofs) goals.push_back({&c, std::move(d), aim});
   }
   if (goals.empty()) return;
   std::vector<double> proposed_error(goals.size()), accepted_error(goals.size());
@@ -762,12 +786,21 @@ void CollisionFilter::watch_goals(const ProposedFrame& frame, const std::vector<
     const double frame_step = std::max(1e-3, options_.escape_speed * frame_dt_);
     if (eo.motion_step <= 0 || eo.motion_step > frame_step) eo.motion_step = frame_step;
     eo.walk.seed = options_.walk.seed + 0x9e3779b97f4a7c15ULL * (++walk_counter_);
+    const double seconds_before = stats_.times.goal_escapes;
     std::optional<Stopwatch> clock;
     clock.emplace(stats_.times.goal_escapes);
-    const GoalEscapeResult r =
-        escape_goal(body_, v.q, c, goals[g].dofs, proposed_error[g] + 0.5 * options_.goal_hold, eo);
+    // Towards where the goal's motion ends if the limb can get there free from here, else (an end
+    // the rest of the body has yet to move towards) towards this frame's target.
+    const double tolerance = proposed_error[g] + 0.5 * options_.goal_hold;
+    const bool two_aims = goals[g].aim != &c && goals[g].aim->target != c.target;
+    const GoalEscapeResult r = two_aims ? escape_goal(body_, v.q, {*goals[g].aim, c}, goals[g].dofs, tolerance, eo)
+                                        : escape_goal(body_, v.q, c, goals[g].dofs, tolerance, eo);
     clock.reset();
     ++stats_.goal_escapes;
+    stats_.goal_escape_log.push_back({frame.frame, c.name, two_aims && r.aim == 0, r.success, r.which, r.checks,
+                                      r.search_checks, r.cells_checked, r.goal_configuration_checks,
+                                      r.goal_configuration.size() > 0, r.path.size(), r.start_error, r.goal_error,
+                                      stats_.times.goal_escapes - seconds_before});
     stats_.random_walks += r.walks > 0 ? 1 : 0;
     stats_.searches += r.searches;
     stats_.cells_searched += r.cells_checked;

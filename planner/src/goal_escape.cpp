@@ -112,122 +112,38 @@ Eigen::VectorXd with_state(Eigen::VectorXd q, const std::vector<int>& dofs, cons
   return q;
 }
 
-GoalEscapeResult escape_goal(const BodyProximity& full_body, const Eigen::VectorXd& stuck, const IkConstraint& goal,
-                             const std::vector<bool>& dofs, double tolerance, const GoalEscapeOptions& options) {
-  if (goal.type != IkConstraint::Type::PointToPoint)
-    throw std::invalid_argument("escape_goal: the goal must be a PointToPoint constraint");
-  const Figure& fig = full_body.figure();
-  const int n = fig.dof_count();
-  if (int(dofs.size()) != n) throw std::invalid_argument("escape_goal: dofs must have one flag per DOF");
-  std::vector<int> list;
-  for (int i = 0; i < n; ++i)
-    if (dofs[std::size_t(i)]) list.push_back(i);
-  if (list.empty()) throw std::invalid_argument("escape_goal: no DOF to move");
+namespace {
 
-  // Only the moving segments are measured; the rest of the body is frozen at the stuck pose.
-  BodyProximityOptions bo = full_body.options();
-  bo.moving_dofs = list;
-  bo.near_within = 0.0;
-  const std::vector<bool> moving = moving_segments(fig, list);
-  BodyProximity body(fig, full_body.scene(), bo, &moving, &stuck);
-  body.set_allowed_touches(full_body.allowed_touches());  // the frame's supports may sink in here too
-
-  KinematicsData data(fig);
-  auto error_at = [&](const Eigen::VectorXd& q) {
-    forward_kinematics(fig, data, q);
-    return (world_point(data, goal.point.segment, goal.point.local) - goal.target).norm();
-  };
-  auto free_at = [&](const Eigen::VectorXd& q) {
-    const bool free = body.evaluate(q).free;
-    if (options.on_check) options.on_check(q, free);
-    return free;
-  };
-  const double step = options.motion_step > 0 ? options.motion_step : 0.05;
-  // The samples resample_path returns for a -> b, so every pose of the returned path is one checked here.
-  auto motion_free = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
-    const int k = motion_steps(a, b, step);
-    for (int i = 1; i <= k; ++i)
-      if (!free_at(motion_sample(a, b, i, k))) return false;
-    return true;
-  };
-
-  GoalEscapeResult out;
-  out.start_error = error_at(stuck);
-  out.goal_error = out.start_error;
-  out.path = {stuck};
-
-  // 1. Random walk on potential + goal_weight·|effector − target|².
-  RandomWalkOptions wo = options.walk;
-  wo.motion_valid = motion_free;
-  wo.descent.trace = nullptr;
-  const double kg = options.goal_weight;
-  const DescentTerm pull = [&](const KinematicsData& d, Eigen::VectorXd& g) {
-    const Eigen::Vector3d e = world_point(d, goal.point.segment, goal.point.local) - goal.target;
-    const Eigen::Matrix3Xd J = point_jacobian(fig, d, goal.point.segment, goal.point.local);
-    g = 2.0 * kg * (J.transpose() * e);
-    return kg * e.squaredNorm();
-  };
-  auto escaped = [&](const DescentResult& r) { return r.free && error_at(r.q) <= tolerance; };
-  auto score = [&](const DescentResult& r) { return (r.free ? 0.0 : 1.0) + error_at(r.q); };
-  const RandomWalkResult w = random_walk(body, stuck, stuck, &dofs, wo, escaped, score, pull);
-  out.which = "random_walk";
-  out.checks = body.evaluations();
-  out.walks = w.walks;
-  out.iterations = w.iterations;
-  if (!w.path.empty() && free_at(w.path.back())) {
-    const double e = error_at(w.path.back());
-    if (e < out.goal_error) {
-      out.goal_error = e;
-      out.path = w.path;
-    }
-  }
-  if (w.success && out.goal_error <= tolerance) {
-    out.success = true;
-    out.path = resample_path(out.path, step);
-    return out;
+// One escape from a stuck pose over `dofs`, for any of several targets of the same effector.
+class Escape {
+ public:
+  Escape(const BodyProximity& full_body, const Eigen::VectorXd& stuck, const IkConstraint& goal,
+         const std::vector<bool>& dofs, double tolerance, const GoalEscapeOptions& options)
+      : fig_(full_body.figure()),
+        stuck_(stuck),
+        point_(goal),
+        tolerance_(tolerance),
+        options_(options),
+        list_(dof_list(fig_, dofs)),
+        dofs_(dofs),
+        moving_(moving_segments(fig_, list_)),
+        // Only the moving segments are measured; the rest of the body is frozen at the stuck pose.
+        body_(fig_, full_body.scene(), moving_options(full_body, list_), &moving_, &stuck),
+        data_(fig_),
+        step_(options.motion_step > 0 ? options.motion_step : 0.05) {
+    body_.set_allowed_touches(full_body.allowed_touches());  // the frame's supports may sink in here too
+    select_searched();
   }
 
-  // 2. Lazy grid search over the DOFs that move the effector most, towards a goal configuration.
-  forward_kinematics(fig, data, stuck);
-  const Eigen::Matrix3Xd J = point_jacobian(fig, data, goal.point.segment, goal.point.local);
-  std::vector<std::pair<double, int>> reach;
-  for (int k : list) {
-    const double room = std::min(fig.q_max()[k] - fig.q_min()[k], 2.0 * options.search_span);
-    const double lever = J.col(k).norm() * room;
-    if (lever > 1e-6) reach.emplace_back(lever, k);
-  }
-  std::stable_sort(reach.begin(), reach.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
-  if (reach.size() > std::size_t(std::max(1, options.search_dofs))) reach.resize(std::size_t(std::max(1, options.search_dofs)));
-  if (reach.empty()) {
-    out.path = resample_path(out.path, step);
-    return out;
-  }
-  std::vector<int> searched;
-  for (const auto& r : reach) searched.push_back(r.second);
-  std::vector<bool> searched_mask(std::size_t(n), false);
-  for (int k : searched) searched_mask[std::size_t(k)] = true;
-  CSpaceProblem p = box_around(fig, stuck, searched, options.search_span);
-  auto full = [&](const Eigen::VectorXd& x) { return with_state(stuck, searched, x); };
-  auto state_of = [&](const Eigen::VectorXd& q) {
-    Eigen::VectorXd x(Eigen::Index(searched.size()));
-    for (std::size_t i = 0; i < searched.size(); ++i) x[Eigen::Index(i)] = q[searched[i]];
-    return x;
-  };
-  // Past the budget every state and motion is refused without a check, so the search stops within it.
-  long budget = 0;  // set when the search starts (the goal configuration's checks come on top)
-  auto in_budget = [&] { return options.search_budget.max_checks <= 0 || body.evaluations() < budget; };
-  p.valid = [&](const Eigen::VectorXd& x) { return in_budget() && free_at(full(x)); };
-  p.motion_valid = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
-    return in_budget() && motion_free(full(a), full(b));
-  };
-  p.goal_distance = [&](const Eigen::VectorXd& x) { return error_at(full(x)); };
-  p.goal_tolerance = tolerance;
-  // The goal configuration: the goal solved over the searched DOFs without regard to collision
-  // (the behaviours' own solve) from several starts (the stuck pose, the searched DOFs' neutral
-  // values, goal_seeds seeded random states of the box); a colliding solution is descended
-  // (potential + the goal's pull) to a free pose near it. Of the free ones within `tolerance` of
-  // the target, the nearest to the stuck pose (max-norm) roots the search's goal tree.
-  if (options.goal_configuration) {
+  /// The goal configuration for `goal`: the goal solved over the searched DOFs without regard to
+  /// collision (the behaviours' own solve) from several starts (the stuck pose, the searched DOFs'
+  /// neutral values, goal_seeds seeded random states of the box); a colliding solution is descended
+  /// (potential + the goal's pull) to a free pose near it. Of the free ones within `tolerance` of
+  /// the target, the nearest to the stuck pose (max-norm); none: empty.
+  Eigen::VectorXd goal_configuration(const IkConstraint& goal, long& checks) {
+    Eigen::VectorXd found;
+    const long before = body_.evaluations();
+    if (searched_.empty()) return found;
     IkConstraint c = goal;
     c.priority = 0;
     c.weight = 1.0;
@@ -236,88 +152,270 @@ GoalEscapeResult escape_goal(const BodyProximity& full_body, const Eigen::Vector
     DescentOptions dopt;
     dopt.pose_weight = 1e-3;
     dopt.max_iterations = 60;
-    std::vector<Eigen::VectorXd> seeds{stuck, with_state(stuck, searched, state_of(fig.neutral()))};
-    std::mt19937_64 rng(options.walk.seed ^ 0x5bd1e995ULL);
-    for (int i = 0; i < options.goal_seeds; ++i) {
-      Eigen::VectorXd x = p.lower;
-      for (Eigen::Index k = 0; k < x.size(); ++k) x[k] += double(rng() >> 11) * 0x1.0p-53 * (p.upper[k] - p.lower[k]);
+    const DescentTerm pull = pull_of(goal);
+    std::vector<Eigen::VectorXd> seeds{stuck_, full(state_of(fig_.neutral()))};
+    std::mt19937_64 rng(options_.walk.seed ^ 0x5bd1e995ULL);
+    for (int i = 0; i < options_.goal_seeds; ++i) {
+      Eigen::VectorXd x = box_.lower;
+      for (Eigen::Index k = 0; k < x.size(); ++k) x[k] += double(rng() >> 11) * 0x1.0p-53 * (box_.upper[k] - box_.lower[k]);
       seeds.push_back(full(x));
     }
     double nearest = std::numeric_limits<double>::infinity();
-    const long before = body.evaluations();
     for (const Eigen::VectorXd& seed : seeds) {
-      if (options.goal_configuration_checks > 0 && body.evaluations() - before >= options.goal_configuration_checks) break;
-      Eigen::VectorXd qg = solve_ik(fig, data, seed, {c}, io, &searched_mask).q;
+      if (options_.goal_configuration_checks > 0 && body_.evaluations() - before >= options_.goal_configuration_checks) break;
+      Eigen::VectorXd qg = solve_ik(fig_, data_, seed, {c}, io, &searched_mask_).q;
       // Measured once (through free_at, so on_check sees it); a descended pose is measured again.
       const bool descended = !free_at(qg);
-      if (descended) qg = descend(body, qg, qg, &searched_mask, dopt, pull).q;
+      if (descended) qg = descend(body_, qg, qg, &searched_mask_, dopt, pull).q;
       const Eigen::VectorXd x = state_of(qg);
       // Solutions free as solved come first (a descended one lies against what it touched).
-      const double d = (x - p.start).lpNorm<Eigen::Infinity>() + (descended ? 100.0 : 0.0);
-      if (d >= nearest || error_at(qg) > tolerance || (descended && !free_at(qg))) continue;
+      const double d = (x - box_.start).lpNorm<Eigen::Infinity>() + (descended ? 100.0 : 0.0);
+      if (d >= nearest || error_at(goal, qg) > tolerance_ || (descended && !free_at(qg))) continue;
       bool inside = true;
-      for (Eigen::Index k = 0; k < x.size(); ++k) inside = inside && x[k] >= p.lower[k] && x[k] <= p.upper[k];
+      for (Eigen::Index k = 0; k < x.size(); ++k) inside = inside && x[k] >= box_.lower[k] && x[k] <= box_.upper[k];
       if (!inside) continue;
       nearest = d;
-      p.goal_state = x;
-      out.goal_configuration = qg;
+      found = qg;
     }
-    out.goal_configuration_checks = body.evaluations() - before;
+    checks += body_.evaluations() - before;
+    return found;
   }
-  // A coarse grid first, then a finer one if the coarse one proved it has no path, each anchored
-  // at the stuck pose, bidirectional when a goal configuration is known, trying the straight way
-  // to it from every cell that comes closer to it than any before (within 1.2 rad).
-  const long search_start = body.evaluations();
-  budget = search_start + std::max<long>(0, options.search_budget.max_checks);
-  GridSearchResult s;
-  for (const int cells : {std::max(2, options.search_cells), 2 * std::max(2, options.search_cells)}) {
-    if (!in_budget()) break;
-    GridSearchOptions go;
-    go.cells = cells;
-    go.weights = {0.0, 1.0, 0.0};
-    go.termination = options.search_budget;
-    go.termination.max_checks = options.search_budget.max_checks > 0 ? budget - body.evaluations() : 0;
-    go.termination.exhausted = [&] { return !in_budget(); };  // checks spent in motion checks too
-    go.anchor_at_start = true;
-    go.lazy = true;
-    go.bidirectional = p.goal_state.has_value();
-    go.bidirectional_after = 20;
-    go.connect_radius = p.goal_state ? 1.2 : 0.0;
-    const GridSearchResult level = grid_search(p, go);
-    out.cells_checked += level.cells_checked;
-    out.cells_visited += level.cells_visited;
-    s = level;
-    if (level.status != GridSearchResult::Status::NoPath) break;
-  }
-  out.search_checks = body.evaluations() - search_start;
-  out.which = "search";
-  out.searches = 1;
-  if (!s.path.empty()) {
-    const double e = error_at(full(s.path.back()));
-    if (s.status == GridSearchResult::Status::Solved || e < out.goal_error) {
-      // The search starts from the stuck pose itself (the walk's partial path is dropped).
-      out.path.clear();
-      out.path.push_back(stuck);
-      for (const Eigen::VectorXd& x : s.path) {
-        const Eigen::VectorXd q = full(x);
-        if ((q - out.path.back()).lpNorm<Eigen::Infinity>() > 1e-12) out.path.push_back(q);
+
+  /// The walk, then the search, towards `goal`. `known`: its goal configuration, already solved
+  /// (null: solved here if the walk fails, as options.goal_configuration says).
+  GoalEscapeResult run(const IkConstraint& goal, const Eigen::VectorXd* known, long known_checks) {
+    GoalEscapeResult out;
+    out.goal_configuration_checks = known_checks;
+    out.start_error = error_at(goal, stuck_);
+    out.goal_error = out.start_error;
+    out.path = {stuck_};
+
+    // 1. Random walk on potential + goal_weight·|effector − target|².
+    RandomWalkOptions wo = options_.walk;
+    wo.motion_valid = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) { return motion_free(a, b); };
+    wo.descent.trace = nullptr;
+    const DescentTerm pull = pull_of(goal);
+    auto escaped = [&](const DescentResult& r) { return r.free && error_at(goal, r.q) <= tolerance_; };
+    auto score = [&](const DescentResult& r) { return (r.free ? 0.0 : 1.0) + error_at(goal, r.q); };
+    const RandomWalkResult w = random_walk(body_, stuck_, stuck_, &dofs_, wo, escaped, score, pull);
+    out.which = "random_walk";
+    out.checks = body_.evaluations();
+    out.walks = w.walks;
+    out.iterations = w.iterations;
+    if (!w.path.empty() && free_at(w.path.back())) {
+      const double e = error_at(goal, w.path.back());
+      if (e < out.goal_error) {
+        out.goal_error = e;
+        out.path = w.path;
       }
-      out.goal_error = e;
+    }
+    if (w.success && out.goal_error <= tolerance_) {
+      out.success = true;
+      out.path = resample_path(out.path, step_);
+      return out;
+    }
+
+    // 2. Lazy grid search over the DOFs that move the effector most, towards a goal configuration.
+    if (searched_.empty()) {
+      out.path = resample_path(out.path, step_);
+      return out;
+    }
+    CSpaceProblem p = box_;
+    // Past the budget every state and motion is refused without a check, so the search stops within it.
+    long budget = 0;  // set when the search starts (the goal configuration's checks come on top)
+    auto in_budget = [&] { return options_.search_budget.max_checks <= 0 || body_.evaluations() < budget; };
+    p.valid = [&](const Eigen::VectorXd& x) { return in_budget() && free_at(full(x)); };
+    p.motion_valid = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+      return in_budget() && motion_free(full(a), full(b));
+    };
+    p.goal_distance = [&](const Eigen::VectorXd& x) { return error_at(goal, full(x)); };
+    p.goal_tolerance = tolerance_;
+    // The goal configuration roots the search's goal tree.
+    if (known) {
+      if (known->size() > 0) {
+        p.goal_state = state_of(*known);
+        out.goal_configuration = *known;
+      }
+    } else if (options_.goal_configuration) {
+      out.goal_configuration = goal_configuration(goal, out.goal_configuration_checks);
+      if (out.goal_configuration.size() > 0) p.goal_state = state_of(out.goal_configuration);
+    }
+    // A coarse grid first, then a finer one if the coarse one proved it has no path, each anchored
+    // at the stuck pose, bidirectional when a goal configuration is known, trying the straight way
+    // to it from every cell that comes closer to it than any before (within 1.2 rad).
+    const long search_start = body_.evaluations();
+    budget = search_start + std::max<long>(0, options_.search_budget.max_checks);
+    GridSearchResult s;
+    for (const int cells : {std::max(2, options_.search_cells), 2 * std::max(2, options_.search_cells)}) {
+      if (!in_budget()) break;
+      GridSearchOptions go;
+      go.cells = cells;
+      go.weights = {0.0, 1.0, 0.0};
+      go.termination = options_.search_budget;
+      go.termination.max_checks = options_.search_budget.max_checks > 0 ? budget - body_.evaluations() : 0;
+      go.termination.exhausted = [&] { return !in_budget(); };  // checks spent in motion checks too
+      go.anchor_at_start = true;
+      go.lazy = true;
+      go.bidirectional = p.goal_state.has_value();
+      go.bidirectional_after = 20;
+      go.connect_radius = p.goal_state ? 1.2 : 0.0;
+      const GridSearchResult level = grid_search(p, go);
+      out.cells_checked += level.cells_checked;
+      out.cells_visited += level.cells_visited;
+      s = level;
+      if (level.status != GridSearchResult::Status::NoPath) break;
+    }
+    out.search_checks = body_.evaluations() - search_start;
+    out.which = "search";
+    out.searches = 1;
+    if (!s.path.empty()) {
+      const double e = error_at(goal, full(s.path.back()));
+      if (s.status == GridSearchResult::Status::Solved || e < out.goal_error) {
+        // The search starts from the stuck pose itself (the walk's partial path is dropped).
+        out.path.clear();
+        out.path.push_back(stuck_);
+        for (const Eigen::VectorXd& x : s.path) {
+          const Eigen::VectorXd q = full(x);
+          if ((q - out.path.back()).lpNorm<Eigen::Infinity>() > 1e-12) out.path.push_back(q);
+        }
+        out.goal_error = e;
+      }
+    }
+    out.success = s.status == GridSearchResult::Status::Solved && out.goal_error <= tolerance_;
+    // A grid path zigzags through cell centres: shortcut it (every shortcut checked as a motion),
+    // with at most shortcut_checks more checks.
+    if (out.success && options_.shortcut_checks > 0) {
+      const long cap = body_.evaluations() + options_.shortcut_checks;
+      auto more = [&] { return body_.evaluations() < cap; };
+      auto motion = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) { return motion_free(a, b); };
+      out.path = shortcut_path(out.path, motion, more);
+      // Then seeded shortcuts between any two poses of it (each checked as a motion), within the same cap.
+      out.path = random_shortcuts(resample_path(out.path, step_), step_, options_.walk.seed, motion, more);
+    }
+    out.checks = body_.evaluations();
+    out.path = resample_path(out.path, step_);
+    return out;
+  }
+
+ private:
+  static std::vector<int> dof_list(const Figure& fig, const std::vector<bool>& dofs) {
+    if (int(dofs.size()) != fig.dof_count()) throw std::invalid_argument("escape_goal: dofs must have one flag per DOF");
+    std::vector<int> list;
+    for (int i = 0; i < fig.dof_count(); ++i)
+      if (dofs[std::size_t(i)]) list.push_back(i);
+    if (list.empty()) throw std::invalid_argument("escape_goal: no DOF to move");
+    return list;
+  }
+  static BodyProximityOptions moving_options(const BodyProximity& full_body, const std::vector<int>& list) {
+    BodyProximityOptions bo = full_body.options();
+    bo.moving_dofs = list;
+    bo.near_within = 0.0;
+    return bo;
+  }
+  // The <= search_dofs DOFs that can move the effector most (|Jacobian column| × open range) at the stuck pose.
+  void select_searched() {
+    forward_kinematics(fig_, data_, stuck_);
+    const Eigen::Matrix3Xd J = point_jacobian(fig_, data_, point_.point.segment, point_.point.local);
+    std::vector<std::pair<double, int>> reach;
+    for (int k : list_) {
+      const double room = std::min(fig_.q_max()[k] - fig_.q_min()[k], 2.0 * options_.search_span);
+      const double lever = J.col(k).norm() * room;
+      if (lever > 1e-6) reach.emplace_back(lever, k);
+    }
+    std::stable_sort(reach.begin(), reach.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+    if (reach.size() > std::size_t(std::max(1, options_.search_dofs)))
+      reach.resize(std::size_t(std::max(1, options_.search_dofs)));
+    for (const auto& r : reach) searched_.push_back(r.second);
+    searched_mask_.assign(std::size_t(fig_.dof_count()), false);
+    for (int k : searched_) searched_mask_[std::size_t(k)] = true;
+    if (!searched_.empty()) box_ = box_around(fig_, stuck_, searched_, options_.search_span);
+  }
+  double error_at(const IkConstraint& goal, const Eigen::VectorXd& q) {
+    forward_kinematics(fig_, data_, q);
+    return (world_point(data_, goal.point.segment, goal.point.local) - goal.target).norm();
+  }
+  DescentTerm pull_of(const IkConstraint& goal) const {
+    const double kg = options_.goal_weight;
+    const Figure& fig = fig_;
+    return [&fig, kg, goal](const KinematicsData& d, Eigen::VectorXd& g) {
+      const Eigen::Vector3d e = world_point(d, goal.point.segment, goal.point.local) - goal.target;
+      const Eigen::Matrix3Xd J = point_jacobian(fig, d, goal.point.segment, goal.point.local);
+      g = 2.0 * kg * (J.transpose() * e);
+      return kg * e.squaredNorm();
+    };
+  }
+  bool free_at(const Eigen::VectorXd& q) {
+    const bool free = body_.evaluate(q).free;
+    if (options_.on_check) options_.on_check(q, free);
+    return free;
+  }
+  // The samples resample_path returns for a -> b, so every pose of the returned path is one checked here.
+  bool motion_free(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+    const int k = motion_steps(a, b, step_);
+    for (int i = 1; i <= k; ++i)
+      if (!free_at(motion_sample(a, b, i, k))) return false;
+    return true;
+  }
+  Eigen::VectorXd full(const Eigen::VectorXd& x) const { return with_state(stuck_, searched_, x); }
+  Eigen::VectorXd state_of(const Eigen::VectorXd& q) const {
+    Eigen::VectorXd x(Eigen::Index(searched_.size()));
+    for (std::size_t i = 0; i < searched_.size(); ++i) x[Eigen::Index(i)] = q[searched_[i]];
+    return x;
+  }
+
+  const Figure& fig_;
+  const Eigen::VectorXd& stuck_;
+  IkConstraint point_;  // the effector (every aim's point)
+  double tolerance_;
+  const GoalEscapeOptions& options_;
+  std::vector<int> list_;
+  std::vector<bool> dofs_, moving_;
+  BodyProximity body_;
+  KinematicsData data_;
+  double step_;
+  std::vector<int> searched_;
+  std::vector<bool> searched_mask_;
+  CSpaceProblem box_;
+};
+
+void check_goal(const IkConstraint& goal) {
+  if (goal.type != IkConstraint::Type::PointToPoint)
+    throw std::invalid_argument("escape_goal: the goal must be a PointToPoint constraint");
+}
+
+}  // namespace
+
+GoalEscapeResult escape_goal(const BodyProximity& full_body, const Eigen::VectorXd& stuck, const IkConstraint& goal,
+                             const std::vector<bool>& dofs, double tolerance, const GoalEscapeOptions& options) {
+  check_goal(goal);
+  Escape escape(full_body, stuck, goal, dofs, tolerance, options);
+  return escape.run(goal, nullptr, 0);
+}
+
+GoalEscapeResult escape_goal(const BodyProximity& full_body, const Eigen::VectorXd& stuck,
+                             const std::vector<IkConstraint>& goals, const std::vector<bool>& dofs, double tolerance,
+                             const GoalEscapeOptions& options) {
+  if (goals.empty()) throw std::invalid_argument("escape_goal: no goal given");
+  for (const IkConstraint& g : goals) {
+    check_goal(g);
+    if (g.point.segment != goals.front().point.segment || g.point.local != goals.front().point.local)
+      throw std::invalid_argument("escape_goal: the goals must be targets of one effector point");
+  }
+  Escape escape(full_body, stuck, goals.front(), dofs, tolerance, options);
+  // The first target that has a free goal configuration is aimed at; the last one otherwise (its
+  // goal configuration solved, as for one goal, only if its walk fails).
+  long checks = 0;
+  for (std::size_t i = 0; i + 1 < goals.size(); ++i) {
+    const Eigen::VectorXd qg = escape.goal_configuration(goals[i], checks);
+    if (qg.size() > 0) {
+      GoalEscapeResult r = escape.run(goals[i], &qg, checks);
+      r.aim = int(i);
+      return r;
     }
   }
-  out.success = s.status == GridSearchResult::Status::Solved && out.goal_error <= tolerance;
-  // A grid path zigzags through cell centres: shortcut it (every shortcut checked as a motion),
-  // with at most shortcut_checks more checks.
-  if (out.success && options.shortcut_checks > 0) {
-    const long cap = body.evaluations() + options.shortcut_checks;
-    auto more = [&] { return body.evaluations() < cap; };
-    out.path = shortcut_path(out.path, motion_free, more);
-    // Then seeded shortcuts between any two poses of it (each checked as a motion), within the same cap.
-    out.path = random_shortcuts(resample_path(out.path, step), step, options.walk.seed, motion_free, more);
-  }
-  out.checks = body.evaluations();
-  out.path = resample_path(out.path, step);
-  return out;
+  GoalEscapeResult r = escape.run(goals.back(), nullptr, checks);
+  r.aim = int(goals.size()) - 1;
+  return r;
 }
 
 }  // namespace posture

@@ -106,9 +106,14 @@ TEST(AvoidTrapTransit, FullFreesTheHandBySearch) {
   EXPECT_LT(full.final_error, 0.01) << full.out;
   EXPECT_GT(full.final_palm_z, kLidTop) << "above the lid";
   EXPECT_GE(summary_count(full.out, "reached, their path followed"), 1) << full.out;
+  // The escape aims at the reach's end above the lid (ProposedFrame::final_constraints), so the
+  // first one, run while the reach's target still moves through the lid, reaches it: no escape
+  // fails (session 11, aimed at that moving target, the first failed and a second one reached).
+  EXPECT_EQ(summary_count(full.out, "motion goals escaped"), summary_count(full.out, "motion goals escaped ("))
+      << full.out;
   EXPECT_GT(full.search_frames, 10) << "the search's path was followed (recorded in the frames)";
   // The path is shortcut (corner to corner, then between any two of its poses, each checked):
-  // 92-95 poses in session 11 against the grid path's 119-126 before.
+  // 92-95 poses in session 11 against the grid path's 119-126 before; 67-68 aimed at the reach's end.
   EXPECT_LT(summary_count(full.out, "frames), "), 110) << "the escape path followed is shortcut\n" << full.out;
   EXPECT_EQ(full.walk_frames, 0) << "no random walk reached the target";
   // The escape that freed it: the last frame recording an escape records the search.

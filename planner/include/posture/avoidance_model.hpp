@@ -45,6 +45,10 @@ struct BodyProximityOptions {
   /// sensor sets (false). Sensor sets give distances that are never negative, so a part that has
   /// sunk into another (the chest into a thigh) goes unseen; obstacles are still felt by sensors.
   bool exact_self_pairs = true;
+  /// Per figure segment (m; empty: none): an obstacle pair of that segment is a collision when its
+  /// distance is below its margin - penetration_tolerance. Sensor mode sets the sensors' gaps
+  /// (sensor_margin.hpp), so a pose free by its sensor readings is free by exact distances too.
+  std::vector<double> obstacle_margins;
   /// Pairs closer than this (m) are copied into BodyEvaluation::near with their placed shapes, for
   /// the clearance constraints (clearance_constraints.hpp). 0: none are copied.
   double near_within = 0.0;

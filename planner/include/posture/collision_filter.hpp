@@ -112,6 +112,13 @@ struct AvoidanceOptions {
   int goal_retry = 10;              // frames before a failed escape is retried for the same goal
   int goal_max_dofs = 12;           // goals moving more DOFs (whole-body goals) are not escaped
   double escape_speed = 3.0;        // rad/s: fastest joint speed when following an escape path
+  /// A goal escape aims at the goal where its motion ends (ProposedFrame::final_constraints), not
+  /// at the frame's interpolated target; off (or no final goal given): at the frame's target.
+  bool escape_to_final_goal = true;
+  /// Sensor mode: a pose is free only if every obstacle reading is at least its sensors' gap
+  /// (sensor_margin.hpp) less the penetration tolerance, so its exact clearance against a flat
+  /// obstacle is at least -penetration_tolerance (BodyProximityOptions::obstacle_margins).
+  bool sensor_gap_margins = true;
   GoalEscapeOptions goal_escape;    // its walk seed is derived from walk.seed
   int search_dofs = 5;              // at most this many DOFs in the escape search
   int search_cells = 7;             // cells per DOF
@@ -147,6 +154,21 @@ struct AvoidanceTimes {
   }
 };
 
+/// One goal escape of a run (AvoidanceStats::goal_escape_log).
+struct GoalEscapeRecord {
+  int frame = 0;                    // ProposedFrame::frame it ran on
+  std::string goal;                 // the held constraint's name
+  bool final_target = false;        // aimed at the goal where its motion ends (else the frame's target)
+  bool success = false;             // reached (its path then followed)
+  std::string which;                // "random_walk" or "search"
+  long checks = 0, search_checks = 0, cells_checked = 0;  // GoalEscapeResult's counts
+  long goal_configuration_checks = 0;
+  bool goal_configuration = false;  // a free goal state was found for the aimed target
+  std::size_t path_poses = 0;       // poses of the returned path
+  double start_error = 0, goal_error = 0;  // m: effector to the aimed target at the stuck pose / path end
+  double seconds = 0;               // steady clock, measured, never asserted
+};
+
 /// Totals over a run (since begin()).
 struct AvoidanceStats {
   int frames = 0;
@@ -164,6 +186,7 @@ struct AvoidanceStats {
   int answers_swept = 0;            // corrected answers whose own motion hit something (corrected again)
   int answers_cut_back = 0;         // of those, answers cut back to that motion's last free pose
   int frames_repeated = 0;          // frames whose inputs repeated the frame before's: its answer, nothing measured
+  std::vector<GoalEscapeRecord> goal_escape_log;  // every goal escape, in order
   long iterations = 0;
   long evaluations = 0;             // collision checks
   int resolves = 0;                 // behaviour re-solves of the correction rounds (solve_ik)
@@ -280,6 +303,8 @@ class CollisionFilter final : public PoseFilter {
   /// This frame's touches: its supports', and released ones within support_release.
   std::vector<AllowedTouch> frame_touches(const ProposedFrame& frame);
   static AvoidanceOptions with_near_pairs(AvoidanceOptions o);
+  /// Sets the sensors' gaps as obstacle margins (sensor mode with sensor_gap_margins, none given).
+  static AvoidanceOptions with_sensor_margins(const Figure& figure, AvoidanceOptions o);
   /// The allowed touches of the frame's planted contacts (support constraints) on the scene.
   std::vector<AllowedTouch> support_touches(const ProposedFrame& frame) const;
 };

@@ -89,6 +89,7 @@ struct GoalEscapeResult {
   double start_error = std::numeric_limits<double>::infinity();  // effector to target at the stuck pose, m
   double goal_error = std::numeric_limits<double>::infinity();   // at the end of `path`, m
   std::vector<Eigen::VectorXd> path;  // stuck pose ... end (the best found when not successful)
+  int aim = 0;                    // the target aimed at: its index in the goals given
 };
 
 /// `goal` is a PointToPoint constraint (effector point, target); `dofs` (size dof_count) the DOFs
@@ -98,6 +99,16 @@ struct GoalEscapeResult {
 /// the goal is a PointToPoint constraint and some DOF is given.
 GoalEscapeResult escape_goal(const BodyProximity& body, const Eigen::VectorXd& stuck, const IkConstraint& goal,
                              const std::vector<bool>& dofs, double tolerance, const GoalEscapeOptions& options = {});
+
+/// The same escape with a choice of targets for one effector point, in order of preference (e.g.
+/// a motion goal where its motion ends, then this frame's interpolated target): it aims at the
+/// first that has a goal configuration (free, within `tolerance`, solved as the search's), else
+/// at the last (GoalEscapeResult::aim says which; goal_configuration_checks counts every target's).
+/// An end the limb cannot reach free from where the rest of the body is now is no goal for this
+/// escape. Throws std::invalid_argument as escape_goal, for no goal, or for goals of different points.
+GoalEscapeResult escape_goal(const BodyProximity& body, const Eigen::VectorXd& stuck,
+                             const std::vector<IkConstraint>& goals, const std::vector<bool>& dofs, double tolerance,
+                             const GoalEscapeOptions& options = {});
 
 /// A C-space box over `dofs` (figure DOF indices) around q: q ± span within the joint limits, the
 /// start state q's values (the grid searches of both escapes).
