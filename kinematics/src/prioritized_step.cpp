@@ -110,8 +110,11 @@ const Eigen::VectorXd& PrioritizedStep::solve(double lambda2, std::size_t level_
       if (zc_ == 0 && !exact_) {
         // Nothing above: A = J J^T over the unpinned columns, from the Gram matrix of the level
         // minus the pinned columns (subtracted once per solve, as they are pinned).
+        // Only the lower triangles are formed (J J^T is symmetric; the Cholesky and LDLT of
+        // solve_spd read nothing else): half the multiply-adds of the full product.
         if (!level.gram_valid) {
-          level.gram.noalias() = level.J * level.J.transpose();
+          level.gram.setZero(m, m);
+          level.gram.selfadjointView<Eigen::Lower>().rankUpdate(level.J);
           level.gram_valid = true;
         }
         const Eigen::MatrixXd& gram = level.gram;
@@ -127,7 +130,7 @@ const Eigen::VectorXd& PrioritizedStep::solve(double lambda2, std::size_t level_
           if (fresh > 0) {
             Jp_.resize(m, fresh);
             for (Eigen::Index c = 0; c < fresh; ++c) Jp_.col(c) = level.J.col(locked_list_[pinned_in_gram + c]);
-            pinned_gram_.noalias() -= Jp_ * Jp_.transpose();
+            pinned_gram_.selfadjointView<Eigen::Lower>().rankUpdate(Jp_, -1.0);
             pinned_in_gram = locked_list_.size();
           }
           A_ = pinned_gram_;
