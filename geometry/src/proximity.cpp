@@ -22,6 +22,20 @@ ProximityModel::ProximityModel(std::vector<Shape> shapes, std::vector<int> group
   if (groups_.size() != shapes_.size()) throw std::invalid_argument("ProximityModel: one group per shape");
   for (auto [a, b] : excluded) excluded_.emplace_back(std::min(a, b), std::max(a, b));
   std::sort(excluded_.begin(), excluded_.end());
+  const std::size_t n = shapes_.size();
+  if (n <= 1024) {
+    skip_.assign(n * n, 0);
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = 0; j < n; ++j) skip_[i * n + j] = excluded_pair(int(i), int(j)) ? 1 : 0;
+  }
+}
+
+void ProximityModel::set_static_scene(const Scene* scene) {
+  static_scene_ = scene;
+  std::vector<Aabb> boxes;
+  if (scene)
+    for (const Obstacle& o : scene->obstacles) boxes.push_back(world_aabb(o.shape));
+  static_boxes_ = StaticBoxes(std::move(boxes), options_.horizon);
 }
 
 ProximityModel::~ProximityModel() = default;
@@ -71,9 +85,12 @@ const ProximityReport& ProximityModel::evaluate(const std::vector<Shape>& world,
   };
   Eigen::Vector3d vec;
   if (scene) {
-    obstacle_boxes_.resize(scene->obstacles.size());
-    for (std::size_t j = 0; j < scene->obstacles.size(); ++j) obstacle_boxes_[j] = world_aabb(scene->obstacles[j].shape);
-    for (auto [i, j] : sap_.cross_pairs(boxes_, obstacle_boxes_, horizon)) {
+    const bool prepared = scene == static_scene_ && !options_.full_recompute;
+    if (!prepared) {
+      obstacle_boxes_.resize(scene->obstacles.size());
+      for (std::size_t j = 0; j < scene->obstacles.size(); ++j) obstacle_boxes_[j] = world_aabb(scene->obstacles[j].shape);
+    }
+    for (auto [i, j] : prepared ? sap_.cross_pairs(boxes_, static_boxes_) : sap_.cross_pairs(boxes_, obstacle_boxes_, horizon)) {
       ProximityTerm term;
       term.kind = ProximityTerm::Kind::Obstacle;
       term.shape = i;
@@ -106,9 +123,10 @@ const ProximityReport& ProximityModel::evaluate(const std::vector<Shape>& world,
     }
   }
   if (options_.self_collision) {
-    const auto pairs = sap_.self_pairs(boxes_, horizon);  // copy: part_term may not reuse sap_, but be safe
+    const bool dense = !skip_.empty() && !options_.full_recompute;
+    const auto pairs = sap_.self_pairs(boxes_, horizon, dense ? &skip_ : nullptr);  // copy: part_term may not reuse sap_, but be safe
     for (auto [i, j] : pairs) {
-      if (excluded_pair(i, j)) continue;
+      if (!dense && excluded_pair(i, j)) continue;
       ProximityTerm term;
       term.kind = ProximityTerm::Kind::Part;
       term.shape = i;

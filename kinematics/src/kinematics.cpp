@@ -1,5 +1,6 @@
 // Forward kinematics, centre of mass and Jacobians.
 #include "posture/kinematics.hpp"
+#include "posture/kinematics_update.hpp"
 
 #include <cmath>
 #include <stdexcept>
@@ -17,27 +18,6 @@ void KinematicsData::resize(const Figure& figure) {
   com.setZero();
 }
 
-namespace {
-// R <- R * Rot(axis, angle), with a fast path for axes along ±X, ±Y, ±Z (most of a human's).
-inline void rotate_in_place(Eigen::Matrix3d& R, const Eigen::Vector3d& a, double angle) {
-  const double c = std::cos(angle), s = std::sin(angle);
-  auto mix = [&R](int i, int j, double cc, double ss) {  // col_i' = c col_i + s col_j; col_j' = -s col_i + c col_j
-    const Eigen::Vector3d ci = R.col(i), cj = R.col(j);
-    R.col(i) = cc * ci + ss * cj;
-    R.col(j) = cc * cj - ss * ci;
-  };
-  if (std::abs(a.x()) == 1.0) return mix(1, 2, c, a.x() * s);
-  if (std::abs(a.y()) == 1.0) return mix(2, 0, c, a.y() * s);
-  if (std::abs(a.z()) == 1.0) return mix(0, 1, c, a.z() * s);
-  const double t = 1.0 - c;
-  Eigen::Matrix3d M;
-  M << t * a.x() * a.x() + c, t * a.x() * a.y() - s * a.z(), t * a.x() * a.z() + s * a.y(),
-      t * a.x() * a.y() + s * a.z(), t * a.y() * a.y() + c, t * a.y() * a.z() - s * a.x(),
-      t * a.x() * a.z() - s * a.y(), t * a.y() * a.z() + s * a.x(), t * a.z() * a.z() + c;
-  R = R * M;
-}
-}  // namespace
-
 void forward_kinematics(const Figure& figure, KinematicsData& data, const Eigen::VectorXd& q) {
   if (q.size() != figure.dof_count())
     throw std::invalid_argument("forward_kinematics: q has " + std::to_string(q.size()) + " entries, figure '" +
@@ -48,34 +28,9 @@ void forward_kinematics(const Figure& figure, KinematicsData& data, const Eigen:
   double mass = 0.0;
   Eigen::Vector3d mc = Eigen::Vector3d::Zero();
   for (std::size_t i = 0; i < figure.segments.size(); ++i) {
-    const Segment& s = figure.segments[i];
-    Eigen::Matrix3d R;
-    Eigen::Vector3d p;
-    if (s.parent < 0) {
-      R = s.origin.linear();
-      p = s.origin.translation();
-    } else {
-      const Pose& P = data.world[s.parent];
-      R = P.linear() * s.origin.linear();
-      p = P.translation() + P.linear() * s.origin.translation();
-    }
-    int d = s.first_dof;
-    for (const Dof& dof : s.joint.dofs) {
-      const Eigen::Vector3d a = R * dof.axis;
-      data.axis[d] = a;
-      data.anchor[d] = p;
-      if (dof.type == Dof::Type::Prismatic)
-        p += a * q[d];
-      else
-        rotate_in_place(R, dof.axis, q[d]);
-      ++d;
-    }
-    Pose& W = data.world[i];
-    W.linear() = R;
-    W.translation() = p;
-    data.com_world[i] = p + R * s.com;
-    mass += s.mass;
-    mc += s.mass * data.com_world[i];
+    detail::place_segment(figure, data, q, i);
+    mass += figure.segments[i].mass;
+    mc += figure.segments[i].mass * data.com_world[i];
   }
   data.com = mc / mass;
 }

@@ -1,4 +1,5 @@
 #include "posture/avoidance_model.hpp"
+#include "posture/kinematics_update.hpp"
 
 #include <algorithm>
 #include <limits>
@@ -40,6 +41,7 @@ BodyProximity::BodyProximity(const Figure& figure, const Scene* scene, BodyProxi
       groups.push_back(seg);
       shape_segment_.push_back(seg);
       shape_index_.push_back(static_cast<int>(i));
+      shape_local_.push_back(world_.shape_in_segment[i]);
     } else if (options_.proximity.self_collision) {
       bool touches_moving = false;
       for (int m = 0; m < nseg && !touches_moving; ++m)
@@ -80,6 +82,8 @@ BodyProximity::BodyProximity(const Figure& figure, const Scene* scene, BodyProxi
   }
   model_shapes_ = shapes;
   jac_.resize(3, figure.dof_count());
+  // effective_scene_ does not change from here on: its boxes are built once.
+  if (use_scene_ && !options_.proximity.full_recompute) model_->set_static_scene(&effective_scene_);
 }
 
 BodyProximity::~BodyProximity() = default;
@@ -99,9 +103,17 @@ std::string BodyProximity::pair_name(const ProximityTerm& t) const {
 }
 
 BodyEvaluation BodyProximity::run(const Eigen::VectorXd& q) {
-  forward_kinematics(*figure_, data_, q);
-  world_shapes(*figure_, data_, world_);
-  for (std::size_t i = 0; i < shape_index_.size(); ++i) model_shapes_[i] = world_.shapes[std::size_t(shape_index_[i])];
+  if (options_.proximity.full_recompute) {  // the reference: the whole figure, every shape copied
+    forward_kinematics(*figure_, data_, q);
+    world_shapes(*figure_, data_, world_);
+    for (std::size_t i = 0; i < shape_index_.size(); ++i) model_shapes_[i] = world_.shapes[std::size_t(shape_index_[i])];
+  } else {  // the segments that moved, then the measured shapes' poses as world_shapes computes them
+    update_kinematics(*figure_, data_, q, moved_);
+    for (std::size_t i = 0; i < shape_index_.size(); ++i) {
+      const int seg = shape_segment_[i];
+      model_shapes_[i].pose = data_.world[std::size_t(seg)] * figure_->segments[std::size_t(seg)].shapes[std::size_t(shape_local_[i])].pose;
+    }
+  }
   report_ = &model_->evaluate(model_shapes_, use_scene_ ? &effective_scene_ : nullptr);
   if (self_model_) {
     const ProximityReport& self = self_model_->evaluate(model_shapes_, nullptr);

@@ -70,6 +70,12 @@ struct ProximityOptions {
   /// now): the obstacle's potential at the distance witness, exact only for sphere and capsule
   /// obstacles but smooth to 1e-9, which the planner's finite-difference gradient test needs.
   bool exact_body_potential = false;
+  /// Every evaluation the straightforward way (the reference the fast path is tested against):
+  /// a static scene's boxes recomputed and swept with the body's, excluded pairs looked up by
+  /// binary search after the broad phase. Off: a scene given to set_static_scene() keeps its
+  /// boxes and is swept without passing over pairs of two obstacles, and excluded pairs come from
+  /// a dense table inside the broad phase. Both give the same terms in the same order, bit for bit.
+  bool full_recompute = false;
 };
 
 /// An obstacle pair allowed to sink in (a support resting on what it sits or stands on): while the
@@ -139,6 +145,11 @@ class ProximityModel {
   /// for a group and obstacle listed twice, the first entry counts).
   void set_allowances(std::vector<ObstacleAllowance> allowances) { allowances_ = std::move(allowances); }
   const std::vector<ObstacleAllowance>& allowances() const { return allowances_; }
+  /// A scene that will not change while this model measures against it (it must outlive the
+  /// model, or be replaced by another call first): its obstacles' boxes are built now, once, and
+  /// evaluate() with this very scene reuses them (unless
+  /// options().full_recompute). Null: none. Another scene given to evaluate() is boxed per call.
+  void set_static_scene(const Scene* scene);
 
  protected:
   /// Obstacle term of body shape s (world_s) against an obstacle: fills term.distance,
@@ -170,6 +181,9 @@ class ProximityModel {
   std::vector<std::pair<int, int>> excluded_;
   std::vector<ObstacleAllowance> allowances_;
   std::vector<Aabb> boxes_, obstacle_boxes_;
+  std::vector<char> skip_;          // shapes² flags: excluded_pair, dense (empty: too many shapes)
+  const Scene* static_scene_ = nullptr;
+  StaticBoxes static_boxes_;        // of static_scene_'s obstacles, margin = horizon
   SweepAndPrune sap_;
   ProximityReport report_;
 };

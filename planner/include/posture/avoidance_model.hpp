@@ -53,7 +53,9 @@ struct BodyProximityOptions {
   /// the clearance constraints (clearance_constraints.hpp). 0: none are copied.
   double near_within = 0.0;
   /// Part–part potential starts 3 mm apart (the figure's fingers sit ~4 mm apart at rest);
-  /// pairs are measured up to 5 cm apart.
+  /// pairs are measured up to 5 cm apart. proximity.full_recompute also makes each evaluation
+  /// place the whole figure (forward_kinematics, world_shapes) instead of the segments that moved
+  /// and the measured shapes: the reference the fast path is tested against, bit for bit.
   ProximityOptions proximity = default_proximity();
   /// Mesh obstacles measure their penetration depth (a hand inside the chair is felt); seated
   /// supports are allowed touches (AllowedTouch), so the seat does not push the sitter out.
@@ -158,10 +160,12 @@ class BodyProximity {
   std::size_t first_frozen_ = 0;           // index of the first frozen obstacle in effective_scene_
   std::vector<int> shape_segment_;        // per model shape: its segment
   std::vector<int> shape_index_;          // per model shape: index in WorldShapes
+  std::vector<int> shape_local_;          // per model shape: index within its segment's shapes
   std::unique_ptr<ProximityModel> model_;
   std::unique_ptr<ProximityModel> self_model_;  // exact part–part pairs beside a sensor model
   ProximityReport merged_;                      // model_ and self_model_ together
   KinematicsData data_;
+  std::vector<char> moved_;               // update_kinematics' scratch
   WorldShapes world_;
   std::vector<Shape> model_shapes_;
   const ProximityReport* report_ = nullptr;

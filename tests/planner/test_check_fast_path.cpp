@@ -1,0 +1,197 @@
+// A collision check's fast path against the straightforward one (ProximityOptions::
+// full_recompute): the same pairs measured, in the same order, with the same distances,
+// potentials, forces and gradient to the last bit, on seeded random poses of the shipped figure
+// in shipped scenes (moving DOFs with the rest frozen, the whole figure, the sensor model, support
+// touches allowed); and update_kinematics against forward_kinematics.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <random>
+
+#include "posture/avoidance_model.hpp"
+#include "posture/kinematics_update.hpp"
+
+using namespace posture;
+
+namespace {
+
+bool same(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+template <class M>
+bool same(const M& a, const M& b) {
+  if (a.size() != b.size()) return false;
+  for (Eigen::Index i = 0; i < a.size(); ++i)
+    if (!same(a.data()[i], b.data()[i])) return false;
+  return true;
+}
+bool same(const Pose& a, const Pose& b) { return same(a.matrix(), b.matrix()); }
+
+// Every field of the two evaluations and reports, bit for bit; the first difference, or "".
+std::string difference(const BodyEvaluation& a, const BodyEvaluation& b, const ProximityReport& ra,
+                       const ProximityReport& rb) {
+  if (!same(a.potential, b.potential)) return "potential";
+  if (!same(a.clearance, b.clearance)) return "clearance";
+  if (a.free != b.free) return "free";
+  if (a.closest_pair != b.closest_pair) return "closest_pair";
+  if (a.near.size() != b.near.size()) return "near count";
+  for (std::size_t i = 0; i < a.near.size(); ++i) {
+    const NearPair &x = a.near[i], &y = b.near[i];
+    if (x.kind != y.kind || !same(x.distance, y.distance) || !same(x.point, y.point) ||
+        !same(x.other_point, y.other_point) || x.obstacle != y.obstacle || x.part.segment != y.part.segment ||
+        x.other.segment != y.other.segment || !same(x.part.segment_pose, y.part.segment_pose) ||
+        !same(x.part.shape.pose, y.part.shape.pose) || !same(x.other.shape.pose, y.other.shape.pose))
+      return "near pair " + std::to_string(i);
+  }
+  if (!same(ra.potential, rb.potential) || !same(ra.min_distance, rb.min_distance)) return "report totals";
+  if (ra.narrow_phase_calls != rb.narrow_phase_calls) return "narrow_phase_calls";
+  if (ra.shape_potential != rb.shape_potential) return "shape_potential";
+  if (ra.shape_min_distance != rb.shape_min_distance) return "shape_min_distance";
+  if (ra.terms.size() != rb.terms.size()) return "term count";
+  for (std::size_t i = 0; i < ra.terms.size(); ++i) {
+    const ProximityTerm &x = ra.terms[i], &y = rb.terms[i];
+    if (x.kind != y.kind || x.shape != y.shape || x.other != y.other || !same(x.distance, y.distance) ||
+        !same(x.potential, y.potential) || !same(x.point, y.point) || !same(x.other_point, y.other_point) ||
+        !same(x.potential_point, y.potential_point))
+      return "term " + std::to_string(i);
+  }
+  if (ra.forces.size() != rb.forces.size()) return "force count";
+  for (std::size_t i = 0; i < ra.forces.size(); ++i)
+    if (ra.forces[i].shape != rb.forces[i].shape || !same(ra.forces[i].point, rb.forces[i].point) ||
+        !same(ra.forces[i].force, rb.forces[i].force))
+      return "force " + std::to_string(i);
+  return "";
+}
+
+struct Case {
+  std::string scene;
+  std::vector<std::string> dofs;  // moving DOFs; empty: the whole figure
+  std::string distance = "analytic";
+  int poses = 400;
+  bool touches = false;           // the chair allowed under the pelvis and thighs
+};
+
+// Compares `c.poses` evaluations (every third with the gradient); returns the share of poses
+// whose check measured at least one pair (so the comparison is not of empty reports).
+double compare(const Case& c, std::uint64_t seed) {
+  const Figure f = load_figure(POSTURE_DATA_DIR "/figures/human.json");
+  const Scene scene = load_scene(POSTURE_DATA_DIR "/scenes/" + c.scene);
+  std::vector<int> dofs;
+  for (const auto& n : c.dofs) dofs.push_back(f.dof_id(n));
+  BodyProximityOptions o;
+  o.distance = c.distance;
+  o.moving_dofs = dofs;
+  o.penetration_weight = 100.0;
+  o.near_within = 0.01;
+  BodyProximityOptions ref = o;
+  ref.proximity.full_recompute = true;
+  const std::vector<bool> moving = moving_segments(f, dofs);
+  const Eigen::VectorXd q0 = f.neutral();
+  const bool part = !dofs.empty();
+  BodyProximity fast(f, &scene, o, part ? &moving : nullptr, part ? &q0 : nullptr);
+  BodyProximity slow(f, &scene, ref, part ? &moving : nullptr, part ? &q0 : nullptr);
+  if (c.touches) {
+    std::vector<AllowedTouch> t;
+    for (const char* s : {"pelvis", "left_thigh", "right_thigh"}) t.push_back({f.segment(s), "chair", 0.015});
+    fast.set_allowed_touches(t);
+    slow.set_allowed_touches(t);
+  }
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const std::vector<std::string> body = {"left_shoulder_flex", "left_shoulder_abduct", "left_elbow_flex",
+                                         "right_shoulder_flex", "right_shoulder_abduct", "right_elbow_flex",
+                                         "lumbar_lower_flex", "neck_flex", "right_index_mcp_flex"};
+  Eigen::VectorXd q = q0;
+  int measured = 0;
+  for (int k = 0; k < c.poses; ++k) {
+    if (k % 5 != 4) {  // every fifth pose is the last one again
+      if (part) {
+        for (int d : dofs) q[d] = f.q_min()[d] + u(rng) * (f.q_max()[d] - f.q_min()[d]);
+        if (k % 7 == 3) q[f.dof_id("lumbar_lower_flex")] = 0.2 * u(rng);  // a frozen DOF moves: its shapes do not
+      } else {
+        q = q0;
+        if (c.touches) q[2] = -0.05;  // lowered a little: the thighs and pelvis meet the chair
+        for (const auto& n : body) q[f.dof_id(n)] += 0.6 * (u(rng) - 0.5);
+        q = f.clamp(q);
+      }
+    }
+    BodyEvaluation a, b;
+    Eigen::VectorXd ga, gb;
+    if (k % 3 == 0) {
+      a = fast.evaluate(q, ga);
+      b = slow.evaluate(q, gb);
+    } else {
+      a = fast.evaluate(q);
+      b = slow.evaluate(q);
+    }
+    const std::string d = difference(a, b, fast.report(), slow.report());
+    EXPECT_EQ(d, "") << c.scene << " pose " << k;
+    if (!d.empty()) return 0.0;
+    EXPECT_TRUE(same(ga, gb)) << c.scene << " gradient, pose " << k;
+    for (int s = 0; s < f.segment_count(); ++s)
+      EXPECT_TRUE(same(fast.kinematics().world[std::size_t(s)], slow.kinematics().world[std::size_t(s)]));
+    EXPECT_TRUE(same(fast.kinematics().com, slow.kinematics().com));
+    for (std::size_t i = 0; i < fast.report().terms.size(); ++i)
+      EXPECT_TRUE(same(fast.shape(fast.report().terms[i].shape).pose, slow.shape(slow.report().terms[i].shape).pose));
+    measured += fast.report().terms.empty() ? 0 : 1;
+  }
+  EXPECT_EQ(fast.evaluations(), slow.evaluations());
+  return double(measured) / c.poses;
+}
+
+const std::vector<std::string> kArm4 = {"right_shoulder_flex", "right_shoulder_abduct", "right_shoulder_rotate",
+                                        "right_elbow_flex"};
+
+}  // namespace
+
+TEST(CheckFastPath, TrapArmFourDofsMatchesFullRecompute) {
+  EXPECT_GT(compare({"trap_box.json", kArm4, "analytic", 1500}, 1), 0.3);
+}
+
+TEST(CheckFastPath, TrapArmFiveDofsMatchesFullRecompute) {
+  std::vector<std::string> d = kArm4;
+  d.push_back("right_forearm_pronate");
+  EXPECT_GT(compare({"trap_box.json", d, "analytic", 1000}, 2), 0.3);
+}
+
+TEST(CheckFastPath, WholeFigureMatchesFullRecompute) {
+  EXPECT_GT(compare({"trap_box.json", {}, "analytic", 300}, 3), 0.9);
+  EXPECT_GT(compare({"table_reach.json", {}, "analytic", 300}, 4), 0.9);
+}
+
+TEST(CheckFastPath, SeatedWithAllowedTouchesMatchesFullRecompute) {
+  EXPECT_GT(compare({"chair_low_beam.json", {}, "analytic", 40, true}, 5), 0.9);
+}
+
+TEST(CheckFastPath, SensorModelMatchesFullRecompute) {
+  EXPECT_GT(compare({"trap_box.json", kArm4, "sensor", 300}, 6), 0.3);
+}
+
+TEST(CheckFastPath, UpdateKinematicsMatchesForwardKinematics) {
+  const Figure f = load_figure(POSTURE_DATA_DIR "/figures/human.json");
+  KinematicsData full(f), part(f);
+  std::vector<char> scratch;
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::uniform_int_distribution<int> dof(0, f.dof_count() - 1);
+  Eigen::VectorXd q = f.neutral();
+  forward_kinematics(f, part, q);
+  for (int k = 0; k < 2000; ++k) {
+    const int moves = 1 + k % 4;  // a few DOFs at a time, anywhere in the tree (the root's too)
+    for (int m = 0; m < moves; ++m) {
+      const int d = dof(rng);
+      q[d] = f.q_min()[d] + u(rng) * (f.q_max()[d] - f.q_min()[d]);
+    }
+    if (k % 11 == 0) q[dof(rng)] = -0.0;  // a signed zero is a change of bits
+    forward_kinematics(f, full, q);
+    update_kinematics(f, part, q, scratch);
+    for (int s = 0; s < f.segment_count(); ++s) {
+      ASSERT_TRUE(same(full.world[std::size_t(s)], part.world[std::size_t(s)])) << "pose " << k << " segment " << s;
+      ASSERT_TRUE(same(full.com_world[std::size_t(s)], part.com_world[std::size_t(s)]));
+    }
+    for (int d = 0; d < f.dof_count(); ++d) {
+      ASSERT_TRUE(same(full.axis[std::size_t(d)], part.axis[std::size_t(d)]));
+      ASSERT_TRUE(same(full.anchor[std::size_t(d)], part.anchor[std::size_t(d)]));
+    }
+    ASSERT_TRUE(same(full.com, part.com));
+    ASSERT_TRUE(same(full.q, part.q));
+  }
+}
