@@ -667,4 +667,25 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
   return result;
 }
 
+namespace {
+template <class A, class B>
+bool same_values(const A& a, const B& b) {
+  return a.rows() == b.rows() && a.cols() == b.cols() && (a.array() == b.array()).all();
+}
+}  // namespace
+
+bool operator==(const IkConstraint& a, const IkConstraint& b) {
+  if (a.type != b.type || a.name != b.name || a.point.segment != b.point.segment ||
+      !same_values(a.point.local, b.point.local) || !same_values(a.target, b.target) ||
+      !same_values(a.normal, b.normal) || a.one_sided != b.one_sided || !same_values(a.rotation, b.rotation) ||
+      a.axes != b.axes || a.margin != b.margin || a.hold_start != b.hold_start ||
+      !same_values(a.joint_target, b.joint_target) || a.weight != b.weight || a.priority != b.priority ||
+      !(a.joints == b.joints) || a.tolerance != b.tolerance || a.is_support != b.is_support ||
+      a.support.size() != b.support.size())
+    return false;
+  for (std::size_t i = 0; i < a.support.size(); ++i)
+    if (!same_values(a.support[i], b.support[i])) return false;
+  return true;
+}
+
 }  // namespace posture

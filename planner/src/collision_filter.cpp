@@ -295,21 +295,6 @@ bool same_values(const A& a, const B& b) {
   return a.rows() == b.rows() && a.cols() == b.cols() && (a.array() == b.array()).all();
 }
 
-// Whether two constraints are the same in every field (IkConstraint, kinematics/ik.hpp).
-bool same_constraint(const IkConstraint& a, const IkConstraint& b) {
-  if (a.type != b.type || a.name != b.name || a.point.segment != b.point.segment ||
-      !same_values(a.point.local, b.point.local) || !same_values(a.target, b.target) ||
-      !same_values(a.normal, b.normal) || a.one_sided != b.one_sided || !same_values(a.rotation, b.rotation) ||
-      a.axes != b.axes || a.margin != b.margin || a.hold_start != b.hold_start ||
-      !same_values(a.joint_target, b.joint_target) || a.weight != b.weight || a.priority != b.priority ||
-      a.joints.kind != b.joints.kind || a.joints.up_to != b.joints.up_to || a.joints.dofs != b.joints.dofs ||
-      a.tolerance != b.tolerance || a.is_support != b.is_support || a.support.size() != b.support.size())
-    return false;
-  for (std::size_t i = 0; i < a.support.size(); ++i)
-    if (!same_values(a.support[i], b.support[i])) return false;
-  return true;
-}
-
 }  // namespace
 
 std::optional<FrameVerdict> CollisionFilter::repeated(const ProposedFrame& frame, const std::vector<bool>& mask) {
@@ -320,7 +305,7 @@ std::optional<FrameVerdict> CollisionFilter::repeated(const ProposedFrame& frame
   const std::size_t count = frame.constraints ? frame.constraints->size() : 0;
   if (count != r.constraints.size()) return std::nullopt;
   for (std::size_t i = 0; i < count; ++i)
-    if (!same_constraint((*frame.constraints)[i], r.constraints[i])) return std::nullopt;
+    if (!((*frame.constraints)[i] == r.constraints[i])) return std::nullopt;  // every field (ik.hpp)
   const std::vector<AllowedTouch>& touches = body_.allowed_touches();
   if (touches.size() != r.touches.size()) return std::nullopt;
   for (std::size_t i = 0; i < touches.size(); ++i)

@@ -4,6 +4,10 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <limits>
+#include <utility>
+#include <vector>
+
 #include "kinematics_fixtures.hpp"
 #include "posture/ik.hpp"
 #include "posture/kinematics.hpp"
@@ -365,5 +369,57 @@ TEST(ConvexHull2d, HullAndInsideDistance) {
   EXPECT_NEAR(polygon_inside_distance(h, {2.0, 2.0}), -std::sqrt(2.0), 1e-12);
 }
 
+}  // namespace
+}  // namespace posture
+
+// The collision filter's repeated-frame memo reuses an answer only when every constraint of the
+// frame compares equal to the remembered one: each field, changed alone, must make them unequal.
+namespace posture {
+namespace {
+TEST(IkConstraintEquality, EveryFieldChangedAloneMakesThemUnequal) {
+  IkConstraint base;
+  base.name = "reach";
+  base.point.segment = 3;
+  base.point.local = {0.1, 0.0, 0.0};
+  base.target = {0.5, 0.2, 1.0};
+  base.support = {{0.0, 0.0}, {0.2, 0.0}, {0.1, 0.2}};
+  base.joint_target = Eigen::VectorXd::Zero(5);
+  base.joints = JointSet::chain("left_upper_arm");
+  const IkConstraint copy = base;
+  EXPECT_TRUE(copy == base);
+
+  const std::vector<std::pair<const char*, void (*)(IkConstraint&)>> changes = {
+      {"type", [](IkConstraint& c) { c.type = IkConstraint::Type::Hold; }},
+      {"name", [](IkConstraint& c) { c.name += "x"; }},
+      {"point.segment", [](IkConstraint& c) { c.point.segment = 4; }},
+      {"point.local", [](IkConstraint& c) { c.point.local.z() = 1e-12; }},
+      {"target", [](IkConstraint& c) { c.target.x() += 1e-12; }},
+      {"normal", [](IkConstraint& c) { c.normal = Eigen::Vector3d::UnitX(); }},
+      {"one_sided", [](IkConstraint& c) { c.one_sided = true; }},
+      {"rotation", [](IkConstraint& c) { c.rotation(0, 1) = 1e-9; }},
+      {"axes", [](IkConstraint& c) { c.axes = Eigen::Vector3i(0, 0, 1); }},
+      {"support vertex", [](IkConstraint& c) { c.support[1].y() = 1e-9; }},
+      {"support size", [](IkConstraint& c) { c.support.pop_back(); }},
+      {"margin", [](IkConstraint& c) { c.margin = 0.01; }},
+      {"hold_start", [](IkConstraint& c) { c.hold_start = false; }},
+      {"joint_target value", [](IkConstraint& c) { c.joint_target[2] = 1e-9; }},
+      {"joint_target size", [](IkConstraint& c) { c.joint_target = Eigen::VectorXd::Zero(6); }},
+      {"joint_target empty", [](IkConstraint& c) { c.joint_target.resize(0); }},
+      {"weight", [](IkConstraint& c) { c.weight = 2.0; }},
+      {"priority", [](IkConstraint& c) { c.priority = 1; }},
+      {"joints.kind", [](IkConstraint& c) { c.joints.kind = JointSet::Kind::All; }},
+      {"joints.up_to", [](IkConstraint& c) { c.joints.up_to = "lumbar_lower"; }},
+      {"joints.dofs", [](IkConstraint& c) { c.joints.dofs = {"left_elbow_flex"}; }},
+      {"tolerance", [](IkConstraint& c) { c.tolerance = 1e-3; }},
+      {"is_support", [](IkConstraint& c) { c.is_support = true; }},
+      {"NaN margin", [](IkConstraint& c) { c.margin = std::numeric_limits<double>::quiet_NaN(); }},
+  };
+  for (const auto& [field, change] : changes) {
+    IkConstraint c = base;
+    change(c);
+    EXPECT_FALSE(c == base) << field;
+    EXPECT_FALSE(base == c) << field;
+  }
+}
 }  // namespace
 }  // namespace posture

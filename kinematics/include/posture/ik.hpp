@@ -34,6 +34,7 @@ struct JointSet {
   static JointSet all() { return {}; }
   static JointSet chain(std::string up_to_segment) { return {Kind::Chain, std::move(up_to_segment), {}}; }
   static JointSet list(std::vector<std::string> dof_names) { return {Kind::Dofs, "", std::move(dof_names)}; }
+  bool operator==(const JointSet&) const = default;
 
   /// Mask over q (size dof_count) for a constraint on `segment` (-1: whole body, e.g. balance).
   /// Throws std::invalid_argument on unknown names or if up_to is not an ancestor of segment.
@@ -94,6 +95,12 @@ struct IkConstraint {
   static IkConstraint toward_joints(Eigen::VectorXd q_target, JointSet joints = {}, int priority = 1,
                                    double weight = 1.0);
 };
+
+/// Whether two constraints are the same in every field (dynamic vectors of different sizes are
+/// unequal; a NaN is unequal to everything, itself included). The collision filter's
+/// repeated-frame memo (collision_filter.cpp) reuses an answer only when every constraint compares
+/// equal, so a field added to IkConstraint must be compared here too (ik.cpp).
+bool operator==(const IkConstraint& a, const IkConstraint& b);
 
 struct IkOptions {
   int max_iterations = 100;
