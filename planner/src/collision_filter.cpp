@@ -10,6 +10,7 @@
 #include "posture/behaviour_state.hpp"
 #include "posture/distance.hpp"
 #include "posture/local_minimum.hpp"
+#include "posture/motion_check.hpp"  // passable: the one criterion for a pose inside a motion
 #include "posture/sensor_margin.hpp"
 #include "posture/support.hpp"
 
@@ -323,15 +324,6 @@ std::optional<FrameVerdict> CollisionFilter::repeated(const ProposedFrame& frame
   v.iterations = 0;  // nothing was done this frame
   return v;
 }
-
-namespace {
-
-// Whether a pose inside a motion between two free poses lets it pass: nothing penetrates deeper
-// than the tolerance, the floor aside (a half-space cannot be passed through between two poses
-// above it; a planted foot dips into it by a fraction of a millimetre mid-motion).
-bool passable(const BodyEvaluation& e, double tolerance) { return e.free || e.clearance >= -tolerance; }
-
-}  // namespace
 
 CollisionFilter::SegmentSpeeds CollisionFilter::segment_speeds(const Eigen::VectorXd& from,
                                                                const Eigen::VectorXd& to) const {

@@ -387,9 +387,7 @@ void check_goal(const IkConstraint& goal) {
 
 GoalEscapeResult escape_goal(const BodyProximity& full_body, const Eigen::VectorXd& stuck, const IkConstraint& goal,
                              const std::vector<bool>& dofs, double tolerance, const GoalEscapeOptions& options) {
-  check_goal(goal);
-  Escape escape(full_body, stuck, goal, dofs, tolerance, options);
-  return escape.run(goal, nullptr, 0);
+  return escape_goal(full_body, stuck, std::vector<IkConstraint>{goal}, dofs, tolerance, options);  // one target
 }
 
 GoalEscapeResult escape_goal(const BodyProximity& full_body, const Eigen::VectorXd& stuck,
