@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -104,12 +105,13 @@ GoalContinuationResult continue_toward_goal(const Figure& figure, const BodyMap&
     b.is_support = true;
     base.push_back(b);
   }
-  // 2 and 3: the goal's own pose goals; the pelvis height held where it is, the orientations
-  // turned along the family.
+  // 2 and 3: the goal's own pose goals; the pelvis height held where it is (or, from outside the
+  // posture's tolerance, raised or lowered into it), the orientations turned along the family.
   std::vector<IkConstraint> goals;
   append_pose_goals(figure, body, goal, seat, heading, 1.0, "continue: ", goals);
   std::vector<Eigen::Matrix3d> from, to;
   double span = 0.0;
+  double pelvis_move = 0.0;  // m the held height moves, at pelvis_rate per frame
   for (IkConstraint& g : goals) {
     if (g.type == IkConstraint::Type::Orientation) {
       g.priority = 3;
@@ -119,7 +121,12 @@ GoalContinuationResult continue_toward_goal(const Figure& figure, const BodyMap&
       span = std::max(span, angle_between(from.back(), to.back()));
     } else {
       g.priority = 2;
-      if (g.type == IkConstraint::Type::PointToPlane) g.target = data.world[0].translation();
+      if (g.type == IkConstraint::Type::PointToPlane) {
+        const double want = g.target.z(), at = data.world[0].translation().z();
+        const double within = std::max(0.0, options.pelvis_tolerance - options.pelvis_margin);
+        if (std::abs(at - want) > options.pelvis_tolerance) pelvis_move = std::clamp(at, want - within, want + within) - at;
+        g.target = data.world[0].translation();
+      }
     }
   }
   // The fingers are moved by nothing here (as in the timeline).
@@ -149,6 +156,7 @@ GoalContinuationResult continue_toward_goal(const Figure& figure, const BodyMap&
   const int max_frames = std::max(0, int(std::floor(options.max_seconds * traj.fps + 1e-9)));
   const double dt = 1.0 / traj.fps;
   const Eigen::VectorXd q_start = q;
+  const bool start_ends = r.before.pelvis_error <= options.pelvis_tolerance;
   const BodyEvaluation e_start = e;
   const int head = figure.segment_index("head");
   const Eigen::Matrix3d head_from = head >= 0 ? Eigen::Matrix3d(data.world[std::size_t(head)].linear()) : Eigen::Matrix3d::Identity();
@@ -167,7 +175,8 @@ GoalContinuationResult continue_toward_goal(const Figure& figure, const BodyMap&
     BodyEvaluation e = e_start;
     const double step = variant.step > 0 ? variant.step : options.step;
     const int ramp = std::max(1, int(std::ceil(span / step)));
-    double best = r.before.angle_error;
+    // A start outside the pelvis tolerance is no end: any end within it is better.
+    double best = start_ends ? r.before.angle_error : std::numeric_limits<double>::infinity();
     std::size_t best_count = 0;  // frames up to the straightest
     double window_start = best;  // the error `patience` frames ago (at s = 1)
     int held = 0;
@@ -179,8 +188,9 @@ GoalContinuationResult continue_toward_goal(const Figure& figure, const BodyMap&
     IkResult ik;
     PostureCheck check;
     Eigen::Vector3d com;
-    double lowered = 0.0;  // m below the held pelvis height, this frame
+    double lowered = 0.0;  // m below the held pelvis height, this frame (a dip; or, negative, the rise)
     bool dipping = false;   // still going down or coming back up
+    bool moving = false;    // the held pelvis height still moving (a dip, or the start's rise)
     auto attempt = [&](double s, const ClearancePlanes& planes, std::string& failed) {
       constraints = base;
       const std::size_t first_plane = constraints.size();
@@ -241,14 +251,18 @@ GoalContinuationResult continue_toward_goal(const Figure& figure, const BodyMap&
       }
       return true;
     };
-    // The pelvis: lowered by the dip over the ramp, then back up at dip_rate.
+    // The pelvis: lowered by the dip over the ramp, then back up at dip_rate; a start outside the
+    // posture's pelvis tolerance moves its held height into it meanwhile, at pelvis_rate.
     const int down = ramp;
     const int up = variant.dip > 0 ? int(std::ceil(variant.dip / variant.dip_rate - 1e-9)) : 0;
+    const int rise = pelvis_move != 0.0 ? int(std::ceil(std::abs(pelvis_move) / options.pelvis_rate - 1e-9)) : 0;
     for (int k = 1; k <= max_frames; ++k) {
       const double s = std::min(1.0, double(k) / ramp);
       dipping = variant.dip > 0 && k <= down + up;
+      moving = dipping || k <= rise;
+      lowered = rise > 0 ? -pelvis_move * std::min(1.0, double(k) / rise) : 0.0;
       if (variant.dip > 0)
-        lowered = k <= down ? variant.dip * k / down : std::max(0.0, variant.dip * (1.0 - double(k - down) / up));
+        lowered += k <= down ? variant.dip * k / down : std::max(0.0, variant.dip * (1.0 - double(k - down) / up));
       // The planes of what the frame before has near; a solve that closes another pair is solved
       // again with that pair's planes from where it hit too (up to `retries` times).
       ClearancePlanes planes(clearance);
@@ -277,7 +291,7 @@ GoalContinuationResult continue_toward_goal(const Figure& figure, const BodyMap&
       f.escape.clear();
       f.closest_pair = en.closest_pair;
       run.added.push_back(std::move(f));
-      if (check.angle_error < best && check.pelvis_error <= std::max(r.before.pelvis_error, options.pelvis_tolerance)) {
+      if (check.angle_error < best && check.pelvis_error <= options.pelvis_tolerance) {
         best = check.angle_error;
         best_count = run.added.size();
         run.check = check;
@@ -286,9 +300,9 @@ GoalContinuationResult continue_toward_goal(const Figure& figure, const BodyMap&
         run.stop = "goal met";
         break;
       }
-      if (s >= 1.0 && !dipping) {
+      if (s >= 1.0 && !moving) {
         if (++held >= options.patience) {
-          if (window_start - best < options.stationary) {
+          if (!(window_start - best >= options.stationary)) {  // (no end yet in the window either)
             run.stop = "stationary";
             break;
           }
@@ -308,10 +322,21 @@ GoalContinuationResult continue_toward_goal(const Figure& figure, const BodyMap&
   r.stop = "time";
   const std::vector<ContinuationVariant> variants =
       options.variants.empty() ? std::vector<ContinuationVariant>{ContinuationVariant{}} : options.variants;
+  std::optional<bool> dips;  // whether the dips run: decided at the first one, from the ends before it
   for (std::size_t v = 0; v < variants.size(); ++v) {
+    // The dips only when no end before them is within dip_above of the posture (what a dip leaves
+    // is a basin whose ends are far from it); then all of them.
+    if (variants[v].dip > 0 && v > 0) {
+      if (!dips) dips = (added.empty() && !start_ends) || best_check.angle_error > options.dip_above;
+      if (!*dips) {
+        ++r.variants_skipped;
+        continue;
+      }
+    }
     Run run = run_variant(variants[v]);
     ++r.variants_run;
-    if (v == 0 || run.check.angle_error < best_check.angle_error - options.stationary) {
+    if (v == 0 || (!run.added.empty() && ((added.empty() && !start_ends) ||
+                                          run.check.angle_error < best_check.angle_error - options.stationary))) {
       added = std::move(run.added);
       best_check = run.check;
       r.stop = run.stop;

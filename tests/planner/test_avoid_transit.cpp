@@ -60,6 +60,7 @@ struct Outcome {
   int continued = 0;                // frames appended by the end stage ("continue toward Stand")
   int continued_unbalanced = 0;     // of those, with the COM outside the feet (re-computed here)
   double arc_end_angle = 0;         // rad from upright (pelvis or thorax, the larger) where arc b ended
+  double arc_end_pelvis_z = 0;      // root height there
   double final_angle = 0;           // the same at the last frame
   Trajectory trajectory;            // what was re-checked
 };
@@ -147,6 +148,7 @@ Outcome recheck(const Trajectory& t, bool sensors = false) {
       if (polygon_inside_distance(convex_hull_2d(feet), d.com.head<2>()) < -1e-3) ++r.continued_unbalanced;
     } else {
       r.arc_end_angle = upright_angle(f, d, fr.q[3]);
+      r.arc_end_pelvis_z = fr.q[2];
     }
     r.final_angle = upright_angle(f, d, fr.q[3]);
     // The straight joint motion from the frame before, every 0.01 rad (the floor aside: a motion
@@ -221,12 +223,14 @@ void expect_avoided(const Outcome& r, const Outcome& off, const std::string& wha
   EXPECT_EQ(r.unbalanced, 0) << "every frame balanced";
   EXPECT_LT(r.foot_drift, 5e-3) << "the feet stay planted";
   // As straight as the beam allows: the head ends just under it (not ducked far below), the
-  // pelvis ends within 2 cm of Stand's height (the clearance ranks below the supports and the
+  // pelvis ends within Stand's 1 cm of its height (the clearance ranks below the supports and the
   // pelvis height above the torso and head orientation, so the figure bends under the beam rather
-  // than stay low and upright), and the head top ends lower than standing upright puts it (the
-  // head is 12.5 cm into the beam without avoidance).
+  // than stay low and upright; a 2 cm bound before session 13), and the head top ends lower than
+  // standing upright puts it (the head is 12.5 cm into the beam without avoidance).
   EXPECT_LT(r.final_head_beam, 0.02) << "the head ends just under the beam";
-  EXPECT_GT(r.final_pelvis_z, off.final_pelvis_z - 0.02) << "the pelvis ends within 2 cm of Stand's height";
+  EXPECT_LE(std::abs(r.final_pelvis_z - off.final_pelvis_z), 0.01)
+      << "the pelvis ends within Stand's 1 cm of its height (arc b ended " << off.final_pelvis_z - r.arc_end_pelvis_z
+      << " m low)";
   EXPECT_LT(r.final_head_top, off.final_head_top - 0.04) << "the beam keeps it from standing upright";
   std::printf("%s: final pelvis %.4f m (Stand %.4f m), head top %.4f m (upright %.4f m), %.4f rad from upright "
               "(arc b ended %.4f rad), %d frames appended\n",
@@ -261,6 +265,22 @@ TEST(AvoidTransit, Figs9to11FullSensorStandsAsStraightAsTheBeamAllows) {
   // The per-frame avoidance alone ended 0.389 rad from upright (2026-12-14, 4305f39), 0.405 in
   // session 12's tree; the end stage with its dips 0.112 (0.117 from the lead's start).
   expect_avoided(run("--avoid full --distance sensor --seed 3", "sensor"), off, "full, sensor", 0.14);
+}
+
+// The end stage's end meets the rules the analytic one does, from an arc that ends bent-kneed:
+// with sensors and seed 1 (cf6f690) arc b's last frame, a random walk's, has the pelvis 6.66 cm
+// below Stand's height, and the stage, which held the pelvis where the last frame has it and
+// counted an end within "1 cm, or no farther than the start", ended there (0.128 rad, 6.66 cm
+// low). Now a start outside Stand's 1 cm has its held height raised into it, and only frames
+// within it are ends: the figure ends within Stand's 1 cm of pelvis height and within the same
+// 0.14 rad of upright as the other runs, every frame free, balanced, the feet planted.
+TEST(AvoidTransit, Figs9to11FullSensorSeed1EndsWithinStandsPelvisHeight) {
+  const Outcome off = run("--avoid off", "off6");
+  const Outcome r = run("--avoid full --distance sensor --seed 1", "sensor_seed1");
+  expect_avoided(r, off, "full, sensor, seed 1", 0.14);  // the pelvis within Stand's 1 cm among its checks
+  std::printf("sensor, seed 1: arc b ended %.4f m below Stand's pelvis height, %.4f rad; the end %.4f m, %.4f rad\n",
+              off.final_pelvis_z - r.arc_end_pelvis_z, r.arc_end_angle, off.final_pelvis_z - r.final_pelvis_z,
+              r.final_angle);
 }
 
 // The end stage is a deterministic continuation: the same seed gives the same frames, appended

@@ -15,7 +15,8 @@
 //   0. the supports: the goal's contacts held where the last frame has them, balance over them;
 //   1. clearance: one-sided planes for every pair the frame before measured within
 //      clearance.activation (clearance_constraints.hpp, the collision filter's planes);
-//   2. the position goals: the pelvis kept at the last frame's height;
+//   2. the position goals: the pelvis kept at the last frame's height (a last frame outside the
+//      posture's pelvis tolerance: moved into it at pelvis_rate, and only frames within it are ends);
 //   3. the orientation goals at s, pelvis and torso weighed the same (the posture check takes the
 //      larger of their angles); what gives way when the clearance forbids the target.
 // The planes' margin is lowered once for the stage, if need be, until the last frame meets them
@@ -34,7 +35,8 @@
 // 0.33 with the head tilted back to its limit under the beam). So several continuations of the
 // family are run from the same last frame (`variants`: the plain one, and dips: the held pelvis
 // height lowered a few cm over the ramp and raised back, the head brought forward meanwhile), each
-// with every check above, and the straightest end among them is the stage's answer.
+// with every check above, and the straightest end among them is the stage's answer. The dips run
+// only when the plain ones end farther than dip_above from the posture (the basin they leave).
 #include <Eigen/Core>
 #include <optional>
 #include <string>
@@ -93,12 +95,24 @@ struct GoalContinuationOptions {
   /// frame, starting there, could take no step that leaves it further in.
   double plane_tolerance = 1e-5;
   IkOptions ik = default_ik();
-  /// m: a frame counts as an end only while its pelvis is within this of the posture's height
-  /// (or no farther than the last frame's), the posture check's tolerance.
+  /// m: a frame counts as an end only while its pelvis is within this of the posture's height,
+  /// the posture check's tolerance (a start outside it is no end: then any end within it wins).
   double pelvis_tolerance = 0.01;
+  /// A start whose pelvis is outside pelvis_tolerance (a last arc ending bent-kneed, e.g. on a
+  /// random walk's frame) has its held height moved to within pelvis_tolerance - pelvis_margin of
+  /// the posture's, pelvis_rate m per frame from the first frame (with the ramp and any dip).
+  double pelvis_margin = 0.005;
+  double pelvis_rate = 0.005;
   /// The continuations tried from the last frame, each to its own end; the straightest is
   /// appended (a later one only when straighter by more than `stationary`). Empty: one, the default.
   std::vector<ContinuationVariant> variants = default_variants();
+  /// rad: the variants with a dip run (all of them) only if the straightest end of the variants
+  /// before the first dip is farther than this from the posture's orientation (or there is none).
+  /// The dips leave the basin
+  /// where the head is tilted back against its limit under the beam, whose plain ends were measured
+  /// at 0.33-0.34 rad; from the other basin (plain ends 0.09-0.12 rad) no dip did better (session 13,
+  /// docs/avoidance.md). 0: every variant runs.
+  double dip_above = 0.2;
   /// The continuation as it was (session 11) at `step` and at 0.005 rad per frame, then dips of
   /// 6, 4 and 8 cm with the head brought forward to 0.3 rad (measured 2026-12-14 on five starts
   /// of Figs. 9-11, docs/avoidance.md).
@@ -130,6 +144,7 @@ struct GoalContinuationResult {
   double min_clearance = 0.0;       // m, the checker's, over the appended frames and the frame before them
   long evaluations = 0;             // checks made (poses and motion samples), all variants
   int variants_run = 0;             // continuations tried
+  int variants_skipped = 0;         // dips not run: an end before them was within dip_above
   int variant = -1;                 // the one appended (index into GoalContinuationOptions::variants)
 };
 
