@@ -345,8 +345,10 @@ TEST(AvoidTransit, Figs9to11HoldAcrossClearancePlaneSettings) {
 // the same family from the same start (the arcs' last frame), each continuation run on its own
 // and kept only if this file's own re-check passes it (nothing penetrating, no move through
 // anything, balanced, feet planted, the pelvis within Stand's 1 cm), finds nothing straighter by
-// more than 0.01 rad. Measured 2026-12-14 (session 12's tree, arc b at 0.437 rad): returned
-// 0.1138, the sweep's straightest 0.1118 (a 3 cm dip, head to 0.45 rad).
+// more than 0.01 rad; nor do the shipped variants all run (the dips the stage skips when the
+// plain continuations end within dip_above). Measured 2026-12-14 (session 12's tree, arc b at
+// 0.437 rad): returned 0.1138, the sweep's straightest 0.1118 (a 3 cm dip, head to 0.45 rad);
+// session 13 (cf6f690's arcs, 0.149 rad): returned 0.0937, straightest 0.0971.
 TEST(AvoidTransit, Figs9to11EndStageIsTheStraightestOfADenserSweepOfItsFamily) {
   const Fig911 p;
   AvoidanceOptions o;
@@ -371,6 +373,11 @@ TEST(AvoidTransit, Figs9to11EndStageIsTheStraightestOfADenserSweepOfItsFamily) {
   ASSERT_GE(returned.continued, 1);
   EXPECT_TRUE(passes(returned)) << "the returned end passes the re-check";
   std::vector<std::pair<std::string, GoalContinuationOptions>> sweep;
+  {  // the shipped variants with every dip run (dip_above 0): the dips the stage skips lose nothing
+    GoalContinuationOptions every;
+    every.dip_above = 0.0;
+    sweep.emplace_back("every shipped variant", every);
+  }
   for (double step : {0.0035, 0.0075, 0.01, 0.04}) {  // the plain continuation at other steps
     GoalContinuationOptions end;
     end.variants = {ContinuationVariant{}};
