@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace posture {
 
@@ -66,6 +67,54 @@ std::vector<Eigen::Vector2d> balance_support(const BodyMap& body, const Behaviou
     }
   }
   return out;
+}
+
+namespace {
+bool measured_release(const BehaviourState& state) {
+  return state.landing_model.measured && state.landing_model.release_lead > 0.0 && state.balance;
+}
+// Signed distance of com inside the balance polygon (negative: outside); +inf when there is none.
+double inside_balance(const BodyMap& body, const BehaviourState& state, const Eigen::Vector2d& com) {
+  const auto hull = convex_hull_2d(balance_support(body, state));
+  return hull.size() >= 3 ? polygon_inside_distance(hull, com) : std::numeric_limits<double>::infinity();
+}
+}  // namespace
+
+double follow_unload(const BodyMap& body, BehaviourState& state, int group, double timed, const Eigen::Vector2d& com) {
+  ContactState& c = state.contacts[static_cast<std::size_t>(group)];
+  if (!measured_release(state)) return timed;
+  const double have = c.phase == ContactState::Phase::Unloading ? c.unload : 0.0;
+  if (timed <= have) return have;
+  const ContactState saved = c;
+  c.phase = ContactState::Phase::Unloading;
+  const double allowed = state.balance_margin - state.landing_model.release_lead;
+  auto follows = [&](double s) {
+    c.unload = s;
+    return inside_balance(body, state, com) >= allowed;
+  };
+  double out = timed;
+  if (!follows(timed)) {
+    double lo = have, hi = timed;  // follows(lo) or nothing can be given up this frame
+    if (follows(lo))
+      for (int i = 0; i < 20; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        (follows(mid) ? lo : hi) = mid;
+      }
+    out = lo;
+  }
+  c = saved;
+  return out;
+}
+
+bool release_done(const BodyMap& body, BehaviourState& state, int group, const Eigen::Vector2d& com) {
+  ContactState& c = state.contacts[static_cast<std::size_t>(group)];
+  if (!measured_release(state)) return true;
+  if (c.phase == ContactState::Phase::Unloading && c.unload < 1.0 - 1e-9) return false;
+  const ContactState saved = c;
+  c.phase = ContactState::Phase::Free;
+  const bool inside = inside_balance(body, state, com) >= 0.0;
+  c = saved;
+  return inside;
 }
 
 std::vector<Eigen::Vector2d> actual_support(const Figure& figure, const KinematicsData& data, const BodyMap& body,

@@ -79,9 +79,11 @@ MotionSpec parse_motion(const Figure& figure, const BodyMap& body, const JsonFie
       m.lift = e.number_or("lift", 0.0);
       m.unload = e.number_or("unload", 0.3);
       if (m.unload < 0 || m.unload >= 1) e["unload"].fail("must be in [0, 1): the share of the motion spent unloading");
+      m.follow_com = e.boolean_or("follow_com", false);
       break;
     case MotionSpec::Kind::Release:
       m.group = parse_contact(body, e["contact"]);
+      m.follow_com = e.boolean_or("follow_com", false);
       break;
     case MotionSpec::Kind::Reach: {
       const std::string arm = e["arm"].string();

@@ -132,10 +132,20 @@ class ContactMotion final : public Motion {
   }
   void apply(MotionContext& ctx, double u) override {
     ContactState& c = ctx.state.contacts[spec_.group];
-    if (u < unload_) {
+    waiting_ = false;
+    if (u < unload_ || (unload_ > 0.0 && c.phase == ContactState::Phase::Unloading)) {
+      // Unloading, measured (follow_unload): the travel begins only once the COM is in.
+      const Eigen::Vector2d com = ctx.data.com.head<2>();
+      const double timed = Motion::ease(std::min(1.0, u / unload_));
+      c.unload = spec_.follow_com ? follow_unload(ctx.body, ctx.state, spec_.group, timed, com) : timed;
       c.phase = ContactState::Phase::Unloading;
-      c.unload = Motion::ease(u / unload_);
-      return;
+      if (u < unload_) return;
+      waiting_ = spec_.follow_com && waited_ < ctx.state.landing_model.release_wait &&
+                 !release_done(ctx.body, ctx.state, spec_.group, com);
+      if (waiting_) {
+        waited_ += ctx.dt;
+        return;
+      }
     }
     c.phase = ContactState::Phase::Moving;
     const double v = travel_end_ > unload_ ? std::min(1.0, (u - unload_) / (travel_end_ - unload_)) : 1.0;
@@ -208,6 +218,7 @@ class ContactMotion final : public Motion {
       }
     }
   }
+  bool waiting() const override { return waiting_; }
   void postaction(MotionContext& ctx) override {
     // Planted where it is, on its surface.
     ContactState& c = ctx.state.contacts[spec_.group];
@@ -236,6 +247,8 @@ class ContactMotion final : public Motion {
   bool place_xy_ = false;
   double unload_ = 0.0, travel_end_ = 1.0, height_ = 0.0;
   bool measured_ = false;
+  bool waiting_ = false;
+  double waited_ = 0.0;  // s its unloading waited for the COM
 };
 
 // A contact unloads over the motion, then lets go.
@@ -246,11 +259,19 @@ class ReleaseMotion final : public Motion {
     was_planted_ = ctx.state.contacts[spec_.group].phase == ContactState::Phase::Planted;
   }
   void apply(MotionContext& ctx, double u) override {
+    waiting_ = false;
     if (!was_planted_) return;
     ContactState& c = ctx.state.contacts[spec_.group];
+    const Eigen::Vector2d com = ctx.data.com.head<2>();
+    c.unload = spec_.follow_com ? follow_unload(ctx.body, ctx.state, spec_.group, ease(u), com) : ease(u);
     c.phase = ContactState::Phase::Unloading;
-    c.unload = ease(u);
+    if (spec_.follow_com && u >= 1.0 - 1e-9 && waited_ < ctx.state.landing_model.release_wait &&
+        !release_done(ctx.body, ctx.state, spec_.group, com)) {
+      waiting_ = true;
+      waited_ += ctx.dt;
+    }
   }
+  bool waiting() const override { return waiting_; }
   void postaction(MotionContext& ctx) override {
     ContactState& c = ctx.state.contacts[spec_.group];
     c.phase = ContactState::Phase::Free;
@@ -260,6 +281,8 @@ class ReleaseMotion final : public Motion {
 
  private:
   bool was_planted_ = false;
+  bool waiting_ = false;
+  double waited_ = 0.0;  // s it waited at its end for the COM
 };
 
 // An arm's end effector to a point; afterwards hold it globally, relative to the pelvis, or release.

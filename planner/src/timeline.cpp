@@ -73,6 +73,7 @@ constexpr double kSettleRegularization = 0.1;
 struct RunningMotion {
   std::unique_ptr<Motion> motion;
   bool started = false, finished = false, pending_post = false;
+  int behind = 0;  // frames its clock is behind the arc's: the sequence's pauses before it started, its own waits
 };
 
 }  // namespace
@@ -158,36 +159,48 @@ Trajectory run_arcs(const MotionLibrary& lib, const std::vector<std::size_t>& ar
     };
     std::vector<GoalRange> goal_ranges;
     std::vector<IkConstraint> final_constraints;  // constraints with the goals' targets at their motions' ends
-    for (const MotionSpec& spec : seq.motions) running.push_back({make_motion(spec), false, false, false});
+    for (const MotionSpec& spec : seq.motions) running.push_back({make_motion(spec), false, false, false, 0});
     const int steps = std::max(1, static_cast<int>(std::lround(seq.duration * options.fps)));
     const double dt = seq.duration / steps;
     ArcReport report;
     report.arc = arc.letter;
     const Eigen::VectorXd* rest_pose = options.rest_pull ? &lib.reference_pose(arc.to) : nullptr;
     Eigen::VectorXd settle_from;  // the pose where settling began
-    for (int step = 1; step <= steps; ++step) {
-      const double t = step * dt;
+    // While a motion waits (Motion::waiting: a measured release whose COM has not followed yet),
+    // the sequence's clock stands still: the motions that have not started and the settling wait
+    // with it; the motions in progress go on. `paused` frames so far; the arc runs steps + paused.
+    int paused = 0;
+    int step = 1;
+    for (; step - paused <= steps; ++step) {
+      const double t = (step - paused) * dt;  // the sequence's time
       state.reset_frame(figure.dof_count());
       Eigen::VectorXd q_frame = q;
-      MotionContext ctx{figure, body, lib.seat(), data, state, q_frame};
+      MotionContext ctx{figure, body, lib.seat(), data, state, q_frame, dt};
       std::vector<std::string> active;
       goal_ranges.clear();
+      bool waits = false;
       for (RunningMotion& r : running) {
         const MotionSpec& spec = r.motion->spec();
         if (r.finished || t + 1e-9 < spec.start) continue;
         if (!r.started) {
+          if (waits) continue;  // a motion due now waits for the one that waits (it may need its part)
+          r.behind = paused;
           if (options.contact_layout && spec.kind == MotionSpec::Kind::Contact)
             state.landing = landing_layout(figure, body, lib.goal(arc.to), lib.reference_pose(arc.to), seq, state,
                                            spec.start, start_turn);
           r.motion->preaction(ctx);
           r.started = true;
         }
-        const double u = spec.duration > 0 ? std::min(1.0, (t - spec.start) / spec.duration) : 1.0;
+        const double t_motion = (step - r.behind) * dt;  // its own clock
+        const double u = spec.duration > 0 ? std::min(1.0, (t_motion - spec.start) / spec.duration) : 1.0;
         const std::size_t first_goal = state.goals.size();
         r.motion->apply(ctx, u);
         goal_ranges.push_back({r.motion.get(), first_goal, state.goals.size() - first_goal});
         active.push_back(spec.name);
-        if (u >= 1.0 - 1e-9) {
+        if (r.motion->waiting()) {
+          ++r.behind;
+          waits = true;
+        } else if (u >= 1.0 - 1e-9) {
           r.finished = true;
           r.pending_post = true;
         }
@@ -222,7 +235,7 @@ Trajectory run_arcs(const MotionLibrary& lib, const std::vector<std::size_t>& ar
       for (int round = 0; round < std::max(1, options.filter_rounds); ++round) {
         ProposedFrame pf;
         pf.frame = static_cast<int>(traj.frames.size());
-        pf.t = t0 + t;
+        pf.t = t0 + step * dt;
         pf.round = round;
         pf.figure = &figure;
         pf.proposed = &proposed;
@@ -248,16 +261,18 @@ Trajectory run_arcs(const MotionLibrary& lib, const std::vector<std::size_t>& ar
         // Automatic stepping: a step starts at this frame's time and runs like the arc's motions.
         const std::vector<bool> reserved = reserved_contacts(body, seq, t, t + options.stepping.duration);
         if (t + options.stepping.duration <= seq.duration + 1e-9)
-          if (auto step = stepper.check(t0 + t, data, state, constraints, q_frame, options.ik, &free_dofs, reserved)) {
-            running.push_back({make_motion(stepper.motion(*step, t)), false, false, false});
+          if (auto planned = stepper.check(t0 + step * dt, data, state, constraints, q_frame, options.ik, &free_dofs,
+                                           reserved)) {
+            running.push_back({make_motion(stepper.motion(*planned, t)), false, false, false, 0});
             ++report.steps;
           }
       }
-      record(t0 + t, arc.letter, std::move(active), &verdict);
+      record(t0 + step * dt, arc.letter, std::move(active), &verdict);
       ++report.frames;
       if (!traj.frames.back().balanced) ++report.unbalanced_frames;
+      if (waits) ++paused;
     }
-    t0 += seq.duration;
+    t0 += seq.duration + paused * dt;
     // The posture's pelvis and torso tilt are checked relative to the heading the arc ends with
     // (which way a figure faces is not part of a posture).
     report.check = check_posture(figure, data, body, lib.goal(arc.to), lib.seat(), q[3]);

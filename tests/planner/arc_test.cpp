@@ -3,6 +3,8 @@
 // frame, and never leave the joint limits.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "motion_fixture.hpp"
 #include "posture/timeline.hpp"
 
@@ -19,9 +21,17 @@ TEST_P(ArcTest, EndsAtTargetPostureBalancedWithinLimits) {
   std::vector<ArcReport> reports;
   const Trajectory t = run_arcs(*s.library, {*arc}, q0, {}, nullptr, &reports);
   ASSERT_EQ(reports.size(), 1u);
-  const double duration = s.library->sequence(*arc).duration;
-  EXPECT_EQ(t.frames.size(), std::size_t(std::lround(duration * 30)) + 1);
-  EXPECT_NEAR(t.frames.back().t, duration, 1e-9);
+  const MotionSequence& seq = s.library->sequence(*arc);
+  const double duration = seq.duration;
+  const std::size_t timed_frames = std::size_t(std::lround(duration * 30)) + 1;
+  // An arc lasts its data's duration, longer only where a measured release ("follow_com") waits
+  // for the COM (at most LandingOptions::release_wait per wait); the frames stay 1/30 s apart.
+  const bool measured = std::any_of(seq.motions.begin(), seq.motions.end(), [](const MotionSpec& m) { return m.follow_com; });
+  if (measured)
+    EXPECT_GE(t.frames.size(), timed_frames);
+  else
+    EXPECT_EQ(t.frames.size(), timed_frames);
+  EXPECT_NEAR(t.frames.back().t, double(t.frames.size() - 1) * duration / double(timed_frames - 1), 1e-9);
   const PostureCheck& c = reports[0].check;
   EXPECT_LE(c.contact_error, 0.01) << c.worst;
   EXPECT_LE(c.pelvis_error, 0.01);

@@ -30,7 +30,10 @@ constexpr double kMaxSpeed = 2.0;  // m/s, any site
 // since session 11, a since its pelvis sits back as it lowers (it used to go straight down until the
 // ankles reached their dorsiflexion limit, then the pelvis moved 15 cm back in two frames), e since
 // its toes have 1.05 s to get behind and the press ramps in (the heel swung 7.7 cm when it began).
-const std::set<std::string> kKnownJumps = {"c", "d", "f", "g", "h", "i", "j", "k", "l", "m", "n", "o", "p"};
+// Session 13: p passes since its hands' and front's releases are measured ("follow_com": the weight
+// goes off only as fast as the COM follows, and the release waits for it; the polygon used to pass
+// the COM by 5.5 cm in one frame).
+const std::set<std::string> kKnownJumps = {"c", "d", "f", "g", "h", "i", "j", "k", "l", "m", "n", "o"};
 
 struct Jump {
   double distance = 0.0;

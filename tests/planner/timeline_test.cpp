@@ -23,7 +23,10 @@ TEST(Timeline, StandToProneEndToEnd) {
   const Trajectory t = run_arcs(*s.library, arcs, s.library->reference_pose(0));
   double total = 0;
   for (std::size_t a : arcs) total += s.library->sequence(a).duration;
-  EXPECT_NEAR(t.frames.back().t, total, 1e-9);
+  // The data's durations, and the frames arc o's measured releases wait for the COM (1/30 s each).
+  EXPECT_GE(t.frames.back().t, total - 1e-9);
+  EXPECT_LE(t.frames.back().t, total + 1.0);
+  EXPECT_NEAR(t.frames.back().t, double(t.frames.size() - 1) / 30.0, 1e-9);
   EXPECT_EQ(t.dof_names, s.figure.dof_names());
   for (std::size_t i = 1; i < t.frames.size(); ++i) EXPECT_GT(t.frames[i].t, t.frames[i - 1].t);
   std::string arcs_seen;
@@ -191,4 +194,57 @@ TEST(Timeline, StartsWhereTheSceneRootPlacesTheFigure) {
   EXPECT_TRUE(c.ok()) << c.worst;
   // A posture on the seat is placed by the seat, not by the scene's root.
   EXPECT_EQ(s.library->start_pose(2, root), s.library->reference_pose(2));
+}
+
+namespace {
+// Records, per frame, how far the COM of the pose the frame starts from is inside the balance
+// polygon the behaviours ask for, less its margin (negative: the polygon's edge has passed it).
+class BalanceLeadSpy final : public PoseFilter {
+ public:
+  double worst = 1.0;
+  double worst_t = 0.0;
+  const Figure* figure = nullptr;
+  FrameVerdict accept(const ProposedFrame& f) override {
+    FrameVerdict v;
+    v.q = *f.proposed;
+    if (f.round > 0) return v;
+    KinematicsData d(*figure);
+    forward_kinematics(*figure, d, *f.previous);
+    for (const IkConstraint& c : *f.constraints)
+      if (c.type == IkConstraint::Type::Balance) {
+        const double in = polygon_inside_distance(c.support, d.com.head<2>()) - c.margin;
+        if (in < worst) {
+          worst = in;
+          worst_t = f.t;
+        }
+      }
+    return v;
+  }
+};
+}  // namespace
+
+// Measured releases (LandingOptions::release_lead, "follow_com" in the data of arcs n, o, p):
+// a hand's or the front's weight goes off only as fast as the COM follows, and the motion (with
+// the arc's motions not yet started) waits until the COM is inside what remains. In arc p (Prone
+// -> Crawl) the polygon used to pass the COM by 5.5 cm in one frame as the right hand unloaded.
+TEST(Timeline, MeasuredReleaseKeepsTheBalancePolygonWithinItsLeadOfTheCom) {
+  auto& s = shipped();
+  const std::size_t p = *s.graph.arc_by_letter("p");
+  for (const double lead : {TimelineOptions{}.landing.release_lead, 0.0}) {
+    TimelineOptions o;
+    o.landing.release_lead = lead;
+    BalanceLeadSpy spy;
+    spy.figure = &s.figure;
+    const Trajectory t = run_arcs(*s.library, {p}, s.library->reference_pose(8), o, &spy);
+    EXPECT_TRUE(t.goal_reached) << t.note;
+    for (const TrajectoryFrame& f : t.frames) EXPECT_TRUE(f.balanced) << "lead " << lead << ", t = " << f.t;
+    const int timed_frames = static_cast<int>(std::lround(s.library->sequence(p).duration * o.fps));
+    if (lead > 0) {
+      EXPECT_GE(spy.worst, -lead - 1e-3) << "t = " << spy.worst_t;
+      EXPECT_GT(static_cast<int>(t.frames.size()) - 1, timed_frames);  // it waited for the COM
+    } else {
+      EXPECT_LT(spy.worst, -0.03) << "by time the polygon passes the COM by more (t = " << spy.worst_t << ")";
+      EXPECT_EQ(static_cast<int>(t.frames.size()) - 1, timed_frames);
+    }
+  }
 }

@@ -61,6 +61,18 @@ struct LandingOptions {
   bool press_ramp = true;
   bool hold_unloading = true;
   double fade_unloading = 0.025;          // share of kWeightSupport an unloaded contact is held with
+  /// Measured releases (with `measured`, for the motions whose data says "follow_com"; 0: by time,
+  /// as every other release): an unloading contact's share of the weight
+  /// goes only as fast as the COM follows, so the balance polygon, shrinking toward the remaining
+  /// supports, is never more than `release_lead` past the COM (less the balance margin) at a
+  /// frame's start (follow_unload); and a release (or a contact motion's unloading) ends only when
+  /// it is unloaded and the COM is inside what remains (release_done): until then its clock
+  /// stands still, and so do the motions of its arc that have not started (Motion::waiting,
+  /// timeline.cpp), at most `release_wait` seconds. Without it the polygon passed the COM by 3-6
+  /// cm in one frame and the least-norm answer swung the head 13-70 cm (arcs n, o, p; session 13,
+  /// docs/motion.md).
+  double release_lead = 0.01;             // m
+  double release_wait = 1.0;              // s
 };
 
 struct ContactState {
@@ -126,6 +138,19 @@ void build_constraints(const Figure& figure, const KinematicsData& data, const B
 /// grow out of them as they load (weight is shifted gradually, so balance never asks for a jump,
 /// and never counts a point the actual support leaves out).
 std::vector<Eigen::Vector2d> balance_support(const BodyMap& body, const BehaviourState& state);
+
+/// Measured release (LandingOptions::release_lead): the unload share for contact group `group`
+/// this frame, given the share `timed` its motion's clock asks for: at least the share it already
+/// has, at most `timed`, and no more than keeps the balance polygon within release_lead (plus the
+/// margin) of `com`, the COM at the frame's start. Returns `timed` when releases go by time, balance
+/// is off or no firm support remains.
+double follow_unload(const BodyMap& body, BehaviourState& state, int group, double timed, const Eigen::Vector2d& com);
+
+/// Whether an unloading contact may let go (measured releases): fully unloaded and `com` inside the
+/// support without it (a landing contact still coming down may hold it, hold_unloading: waiting for
+/// that kept arc h's buttocks at a support's weight until the end and h ended 0.42 rad off Supine).
+/// Always true when releases go by time.
+bool release_done(const BodyMap& body, BehaviourState& state, int group, const Eigen::Vector2d& com);
 
 /// The actual support: points of planted and unloading contacts, and of landing contacts already
 /// within 1 cm of their surface, where they are now (data).

@@ -44,6 +44,8 @@ struct MotionSpec {
   std::string surface = "floor";       // contact: "floor" or "seat"
   double lift = 0.0;                   // m: peak height added mid-way (stepping)
   double unload = 0.3;                 // fraction of the duration spent shifting weight off a planted contact
+  bool follow_com = false;             // contact / release: a measured release (LandingOptions::release_lead):
+                                       // the weight goes off only as fast as the COM follows, and it waits for it
   bool to_seat_centre = false;         // contact: land on the seat's centre (offset by `shift` in seat frame)
   bool near_pelvis = false;            // contact: land beside the pelvis (offset by `shift`, arc frame)
   std::vector<Eigen::Vector3d> land_at;  // contact: world landing point of every group point (automatic
@@ -70,6 +72,7 @@ struct MotionContext {
   const KinematicsData& data;  // forward kinematics of the pose accepted on the previous frame
   BehaviourState& state;
   Eigen::VectorXd& q;          // pose the IK starts from this frame (joint motions write into it)
+  double dt = 0.0;             // s, the frame's time step
 };
 
 class Motion {
@@ -85,6 +88,11 @@ class Motion {
   /// a planner can aim past the interpolated target (collision avoidance's goal escape,
   /// ProposedFrame::final_constraints). Returns whether it changed any. Default: leaves them.
   virtual bool end_goals(std::span<IkConstraint> /*goals*/) const { return false; }
+  /// After apply(): the motion waits for a measurement before its clock may go on (a measured
+  /// release whose COM has not followed yet, LandingOptions::release_lead): the timeline applies
+  /// it at the same progress next frame, does not end it, and holds back the arc's motions that
+  /// have not started. Default: never.
+  virtual bool waiting() const { return false; }
   /// Linear progress u in [0, 1] is eased with smoothstep (zero speed at both ends).
   static double ease(double u);
 
