@@ -13,6 +13,7 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <stdexcept>
 
@@ -249,9 +250,50 @@ double constraint_residual(const Figure& figure, const KinematicsData& data, con
   return residual(figure, data, p);
 }
 
-IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::VectorXd& q_start,
-                  const std::vector<IkConstraint>& constraints, const IkOptions& options,
-                  const std::vector<bool>* free_dofs) {
+namespace {
+
+// The trust region of a solve (IkOptions::max_site_travel): each DOF stays within centre +- half.
+// At most this many shrinks of the trust region in one solve, each to the scaled-back step but no
+// smaller than kShrinkFloor of a DOF's bound times the scale (measured over the 18 arcs at 30 fps,
+// session 13: floors 0.25 and 0.5 left 2-4 more arcs over the bound than 0.1).
+constexpr int kTrustShrinks = 6;
+constexpr double kShrinkFloor = 0.1;
+
+struct TrustRegion {
+  Eigen::VectorXd centre, half;
+  double travel = 0.0;                  // IkOptions::max_site_travel
+  std::vector<Eigen::Vector3d> sites;   // every site at the centre
+  int shrinks = 0;                      // shrinks left (below)
+};
+
+// Half widths of the trust region at the pose of `data`: max_site_travel over each DOF's lever arm,
+// the largest distance of a point below the DOF (a site or a segment origin) from its axis (1 for a
+// prismatic DOF); infinite for a DOF that carries no point.
+Eigen::VectorXd trust_half_widths(const Figure& figure, const KinematicsData& data, double travel) {
+  const int n = figure.dof_count();
+  Eigen::VectorXd lever = Eigen::VectorXd::Zero(n);
+  auto reach = [&](int segment, const Eigen::Vector3d& p) {
+    for (int s = segment; s >= 0; s = figure.segments[s].parent) {
+      const Segment& seg = figure.segments[s];
+      for (int i = 0; i < seg.dof_count(); ++i) {
+        const int d = seg.first_dof + i;
+        const double r =
+            seg.joint.dofs[i].type == Dof::Type::Prismatic ? 1.0 : data.axis[d].cross(p - data.anchor[d]).norm();
+        lever[d] = std::max(lever[d], r);
+      }
+    }
+  };
+  for (const Site& site : figure.sites) reach(site.segment, data.world[site.segment] * site.position);
+  for (int s = 0; s < figure.segment_count(); ++s) reach(s, data.world[s].translation());
+  Eigen::VectorXd half(n);
+  for (int d = 0; d < n; ++d)
+    half[d] = lever[d] > 0.0 ? travel / lever[d] : std::numeric_limits<double>::infinity();
+  return half;
+}
+
+IkResult solve_from(const Figure& figure, KinematicsData& data, const Eigen::VectorXd& q_start,
+                    const std::vector<IkConstraint>& constraints, const IkOptions& options,
+                    const std::vector<bool>* free_dofs, TrustRegion* box) {
   const int n = figure.dof_count();
   if (q_start.size() != n) throw std::invalid_argument("solve_ik: q_start has the wrong size");
   if (free_dofs && static_cast<int>(free_dofs->size()) != n) throw std::invalid_argument("solve_ik: free_dofs has the wrong size");
@@ -508,6 +550,15 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
     hi[j] = figure.q_max()[cols[j]];
     toward_cols[j] = toward[cols[j]];
   }
+  if (box)  // the trust region, intersected with the limits
+    for (int j = 0; j < k; ++j) {
+      lo[j] = std::max(lo[j], box->centre[cols[j]] - box->half[cols[j]]);
+      hi[j] = std::min(hi[j], box->centre[cols[j]] + box->half[cols[j]]);
+    }
+  // Clamps a trial pose into the limits (and the trust region); q outside cols never moves.
+  auto clamp_box = [&](Eigen::VectorXd& x) {
+    for (int j = 0; j < k; ++j) x[cols[j]] = std::clamp(x[cols[j]], lo[j], hi[j]);
+  };
   auto load = [&](PrioritizedStep& step, bool prior) {
     step.reset(k);
     step.set_exact(!options.fast_step);
@@ -588,7 +639,7 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
         compute_step(levels_step, lambda * lambda, limit);
         Eigen::VectorXd q_new = q_old;
         for (int j = 0; j < k; ++j) q_new[cols[j]] += dq[j];
-        q_new = figure.clamp(q_new);
+        clamp_box(q_new);
         moved = (q_new - q_old).norm();
         std::vector<LevelMerit> m = trial(q_new, q_old);
         const bool done = converged && !optimise;
@@ -620,7 +671,7 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
             compute_step(restore_step, options.damping * options.damping, restore_levels);
             q = q_base;
             for (int j = 0; j < k; ++j) q_new[cols[j]] += dq[j];
-            q_new = figure.clamp(q_new);
+            clamp_box(q_new);
             m = trial(q_new, q_old);
             if ((converged && !optimise) || better(m, current)) break;
           }
@@ -649,6 +700,33 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
       converged = evaluate();
       break;
     }
+    if (box && box->shrinks > 0) {
+      // The trust region bounds each DOF alone; a site moved by several can still go farther
+      // than max_site_travel. Then the pose is scaled back toward the centre until the farthest
+      // site is at the bound, and the region shrunk around the scaled step (each DOF to alpha
+      // times what it moved, but at least alpha * kShrinkFloor of its bound, so that the DOFs
+      // that had not moved can still correct the supports), and the solve goes on inside it.
+      double far = 0.0;  // data: the FK of q
+      for (std::size_t i = 0; i < box->sites.size(); ++i)
+        far = std::max(far, (site_position(figure, data, static_cast<int>(i)) - box->sites[i]).norm());
+      if (far > box->travel * (1.0 + 1e-3)) {
+        const double alpha = box->travel / far;
+        --box->shrinks;
+        for (int j = 0; j < k; ++j) {
+          const int d = cols[j];
+          const double from = box->centre[d], step = q[d] - from;
+          box->half[d] = std::min(box->half[d], alpha * std::max(std::abs(step), kShrinkFloor * box->half[d]));
+          lo[j] = std::max(figure.q_min()[d], from - box->half[d]);
+          hi[j] = std::min(figure.q_max()[d], from + box->half[d]);
+          q[d] = std::clamp(from + alpha * step, lo[j], hi[j]);
+        }
+        forward_kinematics(figure, data, q);
+        converged = evaluate();
+        current = merit();
+        slow = 0;
+        continue;
+      }
+    }
     if (moved < options.stall_step) break;
     // Stationary: the accepted step moved no DOF by more than step_tolerance.
     if ((q - q_old).cwiseAbs().maxCoeff() < options.step_tolerance) break;
@@ -665,6 +743,65 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
   result.iterations = it;
   result.q = q;
   return result;
+}
+
+// Whether the trust region has not cost a balance: each Balance constraint ends with the COM no
+// more than half its margin (at least 10x the tolerance) outside its shrunk polygon, i.e. still
+// over the support. (A contact can always be kept by not moving; a balance cannot when its
+// polygon has shrunk past the COM, e.g. a support unloading.)
+bool balance_holds(const std::vector<IkConstraint>& constraints, const IkOptions& options, const IkResult& r) {
+  for (std::size_t i = 0; i < constraints.size(); ++i) {
+    const IkConstraint& c = constraints[i];
+    if (c.type != IkConstraint::Type::Balance) continue;
+    const double tol = c.tolerance >= 0 ? c.tolerance : options.tolerance;
+    if (r.residual[i] > std::max(10.0 * tol, 0.5 * c.margin)) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::VectorXd& q_start,
+                  const std::vector<IkConstraint>& constraints, const IkOptions& options,
+                  const std::vector<bool>* free_dofs) {
+  if (!(options.max_site_travel > 0.0)) return solve_from(figure, data, q_start, constraints, options, free_dofs, nullptr);
+  if (q_start.size() != figure.dof_count()) throw std::invalid_argument("solve_ik: q_start has the wrong size");
+  // The trust region (IkOptions::max_site_travel): bounded around the start, shrunk inside the
+  // solve while some site goes farther than the travel (solve_from), then, while a balance does
+  // not hold, widened kTrustWidening times by kTrustGrowth, each solve going on from the last: a
+  // frame does not lose its balance to the bound, it moves only as far as it must to keep it.
+  constexpr int kTrustWidening = 8;
+  constexpr double kTrustGrowth = 2.0;
+  TrustRegion box;
+  box.centre = figure.clamp(q_start);
+  forward_kinematics(figure, data, box.centre);
+  box.half = trust_half_widths(figure, data, options.max_site_travel);
+  box.travel = options.max_site_travel;
+  box.sites.resize(figure.sites.size());
+  for (std::size_t i = 0; i < figure.sites.size(); ++i) box.sites[i] = site_position(figure, data, static_cast<int>(i));
+  box.shrinks = kTrustShrinks;
+  IkResult r = solve_from(figure, data, box.centre, constraints, options, free_dofs, &box);
+  if (balance_holds(constraints, options, r)) return r;
+  // Going on from r.q: the holds keep the targets of the start and the regulariser its reference.
+  std::vector<IkConstraint> from_start = constraints;
+  forward_kinematics(figure, data, box.centre);
+  for (IkConstraint& c : from_start)
+    if (c.type == IkConstraint::Type::Hold && c.hold_start) {
+      c.target = world_point(data, c.point.segment, c.point.local);
+      c.hold_start = false;
+    }
+  IkOptions go_on = options;
+  if (go_on.reference.size() == 0) go_on.reference = box.centre;
+  int iterations = r.iterations;
+  for (int widen = 0; widen < kTrustWidening && !balance_holds(constraints, options, r); ++widen) {
+    // kTrustGrowth times the region as the shrinks left it (r.q is inside it), not shrunk again.
+    box.half *= kTrustGrowth;
+    box.shrinks = 0;
+    r = solve_from(figure, data, r.q, from_start, go_on, free_dofs, &box);
+    iterations += r.iterations;
+  }
+  r.iterations = iterations;
+  return r;
 }
 
 namespace {

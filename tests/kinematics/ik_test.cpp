@@ -315,6 +315,110 @@ TEST_F(IkTest, BalanceMovesTheComIntoTheSupport) {
   EXPECT_GE(polygon_inside_distance(poly, d.com.head<2>()), 0.01 - 1e-4);
 }
 
+// The trust region's lever arm of each DOF, written out here: the largest distance of a site or a
+// segment origin below the DOF from its axis, 1 for a prismatic DOF (IkOptions::max_site_travel).
+std::vector<double> lever_arms(const Figure& f, const KinematicsData& d) {
+  std::vector<double> lever(static_cast<std::size_t>(f.dof_count()), 0.0);
+  std::vector<std::pair<int, Eigen::Vector3d>> points;
+  for (const Site& s : f.sites) points.emplace_back(s.segment, d.world[s.segment] * s.position);
+  for (int s = 0; s < f.segment_count(); ++s) points.emplace_back(s, d.world[s].translation());
+  for (const auto& [segment, p] : points)
+    for (int s = segment; s >= 0; s = f.segments[s].parent)
+      for (int i = 0; i < f.segments[s].dof_count(); ++i) {
+        const int dof = f.segments[s].first_dof + i;
+        const bool prismatic = f.segments[s].joint.dofs[i].type == Dof::Type::Prismatic;
+        const double r = prismatic ? 1.0 : d.axis[dof].cross(p - d.anchor[dof]).norm();
+        lever[dof] = std::max(lever[dof], r);
+      }
+  return lever;
+}
+
+TEST_F(IkTest, TrustRegionBoundsASolveDrivenToAnUnreachableGoal) {
+  // The right palm pulled to a point 2 m ahead, the arm chain only: unbounded the palm goes 0.3 m or
+  // more; with max_site_travel = 5 cm no DOF moves more than 5 cm over its lever arm, no site
+  // (fingertips included) more than 5 cm, and the palm still closes in on the goal by nearly what
+  // the bound allows (3.5-5 cm; measured 3.97: the fingertips, farther out, reach the bound first).
+  const Eigen::VectorXd q0 = f.neutral();
+  forward_kinematics(f, d, q0);
+  const int palm = f.site_index("right_palm");
+  const Eigen::Vector3d goal = site_position(f, d, palm) + Eigen::Vector3d(2.0, 0.0, 0.0);
+  const std::vector<double> lever = lever_arms(f, d);
+  std::vector<Eigen::Vector3d> sites0;
+  for (int s = 0; s < static_cast<int>(f.sites.size()); ++s) sites0.push_back(site_position(f, d, s));
+  const std::vector<IkConstraint> cs = {IkConstraint::point_to_point(f, "right_palm", goal, JointSet::chain("right_clavicle"))};
+  IkOptions opt;
+  opt.max_iterations = 100;
+  const IkResult free_solve = solve_ik(f, d, q0, cs, opt);
+  opt.max_site_travel = 0.05;
+  const IkResult r = solve_ik(f, d, q0, cs, opt);
+  EXPECT_FALSE(r.converged);
+  EXPECT_GT(2.0 - free_solve.residual[0], 0.3) << "unbounded, the palm should go much farther";
+  EXPECT_TRUE(within_limits(r.q));
+  for (int i = 0; i < f.dof_count(); ++i) {
+    const double moved = std::abs(r.q[i] - q0[i]);
+    ASSERT_GT(lever[i] + (moved == 0.0), 0.0) << f.dof_names()[i];
+    if (moved == 0.0) continue;
+    EXPECT_LE(moved, 0.05 / lever[i] * (1.0 + 1e-12)) << f.dof_names()[i];
+  }
+  forward_kinematics(f, d, r.q);
+  double farthest = 0.0;
+  for (int s = 0; s < static_cast<int>(f.sites.size()); ++s)
+    farthest = std::max(farthest, (site_position(f, d, s) - sites0[static_cast<std::size_t>(s)]).norm());
+  EXPECT_LE(farthest, 0.05 * 1.001);
+  const double gained = 2.0 - r.residual[0];
+  EXPECT_GT(gained, 0.035);
+  EXPECT_LE(gained, 0.05 * 1.001);
+  EXPECT_NEAR(r.residual[0], (site_position(f, d, palm) - goal).norm(), 1e-12);
+}
+
+TEST_F(IkTest, TrustRegionWidensSoThatBalanceHolds) {
+  // Standing, the feet held, the support moved 8 cm forward of the feet: the COM must go about
+  // 3 cm forward, six times what a 5 mm trust region allows. The region widens until the balance
+  // holds (the COM no more than half the margin outside the shrunk polygon), and the feet stay.
+  const Eigen::VectorXd q0 = f.neutral();
+  std::vector<Eigen::Vector2d> support = feet_polygon(q0);
+  for (Eigen::Vector2d& v : support) v.x() += 0.08;
+  forward_kinematics(f, d, q0);
+  const Eigen::Vector2d com0 = d.com.head<2>();
+  const double margin = 0.01;
+  ASSERT_LT(polygon_inside_distance(support, com0), margin - 0.025) << "the COM should start well outside";
+  std::vector<IkConstraint> cs;
+  std::vector<Eigen::Vector3d> feet;
+  for (const char* s : {"left_sole", "left_heel", "right_sole", "right_heel"}) {
+    cs.push_back(IkConstraint::hold(f, s, JointSet::all(), 0, 400.0));
+    feet.push_back(site_position(f, d, f.site_index(s)));
+  }
+  cs.push_back(IkConstraint::balance(support, margin, JointSet::all(), 0, 400.0));
+  IkOptions opt;
+  opt.max_iterations = 100;
+  const IkResult unbounded = solve_ik(f, d, q0, cs, opt);
+  ASSERT_LE(unbounded.residual[4], 1e-3) << "unbounded, the balance should hold";
+  opt.max_site_travel = 0.005;
+  const IkResult r = solve_ik(f, d, q0, cs, opt);
+  EXPECT_LE(r.residual[4], 0.5 * margin);
+  forward_kinematics(f, d, r.q);
+  EXPECT_GE(polygon_inside_distance(support, d.com.head<2>()), 0.5 * margin - 1e-9);
+  EXPECT_GT((d.com.head<2>() - com0).norm(), 0.02);
+  for (std::size_t k = 0; k < feet.size(); ++k)
+    EXPECT_LT((site_position(f, d, f.site_index(cs[k].name.substr(0, cs[k].name.find(' ')))) - feet[k]).norm(), 1e-3);
+  EXPECT_TRUE(within_limits(r.q));
+}
+
+TEST_F(IkTest, TrustRegionOffIsTheUnboundedSolve) {
+  // max_site_travel = 0 (the default) and a bound no solve reaches give the same answer, bit for bit.
+  const Eigen::VectorXd q0 = f.neutral();
+  forward_kinematics(f, d, q0);
+  const Eigen::Vector3d goal = site_position(f, d, f.site_index("right_palm")) + Eigen::Vector3d(0.2, 0.1, 0.1);
+  const std::vector<IkConstraint> cs = {IkConstraint::point_to_point(f, "right_palm", goal, JointSet::chain("lumbar_lower"))};
+  IkOptions opt;
+  const IkResult a = solve_ik(f, d, q0, cs, opt);
+  opt.max_site_travel = 100.0;
+  const IkResult b = solve_ik(f, d, q0, cs, opt);
+  ASSERT_TRUE(a.converged);
+  EXPECT_EQ(a.iterations, b.iterations);
+  EXPECT_EQ((a.q - b.q).cwiseAbs().maxCoeff(), 0.0);
+}
+
 TEST_F(IkTest, FreeDofsRestrictEveryConstraint) {
   std::vector<bool> free(f.dof_count(), false);
   free[f.dof_index("right_elbow_flex")] = true;

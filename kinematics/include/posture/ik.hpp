@@ -126,6 +126,18 @@ struct IkOptions {
   /// rounding and faster, but the unregularised per-frame IK is not well-posed (docs/kinematics.md)
   /// and a rounding change flips asserted planner outcomes, so only the regularised IK uses it.
   bool fast_step = false;
+  /// A trust region per solve (0: off; m). No DOF may move from q_start by more than would carry
+  /// the farthest point below it (a site or a segment origin, at q_start) this far: DOF i keeps
+  /// within q_start[i] +- max_site_travel / r_i, r_i that point's distance from its axis (1 for
+  /// the root's translations), intersected with the joint limits and held by the same active set.
+  /// When several DOFs together still carry a site farther, the pose is scaled back to the bound
+  /// and the region shrunk around it (up to 6 times per solve; after that a site may still end
+  /// somewhat farther). A solve that needs more ends short, its constraints
+  /// getting the best the bound allows; only a Balance that would end off its support (more than
+  /// half its margin outside the shrunk polygon) widens the region again (x2, up to 8 times).
+  /// Meant as a person's speed times the frame time for the per-frame IK; not yet used there
+  /// (docs/kinematics.md, "A trust region per frame", session 13).
+  double max_site_travel = 0.0;
 };
 
 struct IkResult {
