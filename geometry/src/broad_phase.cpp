@@ -62,8 +62,12 @@ StaticBoxes::StaticBoxes(std::vector<Aabb> boxes, double margin) : boxes_(std::m
 }
 
 const std::vector<std::pair<int, int>>& SweepAndPrune::cross_pairs(const std::vector<Aabb>& a, const StaticBoxes& b) {
+  return cross_pairs(a, b, b.margin_);
+}
+
+const std::vector<std::pair<int, int>>& SweepAndPrune::cross_pairs(const std::vector<Aabb>& a, const StaticBoxes& b,
+                                                                   double margin) {
   const std::vector<Aabb>& bb = b.boxes_;
-  const double margin = b.margin_;
   bool nan = b.nan_;
   for (const auto& x : a) nan = nan || has_nan(x);
   if (nan) return cross_pairs(a, bb, margin);  // unordered keys: the plain sweep's own walk

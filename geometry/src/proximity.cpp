@@ -150,6 +150,77 @@ const ProximityReport& ProximityModel::evaluate(const std::vector<Shape>& world,
   return r;
 }
 
+bool ProximityModel::can_check() const {
+  return allowances_.empty() && !options_.full_recompute && method() == "analytic";
+}
+
+ProximityCheck ProximityModel::check(const std::vector<Shape>& world, const Scene* scene, const ProximityCheckRequest& q) {
+  if (world.size() != shapes_.size()) throw std::invalid_argument("ProximityModel::check: wrong number of shapes");
+  ProximityCheck out;
+  const double horizon = options_.horizon;
+  const double need = std::min(std::max(q.need, 0.0), horizon);
+  // A loose answer r is within tolerance of the exact distance; evaluate()'s own answer is within
+  // 1e-9 of it (1e-5 for overlapping pairs of axial shapes, docs/geometry.md): outside this band
+  // around -collision_depth the verdict is evaluate()'s.
+  const double band = q.tolerance + 2e-5;
+  double lower = need;
+  boxes_.resize(world.size());
+  for (std::size_t i = 0; i < world.size(); ++i) boxes_[i] = world_aabb(world[i]);
+  DistanceRequest exact, plain;  // as obstacle_term and part_term measure
+  exact.mesh_depth = options_.mesh_depth;
+  DistanceRequest loose = exact, loose_plain = plain;
+  loose.tolerance = loose_plain.tolerance = q.tolerance;
+  // One pair's distance: false when it collides (the check ends there).
+  auto pair = [&](const Shape& a, const Shape& b, const DistanceRequest& as_loose, const DistanceRequest& as_evaluated) {
+    ++out.narrow_phase_calls;
+    const double r = distance(a, b, as_loose).distance;
+    if (r - band >= -q.collision_depth) {
+      lower = std::min(lower, r - q.tolerance);
+      return true;
+    }
+    if (r + band < -q.collision_depth) return false;
+    ++out.narrow_phase_calls;
+    ++out.repeated_calls;
+    const double e = distance(a, b, as_evaluated).distance;  // the value evaluate() compares
+    lower = std::min(lower, e);
+    return e >= -q.collision_depth;
+  };
+  auto collided = [&] {
+    out.free = false;
+    out.lower_bound = 0.0;
+    return out;
+  };
+  if (scene) {
+    const bool prepared = scene == static_scene_;
+    if (!prepared) {
+      obstacle_boxes_.resize(scene->obstacles.size());
+      for (std::size_t j = 0; j < scene->obstacles.size(); ++j) obstacle_boxes_[j] = world_aabb(scene->obstacles[j].shape);
+    }
+    // The pairs whose boxes are within `need` (any order: the verdict and the bound do not depend on it).
+    for (auto [i, j] : prepared ? sap_.cross_pairs(boxes_, static_boxes_, need) : sap_.cross_pairs(boxes_, obstacle_boxes_, need)) {
+      if (!pair(world[std::size_t(i)], scene->obstacles[std::size_t(j)].shape, loose, exact)) return collided();
+    }
+    if (options_.include_floor && scene->floor_height) {
+      for (std::size_t i = 0; i < world.size(); ++i) {
+        if (boxes_[i].min.z() - *scene->floor_height > need) continue;
+        const double d = floor_distance(world[i], *scene->floor_height).distance;  // exact
+        if (d < -q.collision_depth) return collided();
+        lower = std::min(lower, d);
+      }
+    }
+  }
+  if (options_.self_collision) {
+    const bool dense = !skip_.empty();
+    const auto& pairs = sap_.self_pairs(boxes_, need, dense ? &skip_ : nullptr);
+    for (auto [i, j] : pairs) {
+      if (!dense && excluded_pair(i, j)) continue;
+      if (!pair(world[std::size_t(i)], world[std::size_t(j)], loose_plain, plain)) return collided();
+    }
+  }
+  out.lower_bound = lower;
+  return out;
+}
+
 // ---- analytic -------------------------------------------------------------------------------
 
 AnalyticProximity::AnalyticProximity(std::vector<Shape> shapes, std::vector<int> groups,

@@ -102,7 +102,7 @@ std::string BodyProximity::pair_name(const ProximityTerm& t) const {
   return a;
 }
 
-BodyEvaluation BodyProximity::run(const Eigen::VectorXd& q) {
+void BodyProximity::place(const Eigen::VectorXd& q) {
   if (options_.proximity.full_recompute) {  // the reference: the whole figure, every shape copied
     forward_kinematics(*figure_, data_, q);
     world_shapes(*figure_, data_, world_);
@@ -114,6 +114,30 @@ BodyEvaluation BodyProximity::run(const Eigen::VectorXd& q) {
       model_shapes_[i].pose = data_.world[std::size_t(seg)] * figure_->segments[std::size_t(seg)].shapes[std::size_t(shape_local_[i])].pose;
     }
   }
+}
+
+BodyCheck BodyProximity::check(const Eigen::VectorXd& q, double need) {
+  if (self_model_ || !options_.obstacle_margins.empty() || !model_->can_check()) {
+    const BodyEvaluation e = run(q);
+    BodyCheck c{e.free, 0.0};
+    if (e.free) {
+      c.lower_bound = std::min(e.clearance, options_.proximity.horizon);
+      for (const ProximityTerm& t : report_->terms) c.lower_bound = std::min(c.lower_bound, t.distance);
+    }
+    return c;
+  }
+  place(q);
+  ProximityCheckRequest request;
+  request.collision_depth = options_.penetration_tolerance;
+  request.need = need;
+  request.tolerance = options_.check_tolerance;
+  const ProximityCheck c = model_->check(model_shapes_, use_scene_ ? &effective_scene_ : nullptr, request);
+  ++evaluations_;
+  return {c.free, c.lower_bound};
+}
+
+BodyEvaluation BodyProximity::run(const Eigen::VectorXd& q) {
+  place(q);
   report_ = &model_->evaluate(model_shapes_, use_scene_ ? &effective_scene_ : nullptr);
   if (self_model_) {
     const ProximityReport& self = self_model_->evaluate(model_shapes_, nullptr);

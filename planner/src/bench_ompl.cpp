@@ -82,7 +82,7 @@ class SeededKPIECE : public og::KPIECE1 {
 class MaxNormMotionValidator : public ob::MotionValidator {
  public:
   MaxNormMotionValidator(const ob::SpaceInformationPtr& si, double resolution, const OmplCertifier* cert,
-                         std::function<std::pair<bool, double>(const Eigen::VectorXd&)> measure)
+                         std::function<std::pair<bool, double>(const Eigen::VectorXd&, double)> measure)
       : ob::MotionValidator(si), resolution_(resolution), cert_(cert), measure_(std::move(measure)) {}
   bool checkMotion(const ob::State* s1, const ob::State* s2) const override {
     if (cert_) {
@@ -91,7 +91,7 @@ class MaxNormMotionValidator : public ob::MotionValidator {
       const double step = cert_->bound.displacement(b - a) / n;
       const bool ok = certified_motion(n, step, cert_->known(a), std::numeric_limits<double>::quiet_NaN(),
                                        /*check_0=*/false, /*check_n=*/true,
-                                       [&](int i) { return measure_(a + (b - a) * (double(i) / n)); });
+                                       [&](int i, double need) { return measure_(a + (b - a) * (double(i) / n), need); });
       ok ? ++valid_ : ++invalid_;
       return ok;
     }
@@ -130,7 +130,9 @@ class MaxNormMotionValidator : public ob::MotionValidator {
       if (cert_ && !std::isnan(known) && known - (j - known_at) * step > kSweepMargin) continue;  // proved free
       bool free;
       if (cert_) {
-        const auto [f, d] = measure_(a + (b - a) * (double(j) / n));
+        // Its distance proves the samples after it, up to the motion's end (then all of it).
+        const double need = j == n ? std::numeric_limits<double>::infinity() : kSweepMargin + (double(n - j) + 1e-3) * step;
+        const auto [f, d] = measure_(a + (b - a) * (double(j) / n), need);
         free = f;
         known = d;
         known_at = j;
@@ -164,7 +166,7 @@ class MaxNormMotionValidator : public ob::MotionValidator {
   }
   double resolution_;
   const OmplCertifier* cert_;
-  std::function<std::pair<bool, double>(const Eigen::VectorXd&)> measure_;  // counted, within the budget
+  std::function<std::pair<bool, double>(const Eigen::VectorXd&, double)> measure_;  // counted, within the budget
 };
 
 /// PRM with the roadmap grown and checked in one thread: grow, expand, then look for a start–goal
@@ -256,7 +258,7 @@ OmplOutcome run_ompl(const std::string& planner, const Eigen::VectorXd& lower, c
   auto si = std::make_shared<ob::SpaceInformation>(space);
   std::atomic<long> checks{0};
   // With a certifier the checks are those it really makes (a state measured before is recalled).
-  auto measure = [&](const Eigen::VectorXd& x) -> std::pair<bool, double> {
+  auto measure = [&](const Eigen::VectorXd& x, double need) -> std::pair<bool, double> {
     // Past the budget every state is refused unchecked: PRM connects a new milestone to its
     // neighbours before it looks at the termination condition again.
     if (checks.load() >= budget.checks) return {false, 0.0};
@@ -264,7 +266,7 @@ OmplOutcome run_ompl(const std::string& planner, const Eigen::VectorXd& lower, c
       ++checks;
       return {valid(x), std::numeric_limits<double>::quiet_NaN()};
     }
-    const auto r = certifier->measure(x);
+    const auto r = certifier->measure(x, need);
     checks.store(certifier->evaluations());
     return r;
   };
@@ -272,7 +274,7 @@ OmplOutcome run_ompl(const std::string& planner, const Eigen::VectorXd& lower, c
     const auto* v = s->as<ob::RealVectorStateSpace::StateType>();
     Eigen::VectorXd x(d);
     for (unsigned i = 0; i < d; ++i) x[i] = v->values[i];
-    return measure(x).first;
+    return measure(x, std::numeric_limits<double>::infinity()).first;
   });
   si->setStateValidityCheckingResolution(0.05 / space->getMaximumExtent());
   si->setMotionValidator(std::make_shared<MaxNormMotionValidator>(si, 0.05, certifier, measure));

@@ -13,6 +13,7 @@
 #include <random>
 #include <sstream>
 #include <thread>
+#include <time.h>
 #include <unordered_map>
 #include <limits>
 
@@ -20,7 +21,6 @@
 #include "posture/bench_sweep.hpp"
 #include "posture/bench_witness.hpp"
 #include "posture/descent.hpp"
-#include "posture/goal_escape.hpp"
 #include "posture/grid_search.hpp"
 #include "posture/kinematics.hpp"
 #include "posture/link_retreat.hpp"
@@ -32,6 +32,14 @@ namespace posture::bench {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+/// This thread's CPU time (s): a run's cost apart from the other threads and processes sharing
+/// the machine (results.csv `cpu_time_s`).
+double thread_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
 
 const char* const kFamilies[] = {"box", "pillar", "shelf", "bars", "back"};
 
@@ -103,13 +111,21 @@ struct Checker {
   static std::string key(const Eigen::VectorXd& x) {  // the state bit for bit
     return std::string(reinterpret_cast<const char*>(x.data()), std::size_t(x.size()) * sizeof(double));
   }
-  std::pair<bool, double> measure(const Eigen::VectorXd& x) {
+  /// `need` (m): the distance is wanted up to this (BodyProximity::check: pairs farther apart
+  /// are not measured; a state recalled keeps the bound it was measured with).
+  std::pair<bool, double> measure(const Eigen::VectorXd& x, double need = std::numeric_limits<double>::infinity()) {
     const std::string k = key(x);
     if (auto it = seen.find(k); it != seen.end()) return it->second;
-    const BodyEvaluation e = body.evaluate(problem->full(x));
-    double d = e.clearance;
-    for (const ProximityTerm& t : body.report().terms) d = std::min(d, t.distance);
-    return seen[k] = {e.free, d};
+    const BodyCheck c = body.check(problem->full(x), need);
+    return seen[k] = {c.free, c.lower_bound};
+  }
+  /// A state the body measured outside measure() (the descent's own evaluations): recalled from
+  /// now on as if measured here, its bound a certificate for the motions from it (same pose,
+  /// same answer; a state measured before keeps its entry).
+  void remember(const Eigen::VectorXd& x, const TracedMeasure& m) {
+    if (!certify) return;
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    seen.emplace(key(x), std::pair<bool, double>{m.free, m.free ? (std::isnan(m.bound) ? -std::numeric_limits<double>::infinity() : m.bound) : nan});
   }
   /// The certified distance of a state measured before (NaN: not measured).
   double known(const Eigen::VectorXd& x) const {
@@ -135,9 +151,9 @@ bool segment_free(Checker& c, const Eigen::VectorXd& a, const Eigen::VectorXd& b
   if (c.certify) {  // the same samples, those a measured neighbour proves free skipped
     const double nan = std::numeric_limits<double>::quiet_NaN();
     return certified_motion(n, c.sweep.displacement(b - a) / n, ends ? nan : c.known(a), check_b ? nan : c.known(b), ends,
-                            check_b, [&](int i) -> std::pair<bool, double> {
+                            check_b, [&](int i, double need) -> std::pair<bool, double> {
                               if (more && !more()) return {false, 0.0};
-                              return c.measure(a + (b - a) * (double(i) / n));
+                              return c.measure(a + (b - a) * (double(i) / n), need);
                             });
   }
   auto ok = [&](int i) { return (!more || more()) && c.valid(a + (b - a) * (double(i) / n)); };
@@ -475,17 +491,46 @@ LinkLines effector_lines(const Figure& f, const PlanningProblem& p) {
 /// along the forearm's direction, cut through the walls.
 constexpr LinkRetreatOptions kRetreat{0.01, 150};
 
-/// Greedy shortcutting (goal_escape.hpp's shortcut_path) with each motion checked every 0.05 rad
-/// (its ends are path poses, known free); `more` bounds the checks (when it says no, the rest of
-/// the path is kept as it is).
+/// Lazy shortcutting: a shortcut is checked only if it would shorten the path by more than this
+/// share of the path's length (joint-space length, as results.csv's path_length).
+constexpr double kShortcutMinGain = 0.01;
+
+/// Greedy shortcutting (as goal_escape.hpp's shortcut_path: from each pose the straight motion
+/// to the farthest later pose that is free, trying spans n, n/2, n/4, ...) with each motion
+/// checked every 0.05 rad (its ends are path poses, known free), lazily: where the longest span
+/// not yet found blocked would save no more than kShortcutMinGain of the path's length, the
+/// path's own poses along it are kept without a check (a shorter span from the same pose saves
+/// no more, by the triangle inequality).
+/// `more` bounds the checks (when it says no, the rest of the path is kept as it is).
 std::vector<Eigen::VectorXd> shortcut_path(Checker& c, const std::vector<Eigen::VectorXd>& path,
                                            const std::function<bool()>& more) {
-  return posture::shortcut_path(
-      path,
-      [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
-        return segment_free(c, a, b, 0.05, /*ends=*/false, /*check_b=*/false, more);
-      },
-      more);
+  if (path.size() < 3) return path;
+  std::vector<double> along(path.size(), 0.0);  // length from the start to each pose
+  for (std::size_t k = 1; k < path.size(); ++k) along[k] = along[k - 1] + (path[k] - path[k - 1]).norm();
+  const double min_gain = kShortcutMinGain * along.back();
+  std::vector<Eigen::VectorXd> out{path.front()};
+  const std::size_t last = path.size() - 1;
+  for (std::size_t i = 0; i < last;) {
+    std::size_t next = i + 1;
+    bool keep = false;  // the path's own poses to `next`: nearly as short as the shortcut
+    for (std::size_t span = last - i; span >= 2 && more(); span /= 2) {
+      if (!(along[i + span] - along[i] - (path[i + span] - path[i]).norm() > min_gain)) {
+        next = i + span;
+        keep = true;
+        break;
+      }
+      if (segment_free(c, path[i], path[i + span], 0.05, /*ends=*/false, /*check_b=*/false, more)) {
+        next = i + span;
+        break;
+      }
+    }
+    if (keep)
+      out.insert(out.end(), path.begin() + std::ptrdiff_t(i) + 1, path.begin() + std::ptrdiff_t(next) + 1);
+    else
+      out.push_back(path[next]);
+    i = next;
+  }
+  return out;
 }
 
 }  // namespace
@@ -500,11 +545,12 @@ void run_planning_method(const Figure& figure, const PlanningProblem& problem, c
   long cells = -1, grid_cells = -1, cells_checked = -1;
   bool solved = false;
   const auto t0 = Clock::now();
+  const double cpu0 = thread_cpu_seconds();
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
 
   if (method == "RRTConnect" || method == "PRM" || method == "KPIECE1") {
     OmplCertifier cert;
-    cert.measure = [&](const Eigen::VectorXd& x) { return checker.measure(x); };
+    cert.measure = [&](const Eigen::VectorXd& x, double need) { return checker.measure(x, need); };
     cert.known = [&](const Eigen::VectorXd& x) { return checker.known(x); };
     cert.evaluations = [&] { return checker.body.evaluations(); };
     cert.bound = checker.sweep;
@@ -546,10 +592,14 @@ void run_planning_method(const Figure& figure, const PlanningProblem& problem, c
         o.trace = &trace;
         o.trace_measures = &measures;
         const DescentResult r = descend(checker.body, problem.full(x), q_goal, &mask, o);
+        // The descent's measures are certificates for the motions along its trace (and recalled
+        // if a later motion or the search comes back to these poses).
+        if (sub(figure.clamp(problem.full(x)), problem.dofs) == x) checker.remember(x, r.start);
         const Eigen::VectorXd before = x;
         bool blocked = false;
         for (std::size_t k = 0; k < trace.size(); ++k) {
           const Eigen::VectorXd y = sub(trace[k], problem.dofs);
+          checker.remember(y, measures[k]);
           // The descent measured y (the same pose, the same answer): only the samples between.
           if (!measures[k].free || !segment_free(checker, x, y, 0.05, /*ends=*/false, /*check_b=*/false)) {
             blocked = true;
@@ -575,6 +625,7 @@ void run_planning_method(const Figure& figure, const PlanningProblem& problem, c
       auto walks_spent = [&] { return out_of_budget() || checker.body.evaluations() >= walk_limit; };
       // The walk's descent measured b (the same pose, the same answer): only the samples between.
       wopt.motion_valid_measured = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b, const TracedMeasure& mb) {
+        if (mb.free) checker.remember(sub(b, problem.dofs), mb);
         return !walks_spent() && mb.free &&
                segment_free(checker, sub(a, problem.dofs), sub(b, problem.dofs), 0.05, /*ends=*/false, /*check_b=*/false);
       };
@@ -675,6 +726,7 @@ void run_planning_method(const Figure& figure, const PlanningProblem& problem, c
     checks = checker.body.evaluations();
   }
   row.time_s = elapsed();
+  row.cpu_time_s = thread_cpu_seconds() - cpu0;
   row.solved = solved;
   row.collision_checks = double(checks);
   if (cells >= 0) row.cells_visited = double(cells);

@@ -94,24 +94,27 @@ std::string versus_table(const std::vector<BenchRow>& rows, const std::string& r
   if (ref.empty()) return "";
   std::ostringstream o;
   o << "\nAgainst " << reference << " on the problems both solve (medians; faster: share of those problems with the "
-       "lower time):\n\n| method | problems | time (s) | " << reference << " time (s) | faster | checks | " << reference
-    << " checks | path (rad) | " << reference << " path (rad) |\n|---|---|---|---|---|---|---|---|---|\n";
+       "lower time; CPU: the run's thread CPU time):\n\n| method | problems | time (s) | " << reference
+    << " time (s) | faster | CPU (s) | " << reference << " CPU (s) | checks | " << reference << " checks | path (rad) | "
+    << reference << " path (rad) |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& m : methods_of(rows)) {
     if (m == reference) continue;
-    std::vector<double> t, tr, c, cr, l, lr;
+    std::vector<double> t, tr, u, ur, c, cr, l, lr;
     int faster = 0;
     for (const auto& r : rows) {
       if (r.method != m || r.run != 0 || !r.solved) continue;
       const auto it = ref.find(r.problem);
       if (it == ref.end()) continue;
       t.push_back(r.time_s), tr.push_back(it->second->time_s);
+      u.push_back(r.cpu_time_s), ur.push_back(it->second->cpu_time_s);
       c.push_back(r.collision_checks), cr.push_back(it->second->collision_checks);
       l.push_back(r.path_length), lr.push_back(it->second->path_length);
       faster += r.time_s < it->second->time_s ? 1 : 0;
     }
     if (t.empty()) continue;
     o << "| " << m << " | " << t.size() << " | " << fmt(median(t)) << " | " << fmt(median(tr)) << " | "
-      << pct(double(faster) / double(t.size())) << " | " << fmt(median(c), "%.0f") << " | " << fmt(median(cr), "%.0f")
+      << pct(double(faster) / double(t.size())) << " | " << fmt(median(u)) << " | " << fmt(median(ur)) << " | "
+      << fmt(median(c), "%.0f") << " | " << fmt(median(cr), "%.0f")
       << " | " << fmt(median(l)) << " | " << fmt(median(lr)) << " |\n";
   }
   return o.str();

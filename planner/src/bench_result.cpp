@@ -37,6 +37,7 @@ constexpr DoubleColumn kDoubleColumns[] = {
     {"penetrating_pairs", &BenchRow::penetrating_pairs},
     {"pairs", &BenchRow::pairs},
     {"reference_time_s", &BenchRow::reference_time_s},
+    {"cpu_time_s", &BenchRow::cpu_time_s},
 };
 
 const char* const kLeadColumns[] = {"suite", "problem", "family", "difficulty", "method",
@@ -76,7 +77,9 @@ const std::vector<std::string>& csv_columns() {
   return columns;
 }
 
-bool is_timing_column(const std::string& column) { return column == "time_s" || column == "reference_time_s"; }
+bool is_timing_column(const std::string& column) {
+  return column == "time_s" || column == "reference_time_s" || column == "cpu_time_s";
+}
 
 std::string to_csv(const std::vector<BenchRow>& rows, bool with_timing) {
   std::ostringstream out;

@@ -41,6 +41,7 @@ double column_value(const BenchRow& r, const std::string& c) {
   if (c == "penetrating_pairs") return r.penetrating_pairs;
   if (c == "pairs") return r.pairs;
   if (c == "reference_time_s") return r.reference_time_s;
+  if (c == "cpu_time_s") return r.cpu_time_s;
   return kNaN;
 }
 

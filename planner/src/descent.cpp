@@ -54,6 +54,12 @@ DescentResult descend(BodyProximity& body, const Eigen::VectorXd& q_start, const
     return options.stop_when_free && !extra && p.e.free;
   };
 
+  // The certificate of the pose the body evaluated last (its report's pairs, floor included).
+  auto measured = [&](const BodyEvaluation& e) {
+    double bound = e.clearance;
+    for (const ProximityTerm& t : body.report().terms) bound = std::min(bound, t.distance);
+    return TracedMeasure{e.free, e.clearance, bound};
+  };
   DescentResult r;
   Point cur, trial;
   const Eigen::VectorXd q0 = fig.clamp(q_start);
@@ -63,10 +69,11 @@ DescentResult descend(BodyProximity& body, const Eigen::VectorXd& q_start, const
     cur.e = *start.evaluation;
     cur.g = *start.gradient;
     objective(cur);
+    r.start = {cur.e.free, cur.e.clearance};
   } else {
     eval(q0, cur);
+    r.start = measured(cur.e);
   }
-  r.start = {cur.e.free, cur.e.clearance};
   double step = options.initial_step;
   int it = 0;
   while (!done(cur)) {
@@ -105,7 +112,7 @@ DescentResult descend(BodyProximity& body, const Eigen::VectorXd& q_start, const
     std::swap(cur, trial);
     if (options.trace) {
       options.trace->push_back(cur.q);
-      if (options.trace_measures) options.trace_measures->push_back({cur.e.free, cur.e.clearance});
+      if (options.trace_measures) options.trace_measures->push_back(measured(cur.e));  // the body's last evaluation
     }
     step = std::min(step * 1.6, options.max_step);
   }

@@ -378,6 +378,11 @@ TEST_F(BenchCli, PlanningSuiteIsIdenticalOnTwoThreadsAndWhenShardedAndMerged) {
   const fs::path one = temp_dir("one"), two = temp_dir("two"), s0 = temp_dir("s0"), s1 = temp_dir("s1"),
                  merged = temp_dir("merged"), other = temp_dir("other");
   ASSERT_EQ(test::posture_cli("--quiet " + args(one, "--threads 1")).code, 0);
+  // A planning run's thread CPU time: measured, and on one thread no more than its wall time.
+  for (const auto& row : read_csv_file((one / "results.csv").string())) {
+    EXPECT_GT(row.cpu_time_s, 0.0) << row.method << " problem " << row.problem;
+    EXPECT_LE(row.cpu_time_s, row.time_s + 1e-3) << row.method << " problem " << row.problem;
+  }
   const auto r2 = test::posture_cli("--quiet " + args(two, "--threads 2"));
   ASSERT_EQ(r2.code, 0) << r2.err;
   EXPECT_EQ(deterministic_csv(one), deterministic_csv(two));

@@ -29,21 +29,31 @@ struct Field {
   bool free(double x) const { return distance(x) >= -1e-3; }
 };
 
+// A seeded motion of 1-30 samples, 2-32 mm apart, through up to 2 round obstacles.
+struct RandomMotion {
+  int n;
+  double step;
+  Field field;
+};
+RandomMotion random_motion(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  RandomMotion m{1 + int(u(rng) * 30), 0.0, {}};
+  m.step = 0.002 + 0.03 * u(rng);
+  for (int k = int(u(rng) * 3); k > 0; --k) {
+    m.field.centres.push_back(u(rng) * m.n * m.step);
+    m.field.radii.push_back(0.002 + 0.02 * u(rng));
+  }
+  return m;
+}
+
 }  // namespace
 
 TEST(BenchSweep, CertifiedMotionAnswersAsCheckingEverySampleWithFewerChecksInOpenSpace) {
   std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
   long plain_checks = 0, certified_checks = 0;
   int collide = 0;
   for (int trial = 0; trial < 2000; ++trial) {
-    const int n = 1 + int(u(rng) * 30);
-    const double step = 0.002 + 0.03 * u(rng);
-    Field f;
-    for (int k = int(u(rng) * 3); k > 0; --k) {
-      f.centres.push_back(u(rng) * n * step);
-      f.radii.push_back(0.002 + 0.02 * u(rng));
-    }
+    const auto [n, step, f] = random_motion(rng);
     bool truth = true;
     for (int i = 0; i <= n; ++i) truth = truth && f.free(i * step);
     collide += truth ? 0 : 1;
@@ -68,6 +78,38 @@ TEST(BenchSweep, CertifiedMotionAnswersAsCheckingEverySampleWithFewerChecksInOpe
   }
   EXPECT_GT(collide, 200);  // both kinds of motion were tried
   EXPECT_LT(certified_checks, plain_checks * 3 / 4);
+}
+
+// A measure told how much of the distance is wanted (measure(i, need)) may answer with no more
+// than that: the motion then measures exactly the same samples and gives the same answer, so the
+// need handed to each sample is all its motion can use. The ends are asked for everything.
+TEST(BenchSweep, DistanceWantedUpToTheNeedMeasuresTheSameSamples) {
+  std::mt19937_64 rng(8);
+  int interior = 0, truncated = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    const auto [n, step, f] = random_motion(rng);
+    std::vector<int> full_order, need_order;
+    const bool full = certified_motion(n, step, std::nan(""), std::nan(""), true, true, [&](int i) {
+      full_order.push_back(i);
+      return std::make_pair(f.free(i * step), f.distance(i * step));
+    });
+    const bool capped = certified_motion(n, step, std::nan(""), std::nan(""), true, true, [&](int i, double need) {
+      need_order.push_back(i);
+      if (i == 0 || i == n) {
+        EXPECT_TRUE(std::isinf(need)) << "an end is asked for its whole distance";
+      } else {
+        ++interior;
+        EXPECT_GE(need, 0.0);
+      }
+      const double d = f.distance(i * step);
+      truncated += d > need ? 1 : 0;
+      return std::make_pair(f.free(i * step), std::min(d, need));
+    });
+    EXPECT_EQ(capped, full) << "trial " << trial;
+    EXPECT_EQ(need_order, full_order) << "trial " << trial;
+  }
+  EXPECT_GT(interior, 1000);
+  EXPECT_GT(truncated, 500);  // the cap bit: many answers were cut to the need
 }
 
 TEST(BenchSweep, KnownEndsAreNotCheckedAndCertifyTheirNeighbours) {

@@ -5,7 +5,9 @@
 // touches allowed); and update_kinematics against forward_kinematics.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
+#include <limits>
 #include <random>
 
 #include "posture/avoidance_model.hpp"
@@ -194,4 +196,85 @@ TEST(CheckFastPath, UpdateKinematicsMatchesForwardKinematics) {
     ASSERT_TRUE(same(full.com, part.com));
     ASSERT_TRUE(same(full.q, part.q));
   }
+}
+
+// BodyProximity::check against evaluate on poses near the walls of the trap scene (bisected
+// between a free and a colliding random pose, so most lie within a few mm of contact): the same
+// free verdict on every pose (a loose answer within its tolerance of the verdict is measured
+// again), never free below -tolerance, and, when free, a lower bound on every measured pair's
+// distance (floor included) that is at most `tolerance` (+ the solvers' 1e-5) below the smaller
+// of that distance and `need`.
+namespace {
+
+struct NearWall {
+  int poses = 0, near = 0, ambiguous = 0;  // near: |clearance| < 5 mm; ambiguous: within the band of the verdict
+};
+
+NearWall check_near_walls(const std::vector<std::string>& dof_names, std::uint64_t seed, int pairs) {
+  const Figure f = load_figure(POSTURE_DATA_DIR "/figures/human.json");
+  const Scene scene = load_scene(POSTURE_DATA_DIR "/scenes/trap_box.json");
+  std::vector<int> dofs;
+  for (const auto& n : dof_names) dofs.push_back(f.dof_id(n));
+  BodyProximityOptions o;
+  o.moving_dofs = dofs;
+  o.penetration_tolerance = 1e-3;
+  const std::vector<bool> moving = moving_segments(f, dofs);
+  const Eigen::VectorXd q0 = f.neutral();
+  BodyProximity exact(f, &scene, o, &moving, &q0), loose(f, &scene, o, &moving, &q0);
+  const double tol = o.check_tolerance, slack = tol + 2e-5;
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  auto random_pose = [&] {
+    Eigen::VectorXd q = q0;
+    for (int d : dofs) q[d] = f.q_min()[d] + u(rng) * (f.q_max()[d] - f.q_min()[d]);
+    return q;
+  };
+  NearWall out;
+  const double needs[] = {std::numeric_limits<double>::infinity(), 0.03, 0.01, 0.002, 0.0};
+  auto compare = [&](const Eigen::VectorXd& q) {
+    const BodyEvaluation e = exact.evaluate(q);
+    double d = std::min(e.clearance, o.proximity.horizon);
+    for (const ProximityTerm& t : exact.report().terms) d = std::min(d, t.distance);
+    ++out.poses;
+    out.near += std::fabs(e.clearance) < 5e-3 ? 1 : 0;
+    out.ambiguous += std::fabs(e.clearance + o.penetration_tolerance) < slack ? 1 : 0;
+    for (const double need : needs) {
+      const BodyCheck c = loose.check(q, need);
+      EXPECT_EQ(c.free, e.free) << "clearance " << e.clearance << ", need " << need;
+      if (e.clearance < -o.penetration_tolerance) {
+        EXPECT_FALSE(c.free) << "clearance " << e.clearance;
+      }
+      if (!c.free || !e.free) continue;
+      EXPECT_LE(c.lower_bound, d + 1e-12) << "need " << need;
+      EXPECT_GE(c.lower_bound, std::min(d, need) - slack) << "need " << need;
+    }
+    return e.free;
+  };
+  for (int k = 0; k < pairs; ++k) {
+    Eigen::VectorXd a = random_pose(), b = random_pose();
+    bool fa = compare(a), fb = compare(b);
+    if (fa == fb) continue;
+    if (!fa) std::swap(a, b);
+    for (int step = 0; step < 14; ++step) {  // a free, b colliding
+      const Eigen::VectorXd m = 0.5 * (a + b);
+      (compare(m) ? a : b) = m;
+    }
+  }
+  EXPECT_EQ(loose.evaluations(), exact.evaluations() * long(std::size(needs)));
+  return out;
+}
+
+}  // namespace
+
+TEST(CheckFastPath, LooseCheckGivesTheExactVerdictNearWalls) {
+  const NearWall w = check_near_walls(kArm4, 11, 300);
+  EXPECT_GT(w.near, w.poses / 4);  // the comparison is mostly of poses near contact
+  EXPECT_GT(w.ambiguous, 0);       // and some within the tolerance band of the verdict
+}
+
+TEST(CheckFastPath, LooseCheckGivesTheExactVerdictNearWallsFiveDofs) {
+  std::vector<std::string> d = kArm4;
+  d.push_back("right_forearm_pronate");
+  const NearWall w = check_near_walls(d, 12, 200);
+  EXPECT_GT(w.near, w.poses / 4);
 }

@@ -41,6 +41,8 @@ class SweepAndPrune {
   /// the same entries sorted the same way, equal keys included), without passing over the pairs
   /// of two b boxes: each entry goes straight to the later entries of the other set.
   const std::vector<std::pair<int, int>>& cross_pairs(const std::vector<Aabb>& a, const StaticBoxes& b);
+  /// The same with another margin than b's (the pairs whose box distance is <= margin).
+  const std::vector<std::pair<int, int>>& cross_pairs(const std::vector<Aabb>& a, const StaticBoxes& b, double margin);
 
  private:
   struct Entry {

@@ -129,6 +129,31 @@ struct ProximityReport {
   std::size_t narrow_phase_calls = 0;
 };
 
+/// A validity check (ProximityModel::check): "free, and by at least how much", without the terms.
+struct ProximityCheckRequest {
+  /// A pair whose signed distance is below -collision_depth makes the pose not free (m; the
+  /// planner's penetration tolerance).
+  double collision_depth = 1e-3;
+  /// The certificate is wanted up to this (m, capped at the horizon): pairs whose boxes are
+  /// farther apart are not measured (their distance is at least the boxes'). 0: the verdict only
+  /// (only pairs whose boxes touch are measured).
+  double need = std::numeric_limits<double>::infinity();
+  /// Narrow-phase accuracy (m; DistanceRequest::tolerance) of a pair whose verdict it cannot
+  /// change; a pair whose loose answer lies within it (and the solvers' own 1e-5) of
+  /// -collision_depth is measured again as evaluate() measures it.
+  double tolerance = 2e-4;
+};
+
+struct ProximityCheck {
+  bool free = true;
+  /// Free: a certified lower bound on the signed distance of every pair of the model (floor
+  /// included), at most min(need, horizon). Not free: 0 (the check stops at the first pair that
+  /// certainly collides).
+  double lower_bound = 0.0;
+  std::size_t narrow_phase_calls = 0;  // all of them, the repeated ones included
+  std::size_t repeated_calls = 0;      // pairs measured again at evaluate()'s accuracy
+};
+
 class ProximityModel {
  public:
   ProximityModel(std::vector<Shape> shapes, std::vector<int> groups, std::vector<std::pair<int, int>> excluded,
@@ -150,6 +175,15 @@ class ProximityModel {
   /// evaluate() with this very scene reuses them (unless
   /// options().full_recompute). Null: none. Another scene given to evaluate() is boxed per call.
   void set_static_scene(const Scene* scene);
+  /// Whether check() answers for this model: analytic distances, no allowances and not
+  /// options().full_recompute (otherwise evaluate() is the check).
+  bool can_check() const;
+  /// The verdict evaluate() gives (no measured pair, floor included, below -collision_depth),
+  /// with a lower bound on the clearance instead of the terms: pairs farther apart than
+  /// `request.need` by their boxes are not measured, the others at `request.tolerance` unless
+  /// that leaves their verdict open (then as evaluate() measures them), and the check stops at
+  /// the first pair that collides. report() is not changed. Requires can_check().
+  ProximityCheck check(const std::vector<Shape>& world_shapes, const Scene* scene, const ProximityCheckRequest& request);
 
  protected:
   /// Obstacle term of body shape s (world_s) against an obstacle: fills term.distance,

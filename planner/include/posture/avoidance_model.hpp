@@ -20,6 +20,7 @@
 // are then frozen at a given pose and treated as obstacles, so each evaluation only measures the
 // moving shapes.
 #include <Eigen/Core>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -57,6 +58,8 @@ struct BodyProximityOptions {
   /// place the whole figure (forward_kinematics, world_shapes) instead of the segments that moved
   /// and the measured shapes: the reference the fast path is tested against, bit for bit.
   ProximityOptions proximity = default_proximity();
+  /// BodyProximity::check's narrow-phase accuracy (m) for pairs whose verdict it cannot change.
+  double check_tolerance = 2e-4;
   /// Mesh obstacles measure their penetration depth (a hand inside the chair is felt); seated
   /// supports are allowed touches (AllowedTouch), so the seat does not push the sitter out.
   static ProximityOptions default_proximity() {
@@ -105,6 +108,14 @@ struct BodyEvaluation {
   std::vector<NearPair> near;  // pairs closer than options.near_within, at this pose
 };
 
+/// A validity check of a pose (BodyProximity::check).
+struct BodyCheck {
+  bool free = true;          // evaluate(q).free
+  /// Free: a certified lower bound on the signed distance of every pair evaluate() measures,
+  /// floor included, at most min(need, horizon) (m). Not free: 0.
+  double lower_bound = 0.0;
+};
+
 /// The segments that move when only `dofs` (figure DOF indices) change: the segments those DOFs
 /// turn and all their descendants (size segment_count). Feed it to BodyProximity's
 /// `moving_segments` so the frozen rest of the body becomes obstacles.
@@ -131,6 +142,15 @@ class BodyProximity {
   BodyEvaluation evaluate(const Eigen::VectorXd& q);
   /// Same, and dP/dq into `gradient` (size dof_count; entries outside `mask`, if given, are 0).
   BodyEvaluation evaluate(const Eigen::VectorXd& q, Eigen::VectorXd& gradient, const std::vector<bool>* mask = nullptr);
+  /// "Free, and by at least how much": evaluate(q).free (the same verdict) and a lower bound on
+  /// the clearance, floor included, wanted up to `need` (m): ProximityModel::check with
+  /// options().check_tolerance, so pairs farther apart than `need` by their boxes, and the loose
+  /// digits of the others, are not measured, and the check stops at the first collision. One
+  /// evaluation (counted); report() and kinematics() stay the last evaluate()'s as far as the
+  /// model goes (the kinematics are those of q). Where the model has no check (sensors, exact
+  /// self pairs beside sensors, obstacle margins, allowed touches, full_recompute) this is
+  /// evaluate(q) with the bound min(clearance, every term's distance).
+  BodyCheck check(const Eigen::VectorXd& q, double need = std::numeric_limits<double>::infinity());
   /// The last evaluation's full report of the proximity model.
   const ProximityReport& report() const { return *report_; }
   /// Forward kinematics state of the last evaluation.
@@ -150,6 +170,7 @@ class BodyProximity {
 
  private:
   BodyEvaluation run(const Eigen::VectorXd& q);
+  void place(const Eigen::VectorXd& q);  // kinematics and model_shapes_ at q
   std::string pair_name(const ProximityTerm& t) const;
   const Figure* figure_;
   const Scene* scene_ = nullptr;

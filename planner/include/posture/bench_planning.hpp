@@ -84,11 +84,12 @@ struct OmplOutcome {
 bool have_ompl();
 /// The suite's certified motion checks for an OMPL run (bench_sweep.hpp), the same ones our
 /// methods use: `measure` checks a state (or recalls it: a state measured before is not checked
-/// again) and returns {free, certified distance}; `known` recalls a state's certified distance
+/// again) and returns {free, certified distance}, the distance wanted up to its second argument
+/// (m; infinity: all of it, see certified_motion); `known` recalls a state's certified distance
 /// without checking (NaN: not measured); `evaluations` counts the checks really made (the budget
 /// and the reported checks use it).
 struct OmplCertifier {
-  std::function<std::pair<bool, double>(const Eigen::VectorXd&)> measure;
+  std::function<std::pair<bool, double>(const Eigen::VectorXd&, double)> measure;
   std::function<double(const Eigen::VectorXd&)> known;
   std::function<long()> evaluations;
   SweepBound bound;

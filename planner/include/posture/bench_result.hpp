@@ -39,13 +39,14 @@ struct BenchRow {
   double penetrating_pairs = kNaN;  // penetrating pairs the analytic method sees
   double pairs = kNaN;              // pairs measured (FCL: pairs both libraries handle)
   double reference_time_s = kNaN;   // FCL rows: our distance() time on the same pairs
+  double cpu_time_s = kNaN;         // planning: the run's thread CPU time (the timed part of time_s)
   std::string witness;      // escape: how the problem was proved solvable ("straight", "via", "RRTConnect")
 };
 
 /// Column names in CSV order (the text column `witness` last).
 const std::vector<std::string>& csv_columns();
-/// Columns that hold wall-clock measurements (they differ between runs; everything else is
-/// determined by the seed).
+/// Columns that hold time measurements, wall clock or CPU (they differ between runs; everything
+/// else is determined by the seed).
 bool is_timing_column(const std::string& column);
 
 /// CSV text (header + one line per row). Numbers are printed with 9 significant digits

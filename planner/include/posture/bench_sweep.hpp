@@ -21,6 +21,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -51,22 +52,41 @@ SweepBound sweep_bound(const Figure& figure, const std::vector<int>& dofs, const
 /// samples (m; infinity: no certificates, every sample checked, exactly the plain bisection).
 /// A sample that a measured (or proved) neighbour's distance covers is skipped. Returns false at
 /// the first colliding sample.
-inline bool certified_motion(int n, double step, double d0, double dn, bool check_0, bool check_n,
-                             const std::function<std::pair<bool, double>(int)>& measure) {
+///
+/// `measure` may also take the distance its answer is wanted up to, measure(i, need) (m): a
+/// bound larger than `need` proves no more samples of this motion. The ends get infinity (a
+/// later motion may start from them); a sample between gets what its span can use,
+/// kSweepMargin + (its farthest unknown neighbour in the span) · step, and 0 when its span has
+/// no unknown sample left beside it (then only the verdict counts). A measure may answer with
+/// less than its true bound above `need` (a cheaper check): the answer stays the same.
+template <class Measure>
+bool certified_motion(int n, double step, double d0, double dn, bool check_0, bool check_n, const Measure& measure_at) {
   constexpr double unknown = -std::numeric_limits<double>::infinity();
+  constexpr double everything = std::numeric_limits<double>::infinity();
+  auto measure = [&](int i, double need) -> std::pair<bool, double> {
+    if constexpr (std::is_invocable_v<const Measure&, int, double>)
+      return measure_at(i, need);
+    else
+      return measure_at(i);
+  };
   std::vector<double> bound(std::size_t(n + 1), unknown);  // a lower bound on each sample's distance
   auto from_known = [](double d) { return std::isnan(d) ? unknown : d; };
   bound[0] = from_known(d0);
   bound[std::size_t(n)] = from_known(dn);
-  auto take = [&](int i) {
-    const auto [free, d] = measure(i);
+  auto take = [&](int i, double need) {
+    const auto [free, d] = measure(i, need);
     if (!free) return false;
     bound[std::size_t(i)] = std::isnan(d) ? unknown : d;
     return true;
   };
-  if (check_n && !take(n)) return false;
-  if (check_0 && !take(0)) return false;
+  if (check_n && !take(n, everything)) return false;
+  if (check_0 && !take(0, everything)) return false;
   const bool certify = std::isfinite(step) && step >= 0;
+  // What sample mid of span [lo, hi] can prove: its neighbours up to the span's ends.
+  auto wanted = [&](int lo, int mid, int hi) {
+    const int k = std::max(mid - lo, hi - mid) - 1;
+    return certify && k > 0 ? kSweepMargin + (double(k) + 1e-3) * step : 0.0;
+  };
   std::vector<std::pair<int, int>> spans{{0, n}};
   for (std::size_t k = 0; k < spans.size(); ++k) {
     const auto [lo, hi] = spans[k];
@@ -83,10 +103,10 @@ inline bool certified_motion(int n, double step, double d0, double dn, bool chec
       const double proved = std::max(blo - (mid - lo) * step, bhi - (hi - mid) * step);
       if (proved > kSweepMargin) {
         bound[std::size_t(mid)] = proved;  // proved free, not checked; its bound carries on
-      } else if (!take(mid)) {
+      } else if (!take(mid, wanted(lo, mid, hi))) {
         return false;
       }
-    } else if (!take(mid)) {
+    } else if (!take(mid, 0.0)) {
       return false;
     }
     spans.push_back({lo, mid});

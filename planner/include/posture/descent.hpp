@@ -14,6 +14,7 @@
 // the pose is still colliding, see local_minimum.hpp).
 #include <Eigen/Core>
 #include <functional>
+#include <limits>
 #include <vector>
 
 #include "posture/avoidance_model.hpp"
@@ -24,6 +25,10 @@ namespace posture {
 struct TracedMeasure {
   bool free = false;       // BodyEvaluation::free
   double clearance = 0.0;  // BodyEvaluation::clearance (m)
+  /// The smallest distance of every pair the evaluation measured, floor included (capped at the
+  /// horizon, m): a certificate for motions from this pose (bench_sweep.hpp). NaN: not known
+  /// (a start pose handed over as MeasuredPose).
+  double bound = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct DescentOptions {
