@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -191,11 +192,61 @@ GoalContinuationResult continue_toward_goal(const Figure& figure, const BodyMap&
     double lowered = 0.0;  // m below the held pelvis height, this frame (a dip; or, negative, the rise)
     bool dipping = false;   // still going down or coming back up
     bool moving = false;    // the held pelvis height still moving (a dip, or the start's rise)
+    // The site bound: the sites of the frame before, and how far an answer moves the farthest.
+    const double bound = options.max_site_speed > 0.0 ? options.max_site_speed * dt : 0.0;
+    std::vector<Eigen::Vector3d> sites_before(bound > 0.0 ? figure.sites.size() : 0);
+    std::size_t held_count = 0;  // constraints' supports, balance and planes (the rest: the goals)
+    const auto site_step = [&](const Eigen::VectorXd& to) {
+      forward_kinematics(figure, data, to);
+      double moved = 0.0;
+      for (std::size_t i = 0; i < sites_before.size(); ++i)
+        moved = std::max(moved, (site_position(figure, data, int(i)) - sites_before[i]).norm());
+      return moved;
+    };
+    const auto note_sites = [&](const Eigen::VectorXd& at) {
+      if (bound <= 0.0) return;
+      forward_kinematics(figure, data, at);
+      for (std::size_t i = 0; i < sites_before.size(); ++i) sites_before[i] = site_position(figure, data, int(i));
+    };
+    // The checks of a frame `to` reached from `from`: free, the feet planted, balanced, the move
+    // free; sets en, com and check, or `failed`.
+    auto verify = [&](const Eigen::VectorXd& from, const Eigen::VectorXd& to, std::string& failed) {
+      en = checker.evaluate(to);
+      ++r.evaluations;
+      if (!en.free) {
+        failed = "collision (" + en.closest_pair + ", " + std::to_string(en.clearance) + " m)";
+        return false;
+      }
+      forward_kinematics(figure, data, to);
+      double slip = 0.0;
+      for (std::size_t i = 0; i < points.size(); ++i)
+        slip = std::max(slip, (world_point(data, points[i].segment, points[i].local) - planted[i]).norm());
+      if (slip > options.support_tolerance) {
+        failed = "support";
+        return false;
+      }
+      com = data.com;
+      if (goal.balance && polygon_inside_distance(support, com.head<2>()) < 0.0) {
+        failed = "balance";
+        return false;
+      }
+      check = check_posture(figure, data, body, goal, seat, heading);
+      // The move from the frame before, every motion_step rad (motion_sample's poses).
+      MotionCheck m = check_motion(checker, from, to, options.motion_step);
+      r.evaluations += m.checked;
+      if (!m.free) {
+        en = std::move(m.hit);
+        failed = "motion (" + en.closest_pair + ", " + std::to_string(en.clearance) + " m)";
+        return false;
+      }
+      return true;
+    };
     auto attempt = [&](double s, const ClearancePlanes& planes, std::string& failed) {
       constraints = base;
       const std::size_t first_plane = constraints.size();
       planes.append_to(constraints);
       for (std::size_t i = first_plane; i < constraints.size(); ++i) constraints[i].tolerance = options.plane_tolerance;
+      held_count = constraints.size();
       std::size_t o = 0;
       for (IkConstraint g : goals) {
         if (g.type == IkConstraint::Type::Orientation) {
@@ -221,42 +272,40 @@ GoalContinuationResult continue_toward_goal(const Figure& figure, const BodyMap&
       ik = solve_ik(figure, data, q, constraints, ik_options, &free_dofs);
       ++r.steps;
       next = figure.clamp(ik.q);
-      en = checker.evaluate(next);
-      ++r.evaluations;
-      if (!en.free) {
-        failed = "collision (" + en.closest_pair + ", " + std::to_string(en.clearance) + " m)";
+      if (bound > 0.0 && site_step(next) > bound) {  // split below
+        failed = "speed";
         return false;
       }
-      forward_kinematics(figure, data, next);
-      double slip = 0.0;
-      for (std::size_t i = 0; i < points.size(); ++i)
-        slip = std::max(slip, (world_point(data, points[i].segment, points[i].local) - planted[i]).norm());
-      if (slip > options.support_tolerance) {
-        failed = "support";
-        return false;
-      }
-      com = data.com;
-      if (goal.balance && polygon_inside_distance(support, com.head<2>()) < 0.0) {
-        failed = "balance";
-        return false;
-      }
-      check = check_posture(figure, data, body, goal, seat, heading);
-      // The move from the frame before, every motion_step rad (motion_sample's poses).
-      MotionCheck m = check_motion(checker, q, next, options.motion_step);
-      r.evaluations += m.checked;
-      if (!m.free) {
-        en = std::move(m.hit);
-        failed = "motion (" + en.closest_pair + ", " + std::to_string(en.clearance) + " m)";
-        return false;
-      }
-      return true;
+      return verify(q, next, failed);
     };
     // The pelvis: lowered by the dip over the ramp, then back up at dip_rate; a start outside the
     // posture's pelvis tolerance moves its held height into it meanwhile, at pelvis_rate.
     const int down = ramp;
     const int up = variant.dip > 0 ? int(std::ceil(variant.dip / variant.dip_rate - 1e-9)) : 0;
     const int rise = pelvis_move != 0.0 ? int(std::ceil(std::abs(pelvis_move) / options.pelvis_rate - 1e-9)) : 0;
-    for (int k = 1; k <= max_frames; ++k) {
+    // One appended frame (q, e, com, check set): its straightness counted; true if the goal is met.
+    const auto append = [&](int iterations) {
+      TrajectoryFrame f = last;
+      f.t = last.t + double(run.added.size() + 1) * dt;
+      f.q = q;
+      f.motions = {"continue toward " + goal.name};
+      f.com = com;
+      f.balanced = true;
+      f.clearance = en.clearance;
+      f.potential = en.potential;
+      f.iterations = iterations;
+      f.escape.clear();
+      f.closest_pair = en.closest_pair;
+      run.added.push_back(std::move(f));
+      if (check.angle_error < best && check.pelvis_error <= options.pelvis_tolerance) {
+        best = check.angle_error;
+        best_count = run.added.size();
+        run.check = check;
+      }
+      return check.ok();
+    };
+    for (int k = 1; k <= max_frames && int(run.added.size()) < max_frames; ++k) {
+      note_sites(q);
       const double s = std::min(1.0, double(k) / ramp);
       dipping = variant.dip > 0 && k <= down + up;
       moving = dipping || k <= rise;
@@ -269,9 +318,53 @@ GoalContinuationResult continue_toward_goal(const Figure& figure, const BodyMap&
       planes.update(e);
       std::string failed;
       bool ok = attempt(s, planes, failed);
-      for (int retry = 0; !ok && retry < options.retries && !en.near.empty(); ++retry) {
+      for (int retry = 0; !ok && failed != "speed" && retry < options.retries && !en.near.empty(); ++retry) {
         planes.update(en);
         ok = attempt(s, planes, failed);
+      }
+      bool met = false;
+      if (!ok && failed == "speed") {
+        // The answer moves a site farther than the bound: the step is split, the same answer
+        // reached over n frames (n the fewest keeping every site within the bound). The frames
+        // between are the joint motion's points toward it with the feet and balance (and the
+        // planes) solved again, regularised toward each point; each is checked like a frame.
+        const Eigen::VectorXd far = next;
+        const int iterations = ik.iterations;
+        const std::vector<IkConstraint> hold(constraints.begin(), constraints.begin() + std::ptrdiff_t(held_count));
+        const int n = int(std::ceil(site_step(far) / (0.9 * bound)));
+        ok = n <= options.max_splits;
+        Eigen::VectorXd from = q;
+        for (int j = 1; ok && j <= n && !met; ++j) {
+          Eigen::VectorXd p = far;
+          if (j < n) {
+            const Eigen::VectorXd point = q + (double(j) / n) * (far - q);
+            IkOptions hold_options = options.ik;
+            hold_options.reference = point;
+            p = figure.clamp(solve_ik(figure, data, point, hold, hold_options, &free_dofs).q);
+            ++r.steps;
+          }
+          if (site_step(p) > bound || !verify(from, p, failed)) {
+            if (site_step(p) > bound) failed = "speed";
+            ok = false;
+            break;
+          }
+          ++r.splits;
+          from = p;
+          note_sites(p);
+          if (j == n) break;  // the answer itself: appended below
+          const Eigen::VectorXd keep = q;
+          q = p;
+          e = en;
+          met = append(0);
+          q = keep;
+          if (int(run.added.size()) >= max_frames) ok = false, failed = "time";
+        }
+        next = far;
+        ik.iterations = iterations;
+      }
+      if (met) {
+        run.stop = "goal met";
+        break;
       }
       if (!ok) {
         run.stop = failed;
@@ -279,24 +372,7 @@ GoalContinuationResult continue_toward_goal(const Figure& figure, const BodyMap&
       }
       q = next;
       e = en;
-      TrajectoryFrame f = last;
-      f.t = last.t + k * dt;
-      f.q = q;
-      f.motions = {"continue toward " + goal.name};
-      f.com = com;
-      f.balanced = true;
-      f.clearance = en.clearance;
-      f.potential = en.potential;
-      f.iterations = ik.iterations;
-      f.escape.clear();
-      f.closest_pair = en.closest_pair;
-      run.added.push_back(std::move(f));
-      if (check.angle_error < best && check.pelvis_error <= options.pelvis_tolerance) {
-        best = check.angle_error;
-        best_count = run.added.size();
-        run.check = check;
-      }
-      if (check.ok()) {
+      if (append(ik.iterations)) {
         run.stop = "goal met";
         break;
       }

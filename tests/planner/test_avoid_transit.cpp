@@ -212,6 +212,35 @@ void expect_continued(const Outcome& r, const Outcome& off) {
   EXPECT_LT(r.final_angle, r.arc_end_angle - 0.01) << "the end stage straightens the figure";
 }
 
+// The end stage's frames keep a person's speed: no site of the figure (figure.sites, FK of
+// consecutive frames, from the frame before the first appended one) moves more than 2 m/s, 6.7 cm
+// a frame at 30 fps. Returns the largest step (m).
+double expect_end_stage_within_speed(const Outcome& r, const std::string& what) {
+  SCOPED_TRACE(what);
+  const Figure f = load_figure(POSTURE_DATA_DIR "/figures/human.json");
+  const Trajectory& t = r.trajectory;
+  const double bound = 2.0 / t.fps;
+  KinematicsData a(f), b(f);
+  double largest = 0.0;
+  int over = 0, checked = 0;
+  for (std::size_t i = 1; i < t.frames.size(); ++i) {
+    if (!continuing(t.frames[i])) continue;
+    forward_kinematics(f, a, t.frames[i - 1].q);
+    forward_kinematics(f, b, t.frames[i].q);
+    double step = 0.0;
+    for (int k = 0; k < int(f.sites.size()); ++k)
+      step = std::max(step, (site_position(f, b, k) - site_position(f, a, k)).norm());
+    largest = std::max(largest, step);
+    over += step > bound;
+    ++checked;
+  }
+  EXPECT_GE(checked, 1) << "the end stage appended frames";
+  EXPECT_EQ(over, 0) << "end-stage frames moving a site more than " << bound << " m (largest " << largest << " m)";
+  std::printf("%s: the end stage's %d frames move a site at most %.4f m a frame (bound %.4f m)\n", what.c_str(),
+              checked, largest, bound);
+  return largest;
+}
+
 // `straight`: the largest angle from upright the figure may end with (rad).
 void expect_avoided(const Outcome& r, const Outcome& off, const std::string& what, double straight) {
   SCOPED_TRACE(what);
@@ -281,6 +310,18 @@ TEST(AvoidTransit, Figs9to11FullSensorSeed1EndsWithinStandsPelvisHeight) {
   std::printf("sensor, seed 1: arc b ended %.4f m below Stand's pelvis height, %.4f rad; the end %.4f m, %.4f rad\n",
               off.final_pelvis_z - r.arc_end_pelvis_z, r.arc_end_angle, off.final_pelvis_z - r.final_pelvis_z,
               r.final_angle);
+  // Its frames within 2 m/s: on 3438687 a stalled solve's next frame turned the spine 0.2 rad,
+  // a fingertip 9.3 cm in one frame; the stage now splits such a step (more frames, same end).
+  expect_end_stage_within_speed(r, "full, sensor, seed 1");
+}
+
+// The end stage's frames of the analytic seed 1 run keep 2 m/s too (5.0 cm at most on 3438687),
+// and it ends within the same bounds as the other runs.
+TEST(AvoidTransit, Figs9to11FullAnalyticSeed1EndStageWithinTwoMetresPerSecond) {
+  const Outcome off = run("--avoid off", "off7");
+  const Outcome r = run("--avoid full --distance analytic --seed 1", "analytic_seed1");
+  expect_avoided(r, off, "full, analytic, seed 1", 0.14);
+  expect_end_stage_within_speed(r, "full, analytic, seed 1");
 }
 
 // The end stage is a deterministic continuation: the same seed gives the same frames, appended

@@ -84,6 +84,16 @@ struct GoalContinuationOptions {
   double stationary = 1e-3;
   int patience = 5;
   double motion_step = 0.01;        // rad: the move between frames is checked at this resolution
+  /// m/s: no site of the figure (figure.sites) moves farther than max_site_speed / fps between
+  /// frames (a person moves no body point faster than about 2 m/s). A frame whose answer would is
+  /// split, not limited: the same answer is reached over n frames, the fewest keeping every site
+  /// within 90% of the bound, the frames between being the joint motion's points toward it with
+  /// the feet, balance and planes solved again (each checked like a frame); the frames after are
+  /// those without the bound, so the end is the same, a few frames later. A split needing more
+  /// than max_splits frames, or one whose frames between fail a check, ends the continuation
+  /// (as a failed frame does). 0: no bound.
+  double max_site_speed = 2.0;
+  int max_splits = 8;
   /// A frame whose pose (or move) hits a pair the planes did not hold is solved again with that
   /// pair's planes, measured where it hit, this many times before the stage ends.
   int retries = 2;
@@ -146,6 +156,7 @@ struct GoalContinuationResult {
   int variants_run = 0;             // continuations tried
   int variants_skipped = 0;         // dips not run: an end before them was within dip_above
   int variant = -1;                 // the one appended (index into GoalContinuationOptions::variants)
+  int splits = 0;                   // frames of split steps (max_site_speed), every variant run
 };
 
 /// Continues `traj` from its last frame toward `goal` (see above), appending the frames of the
