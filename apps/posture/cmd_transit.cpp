@@ -128,8 +128,20 @@ std::function<int()> setup_transit(CLI::App& sub) {
                   << s.goal_escapes << " motion goals escaped (" << s.goal_escapes_succeeded << " reached, their path followed for "
                   << s.frames_following << " frames), " << s.frames_goal_held << " frames with a goal held back by collision, "
                   << s.answers_swept << " corrected answers whose motion hit something corrected again ("
-                  << s.answers_cut_back << " cut back to its last free pose), " << s.frames_colliding
-                  << " frames still colliding, " << avoid_seconds << " s\n";
+                  << s.answers_cut_back << " cut back to its last free pose), ";
+        if (avoid_options.max_site_speed > 0)
+          std::cout << s.frames_held_back << " frames held back by the speed limit of " << avoid_options.max_site_speed
+                    << " m/s (" << s.frames_held_waiting << " waiting; the largest site step wanted "
+                    << s.largest_step_wanted * 100 << " cm; " << s.frames_limit_yielded
+                    << " faster frames left to new supports), ";
+        std::cout << s.frames_colliding << " frames still colliding, "
+                  << avoid_seconds << " s\n";
+        for (const GoalEscapeRecord& g : s.goal_escape_log)
+          std::cout << "  goal escape at frame " << g.frame << ": '" << g.goal << "' aimed at "
+                    << (g.final_target ? "its motion's end" : "the frame's target") << ", "
+                    << (g.success ? "reached" : "not reached") << " by the " << g.which << " (" << g.cells_checked
+                    << " cells, " << g.checks << " checks), " << g.start_error * 100 << " -> " << g.goal_error * 100
+                    << " cm from the target, path " << g.path_poses << " poses\n";
         if (end_stage)
           std::cout << "continued toward " << graph.postures()[y].name << ": " << end_stage->frames_added
                     << " frames added (continuation " << end_stage->variant + 1 << " of " << end_stage->variants_run << ", "
@@ -142,7 +154,8 @@ std::function<int()> setup_transit(CLI::App& sub) {
                   << w.motion_checks << " (" << s.motion_evaluations << " samples), descent " << w.descent
                   << ", re-solve " << w.resolve << ", walks " << w.walks << ", searches " << w.searches
                   << ", answer sweeps " << w.sweeps << " (" << s.sweep_evaluations << " samples), cut-backs "
-                  << w.cut_backs << ", goal escapes " << w.goal_escapes << ", following " << w.following << "), "
+                  << w.cut_backs << ", goal escapes " << w.goal_escapes << ", following " << w.following << ", held back "
+                  << w.held_back << "), "
                   << s.evaluations << " collision checks, " << s.iterations << " iterations, " << s.resolves
                   << " re-solves (" << s.resolve_iterations << " IK iterations), " << s.frames_repeated
                   << " frames repeating the frame before (answer reused, nothing measured)\n";

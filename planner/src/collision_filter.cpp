@@ -117,6 +117,7 @@ void CollisionFilter::begin(const Figure& /*figure*/, const Eigen::VectorXd& /*q
   start_.reset();
   last_answer_ = {};
   repeat_ = {};
+  held_frame_ = waiting_frame_ = yielded_frame_ = -1;
 }
 
 DescentResult CollisionFilter::escape(const Eigen::VectorXd& stuck, const Eigen::VectorXd& proposed,
@@ -242,16 +243,18 @@ FrameVerdict CollisionFilter::accept(const ProposedFrame& frame) {
       if (options_.mode != AvoidMode::Off) watch_goals(frame, mask, *again);
       return *again;
     }
-    const std::array<int, 4> before{stats_.frames_corrected, stats_.frames_colliding, stats_.answers_swept,
-                                    stats_.answers_cut_back};
+    const std::array<int, 7> before{stats_.frames_corrected,  stats_.frames_colliding,    stats_.answers_swept,
+                                    stats_.answers_cut_back,   stats_.frames_held_back,    stats_.frames_held_waiting,
+                                    stats_.frames_limit_yielded};
     FrameVerdict v = avoid(frame, *frame.proposed, mask);
     if (frame.round == 0 && options_.mode != AvoidMode::Off && v.escape.empty() && frame.proposed && frame.previous) {
       repeat_ = {true, *frame.proposed, *frame.previous,
                  frame.constraints ? *frame.constraints : std::vector<IkConstraint>{}, mask,
                  body_.allowed_touches(), v, last_answer_.free, {}};
-      const std::array<int, 4> after{stats_.frames_corrected, stats_.frames_colliding, stats_.answers_swept,
-                                     stats_.answers_cut_back};
-      for (std::size_t i = 0; i < 4; ++i) repeat_.counted[i] = after[i] - before[i];
+      const std::array<int, 7> after{stats_.frames_corrected,  stats_.frames_colliding,    stats_.answers_swept,
+                                     stats_.answers_cut_back,   stats_.frames_held_back,    stats_.frames_held_waiting,
+                                     stats_.frames_limit_yielded};
+      for (std::size_t i = 0; i < after.size(); ++i) repeat_.counted[i] = after[i] - before[i];
     } else if (frame.round == 0) {
       repeat_.set = false;
     }
@@ -280,9 +283,10 @@ FrameVerdict CollisionFilter::accept(const ProposedFrame& frame) {
   double off = 0.0;
   for (int k : plan_.dofs) off = std::max(off, std::abs(v.q[k] - target[k]));
   if (off > 1e-6 && frame.round == 0) {
-    // Not followed (the figure waited): try the same pose next frame, give up after a few.
+    // Not followed (the figure waited): try the same pose next frame, give up after a few. Held
+    // back by the speed limit, the figure went part of the way: no miss.
     plan_.next = plan_.next > 0 ? plan_.next - 1 : 0;
-    if (++plan_.misses > 3) plan_ = {};
+    if (!v.held_back && ++plan_.misses > 3) plan_ = {};
   } else if (plan_.next + 1 >= plan_.poses.size()) {
     plan_ = {};  // arrived: the behaviours take over from the far side of the obstacle
   }
@@ -319,6 +323,9 @@ std::optional<FrameVerdict> CollisionFilter::repeated(const ProposedFrame& frame
   stats_.frames_colliding += r.counted[1];
   stats_.answers_swept += r.counted[2];
   stats_.answers_cut_back += r.counted[3];
+  stats_.frames_held_back += r.counted[4];
+  stats_.frames_held_waiting += r.counted[5];
+  stats_.frames_limit_yielded += r.counted[6];
   last_answer_ = {r.verdict.q, r.free};
   FrameVerdict v = r.verdict;
   v.iterations = 0;  // nothing was done this frame
@@ -505,12 +512,22 @@ FrameVerdict CollisionFilter::avoid(const ProposedFrame& frame, const Eigen::Vec
   }
   clock.reset();
   if (options_.mode == AvoidMode::Off || (e0.free && !cut)) {
-    if ((frame.round == 0 || e0.free) && e0.clearance < stats_.min_clearance) {
-      stats_.min_clearance = e0.clearance;
-      stats_.min_clearance_pair = e0.closest_pair;
+    const BodyEvaluation* e = &e0;
+    const std::optional<Held> held = held_back(frame, mask, v.q);
+    if (held) {
+      e = &held->e;
+      v.q = held->q;
+      v.clearance = e->clearance;
+      v.potential = e->potential;
+      v.closest_pair = e->closest_pair;
+      v.held_back = true;
     }
-    if (!e0.free) ++stats_.frames_colliding;
-    last_answer_ = {v.q, e0.free};
+    if ((frame.round == 0 || e->free) && e->clearance < stats_.min_clearance) {
+      stats_.min_clearance = e->clearance;
+      stats_.min_clearance_pair = e->closest_pair;
+    }
+    if (!e->free) ++stats_.frames_colliding;
+    last_answer_ = {v.q, e->free};
     return v;
   }
 
@@ -682,6 +699,15 @@ FrameVerdict CollisionFilter::avoid(const ProposedFrame& frame, const Eigen::Vec
       chosen = choose();
     }
   }
+  // The speed limit: an answer moving some site too fast is taken only part of the way (the pose
+  // between keeps the supports: the timeline need not re-solve it).
+  Candidate limited;
+  if (std::optional<Held> held = held_back(frame, mask, chosen->q)) {
+    limited = {true, std::move(held->q), std::move(held->e)};
+    chosen = &limited;
+    settled = true;
+    v.held_back = true;
+  }
   v.q = chosen->q;
   v.changed = !settled;
   v.clearance = chosen->e.clearance;
@@ -698,6 +724,116 @@ FrameVerdict CollisionFilter::avoid(const ProposedFrame& frame, const Eigen::Vec
   if (!chosen->e.free) ++stats_.frames_colliding;
   last_answer_ = {v.q, chosen->e.free};
   return v;
+}
+
+double CollisionFilter::site_step(const Eigen::VectorXd& q) {
+  forward_kinematics(*figure_, ik_data_, q);
+  double step = 0.0;
+  for (std::size_t s = 0; s < step_from_.size(); ++s)
+    step = std::max(step, (site_position(*figure_, ik_data_, int(s)) - step_from_[s]).norm());
+  return step;
+}
+
+std::optional<CollisionFilter::Held> CollisionFilter::held_back(const ProposedFrame& frame,
+                                                                const std::vector<bool>& mask,
+                                                                const Eigen::VectorXd& answer) {
+  if (options_.mode == AvoidMode::Off || !(options_.max_site_speed > 0) || !frame.previous ||
+      frame.previous->size() != answer.size() || figure_->sites.empty())
+    return std::nullopt;
+  const double bound = options_.max_site_speed * frame_dt_;
+  const Eigen::VectorXd previous = figure_->clamp(*frame.previous);
+  forward_kinematics(*figure_, ik_data_, previous);
+  step_from_.resize(figure_->sites.size());
+  for (std::size_t s = 0; s < step_from_.size(); ++s) step_from_[s] = site_position(*figure_, ik_data_, int(s));
+  const double wanted = site_step(answer);
+  if (wanted <= bound) return std::nullopt;
+
+  const Stopwatch clock(stats_.times.held_back);
+  const std::vector<IkConstraint> none;
+  const std::vector<IkConstraint>& behaviours = frame.constraints ? *frame.constraints : none;
+  std::vector<IkConstraint> supports;
+  for (const IkConstraint& c : ranked_for_resolve(behaviours))
+    if (c.is_support) supports.push_back(c);
+  // Supports the pose before does not keep (a contact planted anew this frame, balance over a new
+  // support) are the motion's to meet, and no pose between keeps them: the limit yields.
+  const bool keep_supports = !supports.empty();
+  if (keep_supports && !supports_hold(previous, behaviours)) {
+    if (frame.frame != yielded_frame_) {
+      ++stats_.frames_limit_yielded;
+      yielded_frame_ = frame.frame;
+    }
+    return std::nullopt;
+  }
+  if (frame.frame != held_frame_) {
+    ++stats_.frames_held_back;
+    held_frame_ = frame.frame;
+  }
+  stats_.largest_step_wanted = std::max(stats_.largest_step_wanted, wanted);
+  // The pose between: each DOF taken part of its way to the answer, a DOF that alone would move
+  // some site farther (an arm swinging) less than one that moves every site a little (the pelvis
+  // rising), so the figure's slow parts keep up with the motion while its fast ones are held back:
+  // DOF k moves min(1, tau / reach_k) of its way, reach_k the farthest a site moves when DOF k
+  // alone moves all the way, tau the largest (bisected) that keeps every site within a little
+  // less than the bound. If a planted contact slid or dipped there (or balance is off, or
+  // something penetrates), the supports and clearance are re-solved without the goals (as a
+  // cut-back answer's, so the pose stays where the motion got). Accepted if it is free and its
+  // motion from the pose before passes (checked), it keeps the supports and it moves no site more
+  // than the bound; else tau shrinks; last, the figure waits on the pose before.
+  const BodyEvaluation e_prev = body_.evaluate(previous);
+  ++stats_.evaluations;
+  ClearancePlanes planes(clearance_options());
+  planes.update(e_prev);
+  const double target = 0.98 * bound;
+  const Eigen::Index n = answer.size();
+  const Eigen::VectorXd delta = answer - previous;
+  Eigen::VectorXd reach = Eigen::VectorXd::Zero(n);
+  for (Eigen::Index k = 0; k < n; ++k)
+    if (delta[k] != 0.0) {
+      Eigen::VectorXd one = previous;
+      one[k] = answer[k];
+      reach[k] = site_step(one);
+    }
+  auto between = [&](double tau) {
+    Eigen::VectorXd q = previous;
+    for (Eigen::Index k = 0; k < n; ++k)
+      if (reach[k] > 0) q[k] += std::min(1.0, tau / reach[k]) * delta[k];
+    return figure_->clamp(q);
+  };
+  double lo = 0.0, hi = reach.maxCoeff();
+  for (int b = 0; b < 12; ++b) {
+    const double mid = 0.5 * (lo + hi);
+    (site_step(between(mid)) <= target ? lo : hi) = mid;
+  }
+  double tau = lo;
+  for (int attempt = 0; attempt < options_.hold_back_tries && tau > 0; ++attempt) {
+    Eigen::VectorXd q = between(tau);
+    BodyEvaluation e = body_.evaluate(q);
+    ++stats_.evaluations;
+    if (keep_supports && (!e.free || !supports_hold(q, behaviours))) {
+      planes.update(e);
+      std::vector<IkConstraint> keep = supports;
+      planes.append_to(keep);
+      // Regularised toward the pose between (well-posed: it stays near it instead of wherever an
+      // unregularised solve's iterations go).
+      IkOptions near = options_.ik;
+      near.regularization = 1e-2;
+      near.reference = q;
+      q = solve_ik(*figure_, ik_data_, q, keep, near, &mask).q;
+      e = body_.evaluate(q);
+      ++stats_.evaluations;
+    }
+    const double step = site_step(q);
+    bool ok = step <= bound && (!keep_supports || supports_hold(q, behaviours));
+    if (ok && e_prev.free) ok = e.free && !blocked_motion(previous, q, e.clearance);
+    else if (ok) ok = e.clearance >= std::min(e_prev.clearance, 0.0);  // from a colliding pose: no deeper
+    if (ok) return Held{std::move(q), std::move(e)};
+    tau *= step > bound ? target / step : 0.5;
+  }
+  if (frame.frame != waiting_frame_) {
+    ++stats_.frames_held_waiting;
+    waiting_frame_ = frame.frame;
+  }
+  return Held{previous, e_prev};
 }
 
 bool CollisionFilter::was_free(const Eigen::VectorXd& q) {

@@ -137,6 +137,19 @@ TEST(TransitCli, TrapSceneFullAvoidanceEscapesToTheTarget) {
   EXPECT_GT(cells, 0) << r.out;
   EXPECT_LE(cells, searches * posture::GoalEscapeOptions::default_budget().max_checks) << r.out;
   EXPECT_EQ(summary_count(r.out, "frames still colliding"), 0) << r.out;
+  // The goal-escape log: one line per escape (frame, the goal, reached or not, cells, checks).
+  int logged = 0, logged_reached = 0;
+  for (std::size_t at = r.out.find("  goal escape at frame "); at != std::string::npos;
+       at = r.out.find("  goal escape at frame ", at + 1)) {
+    const std::string line = r.out.substr(at, r.out.find('\n', at) - at);
+    ++logged;
+    logged_reached += line.find(", reached by the ") != std::string::npos ? 1 : 0;
+    EXPECT_NE(line.find("'right hand above the lid'"), std::string::npos) << line;
+    EXPECT_NE(line.find(" cells, "), std::string::npos) << line;
+    EXPECT_NE(line.find(" checks)"), std::string::npos) << line;
+  }
+  EXPECT_EQ(logged, escaped) << r.out;
+  EXPECT_EQ(logged_reached, reached) << r.out;
 
   const posture::Trajectory t = posture::read_trajectory(out);
   const posture::Figure f = posture::load_figure(POSTURE_DATA_DIR "/figures/human.json");

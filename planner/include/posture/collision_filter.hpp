@@ -83,6 +83,22 @@ struct AvoidanceOptions {
   /// keeps the supports; else the figure waits on the last accepted pose). Negative: the answer's
   /// motion is not checked (only the proposal's).
   int sweep_retries = 2;
+  /// m/s: no body site (figure.sites: head, hands, fingers, feet, ...) of an accepted pose moves
+  /// faster than this from the pose accepted before (2 m/s: 6.7 cm a frame at 30 fps, as fast as a
+  /// person moves in these motions; test_motion_smoothness.cpp). An answer that would is taken
+  /// only as far as the limit allows: each DOF part of its way, the ones that alone would move a
+  /// site farther (an arm's swing) less than the ones moving every site a little (the pelvis
+  /// rising), the pose between re-solved for the supports and the clearance when it lost them,
+  /// free, its motion from the pose before checked; the rest on the following frames ("held
+  /// back", FrameVerdict::held_back). Not when the pose before does not
+  /// keep this frame's supports (no pose between would: a contact planted anew, balance over a new
+  /// support): the motion's own step is then accepted (AvoidanceStats::frames_limit_yielded).
+  /// 0 or less: no limit, the default for now: on (2.0) the trap's runs keep every site within it
+  /// and still end as before, but Figs. 9-11 lag behind their motion (arc b ends 0.32-0.54 rad
+  /// from upright instead of 0.12-0.15) and the end stage then leaves 0.15 / 0.36 rad (analytic /
+  /// sensor; its test's limit 0.14; docs/avoidance.md, session 13).
+  double max_site_speed = 0.0;
+  int hold_back_tries = 6;          // poses between tried (each nearer the last accepted pose) before waiting there
   double support_tolerance = 5e-3;  // m: planted contacts count as kept within this of where they are planted
   /// A planted contact rests on every obstacle whose surface is within support_gap of where it is
   /// planted; the segment carrying it and that segment's children may sink into that obstacle by
@@ -149,8 +165,10 @@ struct AvoidanceTimes {
   double cut_backs = 0;     // re-planting a cut-back answer (its re-solve and motion check)
   double goal_escapes = 0;  // escapes of held motion goals (walk and search)
   double following = 0;     // re-solving the rest of the body while following an escape path
+  double held_back = 0;     // finding the pose between of an answer the speed limit holds back
   double total() const {
-    return checks + motion_checks + descent + resolve + walks + searches + sweeps + cut_backs + goal_escapes + following;
+    return checks + motion_checks + descent + resolve + walks + searches + sweeps + cut_backs + goal_escapes +
+           following + held_back;
   }
 };
 
@@ -186,6 +204,12 @@ struct AvoidanceStats {
   int answers_swept = 0;            // corrected answers whose own motion hit something (corrected again)
   int answers_cut_back = 0;         // of those, answers cut back to that motion's last free pose
   int frames_repeated = 0;          // frames whose inputs repeated the frame before's: its answer, nothing measured
+  int frames_held_back = 0;         // frames whose answer the speed limit held back (max_site_speed)
+  int frames_held_waiting = 0;      // of those, frames that found no pose between and kept the last accepted pose
+  double largest_step_wanted = 0;   // m: the largest site step an answer held back would have made
+  /// Frames whose answer moved a site faster than the limit but whose supports the pose before did
+  /// not keep (a contact planted anew, balance over a new support): the limit yields to them.
+  int frames_limit_yielded = 0;
   std::vector<GoalEscapeRecord> goal_escape_log;  // every goal escape, in order
   long iterations = 0;
   long evaluations = 0;             // collision checks
@@ -247,6 +271,19 @@ class CollisionFilter final : public PoseFilter {
   std::vector<IkConstraint> ranked_for_resolve(const std::vector<IkConstraint>& behaviours) const;
   /// The clearance-plane options, at the level ranked_for_resolve leaves for them.
   ClearanceConstraintOptions clearance_options() const;
+  /// The speed limit (max_site_speed): if `answer` moves some site more than the limit allows from
+  /// the frame's previous pose, the pose it is taken to instead (with its evaluation), else none.
+  struct Held {
+    Eigen::VectorXd q;
+    BodyEvaluation e;
+  };
+  std::optional<Held> held_back(const ProposedFrame& frame, const std::vector<bool>& mask, const Eigen::VectorXd& answer);
+  /// The largest distance any site of the figure moves from step_from_ (the sites of the pose before) to q.
+  double site_step(const Eigen::VectorXd& q);
+  std::vector<Eigen::Vector3d> step_from_;
+  int held_frame_ = -1;             // the last frame counted in frames_held_back
+  int waiting_frame_ = -1;          // the last frame counted in frames_held_waiting
+  int yielded_frame_ = -1;          // the last frame counted in frames_limit_yielded
   /// Whether q is free: the last answer's flag if q is that answer (the usual previous frame), else measured.
   bool was_free(const Eigen::VectorXd& q);
   struct Answer {
@@ -284,8 +321,9 @@ class CollisionFilter final : public PoseFilter {
     FrameVerdict verdict;
     bool free = false;
     // What the frame added to the per-frame counts (frames_corrected, frames_colliding,
-    // answers_swept, answers_cut_back), added again for each repeat.
-    std::array<int, 4> counted{};
+    // answers_swept, answers_cut_back, frames_held_back, frames_held_waiting, frames_limit_yielded),
+    // added again for each repeat.
+    std::array<int, 7> counted{};
   };
   Repeat repeat_;
   /// The repeated frame's answer, if `frame` repeats repeat_ (and counts it as avoid() would).

@@ -43,6 +43,10 @@ struct FrameVerdict {
   int iterations = 0;
   std::string escape;           // "", "random_walk", "search"
   std::string closest_pair;
+  /// The answer would have moved some body site faster than the filter's speed limit allows
+  /// (AvoidanceOptions::max_site_speed): q is taken only as far as the limit lets it from the pose
+  /// before, the rest is left to the following frames.
+  bool held_back = false;
 };
 
 class PoseFilter {
