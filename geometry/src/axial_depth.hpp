@@ -154,6 +154,72 @@ inline bool certify(const Axial& A, const Axial& B, const Shape& sa, const Shape
 
 }  // namespace axial_depth_detail
 
+/// A cap of directions about the search's normal n in which one shape's end or side at n alone
+/// proves h >= depth - tolerance (the lemmas below, docs/geometry.md session 13): returns the
+/// cosine of its half-angle (at most 1.5 rad), or -1 where neither shape has a flat end or a side
+/// at n or the room is missing. With D = h(n), a0 = s_A(n), b0 = s_B(-n) (support points, so
+/// a0 - B and A - b0 lie in A - B), and for X the shape with the end or side at n, p the other's
+/// support point relative to X's centre, p⟂ its projection on X's cross-section:
+/// - X's flat end at n: for n' = cos t n + sin t u (u ⟂ n, t <= pi/2) the support value of a0 - B
+///   (or A - b0) at n' is cos t D + sin t (u·p + m_X(u)) >= D cos t + m sin t, m the depth of p⟂
+///   in X's cross-section; >= D for tan(t/2) <= m/D;
+/// - X's side at n: writing n' = cos f e + sin f a_X (e ⟂ a_X unit, |f| <= pi/2), the support
+///   value is cos f (e·(-p⟂) + m_X(e)) + sin f (a_X·(-p)) + half_X |sin f| >= rho cos f + mu |sin f|,
+///   rho the depth of p⟂ in the cross-section (>= D - tolerance required), mu = half_X - |a_X·p|;
+///   >= rho for tan(|f|/2) <= mu/rho, and |f| <= t + asin |a_X·n| in the cap of half-angle t about n.
+/// The piece of A - B whose support function the cap is proved by: p - B (in_a: p a point of A)
+/// or A - p (p a point of B).
+struct CapPiece {
+  bool in_a = true;
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+};
+
+inline double witness_cap(const Axial& A, const Axial& B, const Shape& sa, const Shape& sb, const AxialDepth& d,
+                          double tolerance, CapPiece* piece = nullptr) {
+  const Eigen::Vector3d& n = d.normal;
+  const double D = d.depth;
+  if (!(D > 0)) return -1.0;
+  const AxialPairValue v = axial_pair_value(A, B, n);
+  // The depth of p⟂ (relative to X's centre, in its centre's cross-section) in X's ellipse: a
+  // circle's r - |p⟂|; an ellipse's by point_distance (min(that, half length): no more than it).
+  auto room = [](const Axial& X, const Shape& xs, const Eigen::Vector3d& p) {
+    const Eigen::Vector3d q = p - X.a.dot(p) * X.a;
+    return X.rx == X.ry ? X.rx - q.norm() : -point_distance(xs, X.c + q);
+  };
+  double best = 0.0;  // the largest half-angle found
+  auto consider = [&](const Axial& X, const Shape& xs, const Eigen::Vector3d& p, bool in_a) {
+    if (X.capsule) return;
+    const double z = std::abs(X.a.dot(n));
+    double cap = 0.0;
+    if (z >= 1.0 - 1e-15) {  // flat end
+      const double m = room(X, xs, p);
+      if (m > 0) cap = 2.0 * std::atan(m / D);
+    } else if (z <= 1e-6) {  // side (n's elevation from X's cross-section asin z, taken off the cap)
+      const double rho = room(X, xs, p), mu = X.half - std::abs(X.a.dot(p));
+      if (rho >= D - tolerance && mu > 0) cap = 2.0 * std::atan(mu / rho) - std::asin(z);
+    }
+    if (cap > best) {
+      best = cap;
+      if (piece) *piece = CapPiece{in_a, X.c + p};
+    }
+  };
+  // Two sides at n: a support point is an arbitrary end of its side's segment there; the side
+  // lines' crossing, where it is within both segments, is the one the other side's room is about.
+  Eigen::Vector3d pa = v.pa, pb = v.pb;
+  if (std::abs(A.a.dot(n)) <= 1e-6 && std::abs(B.a.dot(n)) <= 1e-6) {
+    const double k = A.a.dot(B.a);
+    if (1.0 - k * k > kCrossing * kCrossing) {
+      double t, u;
+      side_line_crossing(v.ba - v.bb, A.a, B.a, 1.0 - k * k, t, u);
+      if (std::abs(t) <= A.half) pa = v.ba + t * A.a;
+      if (std::abs(u) <= B.half) pb = v.bb + u * B.a;
+    }
+  }
+  consider(B, sb, pa - B.c, true);
+  consider(A, sa, pb - A.c, false);
+  return best > 0 ? std::cos(std::min(best, 1.5)) : -1.0;
+}
+
 /// The depth from a start n0 near the minimiser (EPA's normal at a loose gap: from 1e-2 the search
 /// ends at the minimiser on 242 of 243 of the benchmark's overlapping cylinder pairs, 2026-12-14
 /// session 12): one search, then the balls' certificate. false when it does not close; then

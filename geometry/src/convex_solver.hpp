@@ -145,20 +145,83 @@ struct EpaState {
 /// With `state`: a resumable state from the thread's last EPA call (same shapes, `s` unused) is
 /// continued (max_it counts the earlier iterations too, the result's iterations are the total),
 /// and the state is updated.
+/// EPA's polytope: its vertices (points of A - B) and live faces (outward unit normal, distance
+/// from the origin), kept per thread and per pair of support map types between calls.
+struct EpaFace {
+  int i, j, k;
+  Eigen::Vector3d n;
+  double d;
+};
+template <class SA, class SB>
+struct EpaPolytope {
+  std::vector<SimplexVertex> verts;
+  std::vector<EpaFace> faces;
+  std::vector<std::pair<int, int>> edges;
+  std::vector<signed char> in_cap;  // epa_cover's per-vertex cache (-1: not yet known)
+  unsigned long calls = 0;
+  bool skipped = false;  // a degenerate face was left out: the faces are no longer a closed surface
+  static EpaPolytope& of_thread() {
+    thread_local EpaPolytope p;
+    return p;
+  }
+};
+
+/// Adds the point w of A - B to the polytope: the faces that see it go, the horizon's edges make
+/// new faces with it (`created` counts them).
+template <class P>
+void epa_expand(P& poly, const SimplexVertex& w, std::size_t& created) {
+  auto& verts = poly.verts;
+  auto& faces = poly.faces;
+  auto& edges = poly.edges;
+  const int wi = int(verts.size());
+  verts.push_back(w);
+  edges.clear();
+  auto add_edge = [&](int a, int b) {
+    for (std::size_t e = 0; e < edges.size(); ++e)
+      if (edges[e].first == b && edges[e].second == a) {
+        edges[e] = edges.back();
+        edges.pop_back();
+        return;
+      }
+    edges.emplace_back(a, b);
+  };
+  for (std::size_t f = 0; f < faces.size();) {
+    const EpaFace& g = faces[f];
+    if (g.n.dot(w.w) - g.d > 1e-14) {  // w above the face's plane
+      add_edge(g.i, g.j);
+      add_edge(g.j, g.k);
+      add_edge(g.k, g.i);
+      faces[f] = faces.back();
+      faces.pop_back();
+    } else {
+      ++f;
+    }
+  }
+  for (const auto& e : edges) {
+    EpaFace f{e.first, e.second, wi, Eigen::Vector3d::Zero(), 0.0};
+    f.n = (verts[std::size_t(f.j)].w - verts[std::size_t(f.i)].w).cross(verts[std::size_t(f.k)].w - verts[std::size_t(f.i)].w);
+    const double nn = f.n.norm();
+    if (nn < 1e-300) {
+      poly.skipped = true;
+      continue;
+    }
+    f.n /= nn;
+    f.d = f.n.dot(verts[std::size_t(f.i)].w);
+    faces.push_back(f);
+    ++created;
+  }
+}
+
 template <class SA, class SB>
 ConvexResult epa(const SA& sa, const SB& sb, Simplex s, double tol, int max_it, double stop_below = 0.0,
                  EpaState* state = nullptr) {
   ConvexResult r;
   r.intersecting = true;
-  struct Face {
-    int i, j, k;
-    Eigen::Vector3d n;
-    double d;
-  };
-  thread_local std::vector<SimplexVertex> verts;
-  thread_local std::vector<Face> faces;
-  thread_local std::vector<std::pair<int, int>> edges;
-  thread_local unsigned long calls = 0;
+  using Face = EpaFace;
+  EpaPolytope<SA, SB>& poly = EpaPolytope<SA, SB>::of_thread();
+  std::vector<SimplexVertex>& verts = poly.verts;
+  std::vector<Face>& faces = poly.faces;
+  unsigned long& calls = poly.calls;
   int it = 0;
   std::size_t created = 0;  // every face ever made, swapped-out ones too: the stop rule
   const bool resume = state && state->resumable && state->call == calls;
@@ -170,6 +233,7 @@ ConvexResult epa(const SA& sa, const SB& sb, Simplex s, double tol, int max_it, 
     ++calls;
     verts.clear();
     faces.clear();
+    poly.skipped = false;
     for (int i = 0; i < s.n; ++i) verts.push_back(s.v[i]);
     static const Eigen::Vector3d axes[6] = {Eigen::Vector3d::UnitX(),  -Eigen::Vector3d::UnitX(),
                                             Eigen::Vector3d::UnitY(),  -Eigen::Vector3d::UnitY(),
@@ -225,6 +289,7 @@ ConvexResult epa(const SA& sa, const SB& sb, Simplex s, double tol, int max_it, 
     for (const auto& [i, j, k] : {std::array<int, 3>{0, 1, 2}, {0, 1, 3}, {0, 2, 3}, {1, 2, 3}}) {
       const Face f = make_face(i, j, k);
       if (f.d < 1e300) faces.push_back(f);  // a degenerate face is left out
+      else poly.skipped = true;
     }
     created = faces.size();
   }
@@ -244,40 +309,7 @@ ConvexResult epa(const SA& sa, const SB& sb, Simplex s, double tol, int max_it, 
       r.within = true;
       break;
     }
-    const int wi = int(verts.size());
-    verts.push_back(w);
-    edges.clear();
-    auto add_edge = [&](int a, int b) {
-      for (std::size_t e = 0; e < edges.size(); ++e)
-        if (edges[e].first == b && edges[e].second == a) {
-          edges[e] = edges.back();
-          edges.pop_back();
-          return;
-        }
-      edges.emplace_back(a, b);
-    };
-    for (std::size_t f = 0; f < faces.size();) {
-      const Face& g = faces[f];
-      if (g.n.dot(w.w - verts[std::size_t(g.i)].w) > 1e-14) {
-        add_edge(g.i, g.j);
-        add_edge(g.j, g.k);
-        add_edge(g.k, g.i);
-        faces[f] = faces.back();
-        faces.pop_back();
-      } else {
-        ++f;
-      }
-    }
-    for (const auto& e : edges) {
-      Face f{e.first, e.second, wi, Eigen::Vector3d::Zero(), 0.0};
-      f.n = (verts[std::size_t(f.j)].w - verts[std::size_t(f.i)].w).cross(verts[std::size_t(f.k)].w - verts[std::size_t(f.i)].w);
-      const double nn = f.n.norm();
-      if (nn < 1e-300) continue;
-      f.n /= nn;
-      f.d = f.n.dot(verts[std::size_t(f.i)].w);
-      faces.push_back(f);
-      ++created;
-    }
+    epa_expand(poly, w, created);
     // A polytope gone bad (rounding: a horizon that is not a loop) makes faces by the thousand;
     // stop at 20 000 made, as the dead-face version did, or the face and edge scans explode.
     if (faces.empty() || created > 20000) break;
@@ -306,4 +338,76 @@ ConvexResult epa(const SA& sa, const SB& sb, Simplex s, double tol, int max_it, 
   r.normal = F.n;
   return r;
 }
+
+/// Whether vertex v's direction is in the cap {n : n·axis >= cos_cap |n|} (cached in poly.in_cap).
+template <class P>
+bool vertex_in_cap(P& poly, int v, const Eigen::Vector3d& axis, double cos_cap) {
+  if (std::size_t(v) >= poly.in_cap.size()) poly.in_cap.resize(poly.verts.size(), -1);
+  signed char& c = poly.in_cap[std::size_t(v)];
+  if (c < 0) {
+    const Eigen::Vector3d& w = poly.verts[std::size_t(v)].w;
+    c = axis.dot(w) >= cos_cap * w.norm();
+  }
+  return c == 1;
+}
+
+/// A lower bound D - tol on the depth from the polytope of the thread's last EPA call on these
+/// support map types (valid while `state` is resumable: no other such call in between), where a
+/// cap of directions is certified by other means: true when every face is at least D - tol from
+/// the origin or its three vertices' directions lie in the cap {n : n·axis >= cos_cap |n|} (a cap
+/// narrower than a hemisphere). Proof (docs/geometry.md, session 13): the faces are a closed
+/// surface (EPA's expansion replaces the faces that see the new point by the cone from it over
+/// their boundary, so the faces' chain keeps boundary 0, unless a degenerate face was left out:
+/// then false), each seen positively from the origin (d_f > 0), so their radial cones cover the
+/// sphere; for a unit n in face f's cone the ray t n meets f at t = d_f / (n_f·n) >= d_f, a point
+/// of A - B, so h(n) >= d_f; and a spherical triangle whose corners are in the cap is in it (the
+/// cap is convex).
+template <class SA, class SB>
+bool epa_covers(const EpaState& state, double D, double tol, const Eigen::Vector3d& axis, double cos_cap) {
+  EpaPolytope<SA, SB>& poly = EpaPolytope<SA, SB>::of_thread();
+  if (!state.resumable || state.call != poly.calls || poly.skipped || poly.faces.empty() || !(cos_cap > 0)) return false;
+  poly.in_cap.assign(poly.verts.size(), -1);
+  auto in_cap = [&](int v) { return vertex_in_cap(poly, v, axis, cos_cap); };
+  for (const EpaFace& f : poly.faces) {
+    if (!(f.d > 0)) return false;
+    if (f.d < D - tol && !(in_cap(f.i) && in_cap(f.j) && in_cap(f.k))) return false;
+  }
+  return true;
+}
+
+/// epa_covers' certificate, grown: EPA's polytope (the thread's last call on these types, `state`
+/// resumable) is expanded at the nearest face that is neither D - tol from the origin nor inside
+/// the cap, by the support point along its normal, until epa_covers holds (true) or a support
+/// value below D - tol shows a direction with h < D - tol, or `max_new` points were added (false).
+/// `state` stays resumable: EPA may go on from the grown polytope (its vertices are support points
+/// as EPA's are, only not the same iterates as one run).
+template <class SA, class SB>
+bool epa_cover(const SA& sa, const SB& sb, EpaState& state, double D, double tol, const Eigen::Vector3d& axis,
+               double cos_cap, int max_new, int& added) {
+  EpaPolytope<SA, SB>& poly = EpaPolytope<SA, SB>::of_thread();
+  added = 0;
+  if (!state.resumable || state.call != poly.calls || !(cos_cap > 0)) return false;
+  poly.in_cap.assign(poly.verts.size(), -1);
+  auto in_cap = [&](int v) { return vertex_in_cap(poly, v, axis, cos_cap); };
+  for (;;) {
+    if (poly.skipped) return false;
+    const EpaFace* open = nullptr;
+    bool positive = true;
+    for (const EpaFace& f : poly.faces) {
+      positive = positive && f.d > 0;
+      if (f.d < D - tol && (!open || f.d < open->d) && !(in_cap(f.i) && in_cap(f.j) && in_cap(f.k))) open = &f;
+    }
+    if (!positive || poly.faces.empty()) return false;
+    if (!open) return true;  // the certificate of epa_covers holds
+    if (added == max_new || state.created > 20000) return false;
+    const Eigen::Vector3d n = open->n;
+    const double d = open->d;
+    const SimplexVertex w = support_md(sa, sb, n);
+    const double sd = n.dot(w.w);
+    if (sd < D - tol || !(sd - d > 1e-13)) return false;
+    epa_expand(poly, w, state.created);
+    ++added;
+  }
+}
+
 }  // namespace posture::detail

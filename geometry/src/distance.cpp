@@ -77,6 +77,10 @@ constexpr double kPolishedEpaTolerance = 1e-5;
 // search from there ends at the minimiser on 242 of 243 (2026-12-14 session 12).
 constexpr double kSearchEpaTolerance = 1e-2;
 
+// The most support points epa_cover adds to EPA's polytope for the certificate of a depth whose
+// normal is at a flat end or a side.
+constexpr int kCoverPoints = 8;
+
 // GJK's certified gaps at which a separated axial pair's normal is polished
 // (separation_polish.hpp), in turn until the polish certifies: at 1e-2, on the benchmark's random
 // separated cylinder pairs, 2.9 GJK iterations and 4.6 evaluations of the polish, 99 % certified
@@ -174,8 +178,19 @@ DistanceResult convex_pair(const SA& sa, const SB& sb, const Eigen::Vector3d& gu
       detail::AxialDepth d;
       if (detail::axial_depth_from(xa, xb, *shape_a, *shape_b, e.normal, req.tolerance, d))
         return depth_result(d, r.iterations + e.iterations);
-      // Not certified by the balls: EPA goes on to kPolishedEpaTolerance, and the search's depth
-      // is taken when it is no deeper than EPA's upper bound and not below its lower bound.
+      // Not certified by the balls. A flat end or a side at the search's normal certifies a cap of
+      // directions about it (witness_cap), and EPA's polytope the rest once its faces outside the
+      // cap are no nearer than the depth: EPA's polytope grown where it is not (epa_cover, at most
+      // kCoverPoints support points), certified to `tolerance`.
+      if (const double cos_cap = d.witnessed ? detail::witness_cap(xa, xb, *shape_a, *shape_b, d, req.tolerance) : -1.0;
+          cos_cap > 0) {
+        int added = 0;
+        const bool covered = detail::epa_cover(sa, sb, state, d.depth, req.tolerance, d.normal, cos_cap, kCoverPoints, added);
+        e.iterations += added;
+        if (covered) return depth_result(d, r.iterations + e.iterations);
+      }
+      // Else EPA goes on to kPolishedEpaTolerance, and the search's depth is taken when it is no
+      // deeper than EPA's upper bound and not below its lower bound.
       e = detail::epa(sa, sb, simplex, std::max(req.tolerance, kPolishedEpaTolerance), epa_iterations,
                       req.depth_allowance, &state);
       if (!e.within && e.distance < 0) {

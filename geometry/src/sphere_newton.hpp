@@ -2,8 +2,8 @@
 // Newton minimisation of a support function h on the unit sphere of directions, and on a great
 // circle of it: the loop of the separation polish and the depth search (separation_polish.hpp,
 // axial_depth.hpp: closed-form h of two axial shapes); until 2026-12-14 session 12 also of a depth
-// polish on general support maps (central differences: the ldlt and min_gain options).
-// Internal to geometry.
+// polish on general support maps (its LDLT solve and minimum-gain options went with it in session
+// 13). Internal to geometry.
 //
 // A model says how h, its gradient and second derivatives are had:
 //   using Point = ...;                          // one evaluation of h at a direction
@@ -30,8 +30,6 @@ struct Options {
   int circle_iterations = 10;
   double max_step = 0.0;        // rad, 0: unbounded
   double circle_fallback = 1e-2;  // rad: the circle's step where its curvature is not positive
-  double min_gain = 0.0;        // a decrease of h at most this ends the search (after the step)
-  bool ldlt = false;            // the sphere's 2×2 solve by Eigen's LDLT (else the explicit inverse)
 };
 
 /// Newton on the sphere from n (where the model's point v was evaluated); n and v end at the
@@ -46,9 +44,7 @@ void on_sphere(Model& model, Eigen::Vector3d& n, typename Model::Point& v, const
     const double det = H.determinant(), tr = H.trace();
     Eigen::Vector2d step;
     if (det > 1e-12 * tr * tr && tr > 0)
-      step = o.ldlt ? Eigen::Vector2d(-H.ldlt().solve(gt))
-                    : Eigen::Vector2d(-Eigen::Vector2d(H(1, 1) * gt.x() - H(0, 1) * gt.y(),
-                                                       H(0, 0) * gt.y() - H(1, 0) * gt.x()) / det);
+      step = -Eigen::Vector2d(H(1, 1) * gt.x() - H(0, 1) * gt.y(), H(0, 0) * gt.y() - H(1, 0) * gt.x()) / det;
     else
       step = -gt / std::max(1e-3, std::abs(tr));
     if (o.max_step > 0 && step.norm() > o.max_step) step *= o.max_step / step.norm();
@@ -58,7 +54,7 @@ void on_sphere(Model& model, Eigen::Vector3d& n, typename Model::Point& v, const
       typename Model::Point vm = model.eval(m);
       const double fn = model.value(v), fm = model.value(vm);
       if (fm < fn) {
-        improved = fn - fm > o.min_gain;
+        improved = true;
         n = m;
         v = vm;
         break;
@@ -93,7 +89,7 @@ bool on_circle(Model& model, const Eigen::Vector3d& axis, const Eigen::Vector3d&
       typename Model::Point vm = model.eval(m);
       const double fn = model.value(v), fm = model.value(vm);
       if (fm < fn) {
-        improved = fn - fm > o.min_gain;
+        improved = true;
         t += step;
         n = m;
         v = vm;

@@ -186,3 +186,80 @@ TEST(AxialDepth, TwoRimsAreNotCertifiedByTheBalls) {
   EXPECT_FALSE(certified);
   EXPECT_NEAR(distance(a, b).distance, g.distance, 2e-9);
 }
+
+// support.hpp's support map of a shape, for GJK and EPA.
+struct WorldMap {
+  const Shape* s;
+  Eigen::Vector3d operator()(const Eigen::Vector3d& d) const { return support_world(*s, d); }
+};
+
+// The certificate of a depth whose normal is at a flat end or a side (session 13): the lemma's
+// cap of directions (witness_cap) and EPA's polytope, grown outside it (epa_cover), on two of
+// cylinder and elliptical cylinder (distance()'s path after the balls). Every covered depth
+// against the oracle as above; inside each cap the support value (support.hpp) of the lemma's
+// piece of A - B is at least the depth less the tolerance (caps 1.1 times as wide fail it on 409
+// of the 1 663 pairs, 2026-12-14: the lemma is tight on circles); a depth claimed 1e-4 deeper than the search's, with a cap of
+// 1e-6 rad, is not covered.
+TEST(AxialDepth, FlatEndOrSideCapWithEpasPolytopeCertifiesTo1e9) {
+  Tally t;
+  int balls = 0, capable = 0, covered = 0, rejected = 0;
+  long points = 0;
+  std::mt19937 rng(7);
+  std::normal_distribution<double> gauss;
+  for_each_random_axial_pair(5150, 3000, 0.4, [&](const Shape& a, const Shape& b) {
+    detail::Axial A, B;
+    ASSERT_TRUE(detail::axial_of(a, A) && detail::axial_of(b, B));
+    if (A.capsule || B.capsule) return;
+    const DistanceResult g = oracle_depth(a, b);
+    if (!(g.distance < 0)) return;
+    const WorldMap sa{&a}, sb{&b};
+    detail::Simplex s;
+    const detail::ConvexResult r =
+        detail::gjk(sa, sb, Eigen::Vector3d(a.pose.translation() - b.pose.translation()), 1e-9, 128, s);
+    if (!r.intersecting) return;
+    ++t.overlapping;
+    detail::EpaState state;
+    const detail::ConvexResult e = detail::epa(sa, sb, s, 1e-2, 1024, 0.0, &state);
+    detail::AxialDepth d;
+    if (detail::axial_depth_from(A, B, a, b, e.normal, 1e-9, d)) {
+      ++balls;
+      return;
+    }
+    detail::CapPiece piece;
+    const double cos_cap = d.witnessed ? detail::witness_cap(A, B, a, b, d, 1e-9, &piece) : -1.0;
+    if (!(cos_cap > 0)) return;
+    ++capable;
+    // The lemma: no direction in the cap has a support value of the piece (support.hpp) below
+    // the depth less the tolerance, so none of A - B either.
+    const double cap = std::acos(cos_cap);
+    const Eigen::Vector3d t1 = d.normal.unitOrthogonal(), t2 = d.normal.cross(t1);
+    for (int k = 0; k < 32; ++k) {
+      const double angle = cap * std::sqrt(std::uniform_real_distribution<double>(0.0, 1.0)(rng));
+      Eigen::Vector2d u(gauss(rng), gauss(rng));
+      u.normalize();
+      const Eigen::Vector3d n = std::cos(angle) * d.normal + std::sin(angle) * (u.x() * t1 + u.y() * t2);
+      const double h_piece = piece.in_a ? n.dot(piece.p - support_world(b, -n)) : n.dot(support_world(a, n) - piece.p);
+      ASSERT_GE(h_piece, d.depth - 1e-9 - 1e-12) << "inside the cap at " << angle << " of " << cap << " rad";
+    }
+    int added = 0;
+    if (!detail::epa_cover(sa, sb, state, d.depth, 1e-9, d.normal, cos_cap, 8, added)) return;
+    ++covered;
+    points += added;
+    d.lower = d.depth;  // the cover proves depth - 1e-9
+    check_certified(a, b, d, g, t, 1e-11);
+    if (::testing::Test::HasFatalFailure()) return;
+    rejected += !detail::epa_covers<WorldMap, WorldMap>(state, d.depth + 1e-4, 1e-9, d.normal, std::cos(1e-6));
+    // distance() takes the same path (unless a side-contact closed form answers first).
+    EXPECT_NEAR(distance(a, b).distance, -d.depth, 1e-9);
+  });
+  if (HasFatalFailure()) return;
+  std::printf("two cylinders overlapping %d: the balls certify %d (%.1f %%), a cap at the normal %d, covered %d "
+              "(%.1f %% of all, %.1f points added), together %.1f %%; largest depth - oracle upper %.2e\n",
+              t.overlapping, balls, 100.0 * balls / t.overlapping, capable, covered, 100.0 * covered / t.overlapping,
+              covered ? double(points) / covered : 0.0, 100.0 * (balls + covered) / t.overlapping, t.worst_above);
+  EXPECT_GE(t.overlapping, 2000);
+  EXPECT_GT(covered, capable / 2);
+  EXPECT_EQ(rejected, covered);
+  RecordProperty("covered", covered);
+  RecordProperty("overlapping", t.overlapping);
+}

@@ -18,10 +18,13 @@ struct DistanceRequest {
   /// shapes report distance 0 and the witnesses are some common point.
   bool signed_distance = true;
   /// Absolute accuracy of the iterative solvers (metres): |reported - exact| <= tolerance for
-  /// separated convex pairs (a certified GJK duality gap); EPA stops at the same gap, except for
-  /// overlapping pairs of two of cylinder, elliptical cylinder and capsule with closed_forms on:
-  /// there EPA stops at max(tolerance, 1e-5) and the polished depth is certified only to that
-  /// (it is an upper bound on the depth, so the error is on the safe side; see docs/geometry.md).
+  /// separated convex pairs (a certified GJK duality gap) and for overlapping ones (EPA's gap, or
+  /// for two of cylinder, elliptical cylinder and capsule with closed_forms on the search's depth
+  /// certified by two inscribed balls or by a flat end's or side's cap with EPA's polytope), with
+  /// one exception: an overlapping axial pair neither certifies (two rims, deep pairs: ~30-45 % of
+  /// the random overlapping ones) is certified to max(tolerance, 1e-5) only (its depth is an upper
+  /// bound, so the error is on the safe side; see docs/geometry.md). A tolerance >= 1e-5 is met
+  /// by every convex pair (a mesh's penetration depth: mesh_depth_tolerance below).
   double tolerance = 1e-9;
   /// Iteration caps of GJK and EPA.
   int max_iterations = 128;
