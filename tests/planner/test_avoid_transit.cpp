@@ -35,6 +35,7 @@
 #include "posture/transit_run.hpp"
 #include "posture/transition_matrix.hpp"
 #include "reach_recheck.hpp"
+#include "site_steps.hpp"
 
 using namespace posture;
 
@@ -220,25 +221,16 @@ double expect_end_stage_within_speed(const Outcome& r, const std::string& what) 
   const Figure f = load_figure(POSTURE_DATA_DIR "/figures/human.json");
   const Trajectory& t = r.trajectory;
   const double bound = 2.0 / t.fps;
-  KinematicsData a(f), b(f);
-  double largest = 0.0;
-  int over = 0, checked = 0;
-  for (std::size_t i = 1; i < t.frames.size(); ++i) {
-    if (!continuing(t.frames[i])) continue;
-    forward_kinematics(f, a, t.frames[i - 1].q);
-    forward_kinematics(f, b, t.frames[i].q);
-    double step = 0.0;
-    for (int k = 0; k < int(f.sites.size()); ++k)
-      step = std::max(step, (site_position(f, b, k) - site_position(f, a, k)).norm());
-    largest = std::max(largest, step);
-    over += step > bound;
-    ++checked;
-  }
+  int checked = 0;
+  for (std::size_t i = 1; i < t.frames.size(); ++i) checked += continuing(t.frames[i]);
+  const test::SiteStep worst =
+      test::largest_site_step(f, t, [&](std::size_t i) { return continuing(t.frames[i]); });
   EXPECT_GE(checked, 1) << "the end stage appended frames";
-  EXPECT_EQ(over, 0) << "end-stage frames moving a site more than " << bound << " m (largest " << largest << " m)";
+  EXPECT_LE(worst.distance, bound) << "an end-stage frame moves " << worst.site << " " << worst.distance
+                                   << " m (frame " << worst.frame << "), more than " << bound << " m";
   std::printf("%s: the end stage's %d frames move a site at most %.4f m a frame (bound %.4f m)\n", what.c_str(),
-              checked, largest, bound);
-  return largest;
+              checked, worst.distance, bound);
+  return worst.distance;
 }
 
 // `straight`: the largest angle from upright the figure may end with (rad).
