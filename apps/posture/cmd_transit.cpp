@@ -1,5 +1,6 @@
 // posture transit: run the shortest path of motion sequences between two postures and write the frames.
 #include <chrono>
+#include <cmath>
 #include <optional>
 #include <iostream>
 
@@ -27,6 +28,8 @@ struct TransitOptions {
   bool stepping = false;        // automatic stepping (stepping.hpp)
   std::string ik = "regularized";  // per-frame IK: regularized or default (TimelineOptions)
   std::string landing = "measured";  // how landing contacts take weight: measured or timed (LandingOptions)
+  double speed_limit = 0.0;     // m/s: the filter's per-frame site speed limit (AvoidanceOptions::max_site_speed)
+  double ik_speed_limit = 0.0;  // m/s: the per-frame IK's trust region (IkOptions::max_site_travel = this / fps)
 };
 
 std::function<int()> setup_transit(CLI::App& sub) {
@@ -53,6 +56,12 @@ std::function<int()> setup_transit(CLI::App& sub) {
                  "How a landing contact takes weight: measured (the default: it counts for balance once measured "
                  "within 1 cm of its surface, then loads; the old support keeps the weight until then), or timed "
                  "(over the last 10% of its travel)");
+  sub.add_option("--speed-limit", o->speed_limit,
+                 "With --avoid: no answer of the filter moves a body site faster than this (m/s; e.g. 2; "
+                 "default 0, off); a faster correction is taken as far as the limit allows and finished later");
+  sub.add_option("--ik-speed-limit", o->ik_speed_limit,
+                 "A trust region for the per-frame IK: no solve moves a body site faster than this (m/s; e.g. 1.8; "
+                 "default 0, off; experimental: about 3x slower, and some arcs then end off their posture)");
   return [o] {
     using namespace posture;
     AvoidanceOptions avoid_options;
@@ -70,6 +79,13 @@ std::function<int()> setup_transit(CLI::App& sub) {
     if (o->ik != "default" && o->ik != "regularized") throw InputError("", "--ik", "must be default or regularized");
     if (o->landing != "timed" && o->landing != "measured")
       throw InputError("", "--landing", "must be timed or measured");
+    if (!std::isfinite(o->speed_limit) || o->speed_limit < 0)
+      throw InputError("", "--speed-limit", "must be a speed in m/s >= 0 (0 = off)");
+    if (o->speed_limit > 0 && avoid_options.mode == AvoidMode::Off)
+      throw InputError("", "--speed-limit", "limits the collision filter: add --avoid reactive or full");
+    if (!std::isfinite(o->ik_speed_limit) || o->ik_speed_limit < 0)
+      throw InputError("", "--ik-speed-limit", "must be a speed in m/s >= 0 (0 = off)");
+    avoid_options.max_site_speed = o->speed_limit;
     const Figure figure = load_figure(cli::data_path(o->figure));
     BodyMap body = load_body_map(figure, cli::data_path(o->body));
     const PostureGraph graph = load_posture_graph(cli::data_path(o->graph));
@@ -90,6 +106,7 @@ std::function<int()> setup_transit(CLI::App& sub) {
     options.stepping.enabled = o->stepping;
     options.ik = o->ik == "regularized" ? TimelineOptions::regularized_ik() : TimelineOptions::default_ik();
     options.landing.measured = o->landing == "measured";
+    options.ik.max_site_travel = o->ik_speed_limit / o->fps;
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<ArcReport> reports;
     Trajectory traj;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -11,6 +12,7 @@
 #include "posture/goal_escape.hpp"
 #include "posture/kinematics.hpp"
 #include "posture/trajectory_io.hpp"
+#include "planner/site_steps.hpp"
 #include "planner/transit_summary.hpp"
 #include "support/cli_run.hpp"
 
@@ -108,6 +110,44 @@ TEST(TransitCli, UnknownLandingIsBadInputAndWritesNothing) {
   EXPECT_FALSE(std::filesystem::exists(out));
 }
 
+// --speed-limit (the filter's AvoidanceOptions::max_site_speed) and --ik-speed-limit (the per-frame
+// IK's trust region, IkOptions::max_site_travel = limit / fps): bad values and a filter limit
+// without a filter are bad input, and nothing is written.
+TEST(TransitCli, BadSpeedLimitsAreBadInputAndWriteNothing) {
+  const std::string out = ::testing::TempDir() + "/speed_never.json";
+  std::filesystem::remove(out);
+  for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
+           {"--speed-limit -1 --avoid reactive", "--speed-limit: must be a speed in m/s >= 0"},
+           {"--speed-limit 2", "--speed-limit: limits the collision filter: add --avoid reactive or full"},
+           {"--ik-speed-limit -0.5", "--ik-speed-limit: must be a speed in m/s >= 0"}}) {
+    const auto r = run_cli("transit --from Stand --to Squat " + args + " --out " + out);
+    EXPECT_EQ(r.code, 2) << args << "\n" << r.out;
+    EXPECT_NE(r.out.find(message), std::string::npos) << args << "\n" << r.out;
+    EXPECT_FALSE(std::filesystem::exists(out)) << args;
+  }
+}
+
+// --ik-speed-limit: Squat -> Sit on Chair (arc c alone). Without it the solve, stuck 23 cm short
+// of the seat at the knees' limits, makes it up in one frame when the press starts (a site moves
+// over 15 cm in one frame, docs/motion.md); with a 1.8 m/s trust region no site moves much more
+// than 6 cm a frame, and the path still ends in its posture (exit 0).
+TEST(TransitCli, IkSpeedLimitKeepsSitOnChairWithinAPersonsSpeed) {
+  const posture::Figure f = posture::load_figure(POSTURE_DATA_DIR "/figures/human.json");
+  double largest[2] = {0.0, 0.0};
+  for (int limited = 0; limited < 2; ++limited) {
+    const std::string out = ::testing::TempDir() + "/sit_speed_" + std::to_string(limited) + ".json";
+    std::filesystem::remove(out);
+    const auto r = run_cli("transit --from Squat --to \"Sit on Chair\" " +
+                           std::string(limited ? "--ik-speed-limit 1.8 " : "") + "--out " + out);
+    ASSERT_EQ(r.code, 0) << r.out;
+    largest[limited] = posture::test::largest_site_step(f, posture::read_trajectory(out)).distance;
+  }
+  std::printf("Squat -> Sit on Chair: largest site step %.4f m a frame, %.4f m with --ik-speed-limit 1.8\n",
+              largest[0], largest[1]);
+  EXPECT_GT(largest[0], 0.15) << "without the trust region arc c jumps";
+  EXPECT_LT(largest[1], 0.07) << "1.8 m/s at 30 fps is 6 cm a frame (the region may end a little past it)";
+}
+
 TEST(TransitCli, BadFpsIsBadInput) {
   const auto r = run_cli("transit --from Stand --to Squat --fps -3 --out " + ::testing::TempDir() + "/x.json");
   EXPECT_EQ(r.code, 2) << r.out;
@@ -163,4 +203,22 @@ TEST(TransitCli, TrapSceneFullAvoidanceEscapesToTheTarget) {
   int escape_frames = 0;
   for (const posture::TrajectoryFrame& fr : t.frames) escape_frames += fr.escape == "search" ? 1 : 0;
   EXPECT_GT(escape_frames, 10) << "the search's path is played over the frames that follow it";
+}
+
+// --speed-limit 2 on the shipped trap, reactive: without it the filter's correction carries the hand
+// out of the box's open side, 51-65 cm in one frame (a free move, so no check catches it;
+// test_avoid_filter_speed.cpp); with it no site moves more than 2 m/s between frames, the summary
+// counts the frames held back, and none is left colliding.
+TEST(TransitCli, SpeedLimitKeepsTheReactiveTrapWithinIt) {
+  const std::string out = ::testing::TempDir() + "/trap_speed.json";
+  std::filesystem::remove(out);
+  const auto r = run_cli("transit --graph graphs/hand_in_box.json --from Stand --to \"Hand over Box\" --scene "
+                         "scenes/hand_in_box.json --avoid reactive --seed 3 --speed-limit 2 --out " + out);
+  ASSERT_TRUE(std::filesystem::exists(out)) << r.out;
+  EXPECT_NE(r.out.find("frames held back by the speed limit of 2 m/s"), std::string::npos) << r.out;
+  EXPECT_EQ(posture::test::summary_count(r.out, "frames still colliding"), 0) << r.out;
+  const posture::Trajectory t = posture::read_trajectory(out);
+  const posture::Figure f = posture::load_figure(POSTURE_DATA_DIR "/figures/human.json");
+  const posture::test::SiteStep worst = posture::test::largest_site_step(f, t);
+  EXPECT_LE(worst.distance, 2.0 / t.fps + 1e-9) << worst.site << " moves " << worst.distance << " m at frame " << worst.frame;
 }
