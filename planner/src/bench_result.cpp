@@ -4,7 +4,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstddef>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <tuple>
 
@@ -102,15 +104,30 @@ std::vector<BenchRow> parse_csv(const std::string& text, const std::string& file
   std::istringstream in(text);
   std::string line;
   const auto& cols = csv_columns();
-  if (!std::getline(in, line) || split_line(line) != cols)
+  if (!std::getline(in, line))
     throw InputError(file, "line 1 (header)",
                      "not a posture bench results.csv header; expected the columns written by `posture bench`");
+  // A file written before a column existed (cpu_time_s, 2026-12-14 session 13) still reads, with
+  // that column empty (NaN), so older shards can be merged with newer ones.
+  std::optional<std::size_t> missing;
+  if (const auto header = split_line(line); header != cols) {
+    std::vector<std::string> older = cols;
+    const auto cpu = std::find(older.begin(), older.end(), std::string("cpu_time_s"));
+    const std::size_t at = static_cast<std::size_t>(cpu - older.begin());
+    if (cpu != older.end()) older.erase(cpu);
+    if (header != older)
+      throw InputError(file, "line 1 (header)",
+                       "not a posture bench results.csv header; expected the columns written by `posture bench`");
+    missing = at;
+  }
   std::vector<BenchRow> rows;
   int line_no = 1;
   while (std::getline(in, line)) {
     ++line_no;
     if (line.empty() || line == "\r") continue;
-    const auto cells = split_line(line);
+    auto cells = split_line(line);
+    if (missing && cells.size() + 1 == cols.size())
+      cells.insert(cells.begin() + static_cast<std::ptrdiff_t>(*missing), std::string());
     const std::string where = "line " + std::to_string(line_no);
     if (cells.size() != cols.size())
       throw InputError(file, where,

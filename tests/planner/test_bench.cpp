@@ -2,6 +2,7 @@
 // bad input, and the escape problem generator.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -237,6 +238,49 @@ TEST(BenchCsv, RoundTripsAndRejectsMalformedFilesNamingLineAndColumn) {
   }
   EXPECT_THROW(parse_csv("a,b\n", "r.csv"), InputError);
   EXPECT_THROW(parse_csv(text.substr(0, header_end + 1) + "escape,1,box\n", "r.csv"), InputError);
+}
+
+// A results.csv written before the cpu_time_s column (session 13) still reads, that column empty,
+// so shards of an older run merge with newer ones; a header missing any other column does not.
+TEST(BenchCsv, FileFromBeforeTheCpuTimeColumnReadsWithItEmpty) {
+  std::vector<BenchRow> rows = {sample_row(0, "RRTConnect"), sample_row(1, "full")};
+  rows[0].cpu_time_s = 0.25;
+  rows[1].cpu_time_s = 0.5;
+  const std::string text = to_csv(rows);
+  auto split_line = [](const std::string& line) {  // results.csv cells hold no commas
+    std::vector<std::string> cells(1);
+    for (char c : line)
+      if (c == ',')
+        cells.emplace_back();
+      else
+        cells.back().push_back(c);
+    return cells;
+  };
+  const auto header = split_line(text.substr(0, text.find('\n')));
+  const auto at = std::size_t(std::find(header.begin(), header.end(), "cpu_time_s") - header.begin());
+  ASSERT_LT(at, header.size());
+  auto drop = [&](const std::string& line, std::size_t k) {
+    auto cells = split_line(line);
+    cells.erase(cells.begin() + std::ptrdiff_t(k));
+    std::string out;
+    for (std::size_t i = 0; i < cells.size(); ++i) out += (i ? "," : "") + cells[i];
+    return out + "\n";
+  };
+  auto older = [&](std::size_t k) {
+    std::istringstream in(text);
+    std::string line, out;
+    while (std::getline(in, line)) out += drop(line, k);
+    return out;
+  };
+  const std::vector<BenchRow> read = parse_csv(older(at), "old.csv");
+  ASSERT_EQ(read.size(), 2u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_TRUE(std::isnan(read[i].cpu_time_s)) << i;
+    BenchRow expect = rows[i];
+    expect.cpu_time_s = read[i].cpu_time_s;
+    EXPECT_EQ(to_csv({read[i]}), to_csv({expect})) << "every other column as written";
+  }
+  EXPECT_THROW(parse_csv(older(at - 1), "old.csv"), InputError) << "another column missing";
 }
 
 TEST(BenchSvg, ChartsAreWellFormedXmlWithEscapedText) {
