@@ -9,6 +9,8 @@
 // instead of stopping at the first pose within the tolerances.
 #include "posture/ik.hpp"
 #include "posture/prioritized_step.hpp"
+#include "posture/same_values.hpp"
+#include "posture/site_travel.hpp"
 
 #include <Eigen/Cholesky>
 #include <algorithm>
@@ -706,9 +708,7 @@ IkResult solve_from(const Figure& figure, KinematicsData& data, const Eigen::Vec
       // site is at the bound, and the region shrunk around the scaled step (each DOF to alpha
       // times what it moved, but at least alpha * kShrinkFloor of its bound, so that the DOFs
       // that had not moved can still correct the supports), and the solve goes on inside it.
-      double far = 0.0;  // data: the FK of q
-      for (std::size_t i = 0; i < box->sites.size(); ++i)
-        far = std::max(far, (site_position(figure, data, static_cast<int>(i)) - box->sites[i]).norm());
+      const double far = largest_site_move(figure, data, box->sites);  // data: the FK of q
       if (far > box->travel * (1.0 + 1e-3)) {
         const double alpha = box->travel / far;
         --box->shrinks;
@@ -777,8 +777,7 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
   forward_kinematics(figure, data, box.centre);
   box.half = trust_half_widths(figure, data, options.max_site_travel);
   box.travel = options.max_site_travel;
-  box.sites.resize(figure.sites.size());
-  for (std::size_t i = 0; i < figure.sites.size(); ++i) box.sites[i] = site_position(figure, data, static_cast<int>(i));
+  site_positions(figure, data, box.sites);
   box.shrinks = kTrustShrinks;
   IkResult r = solve_from(figure, data, box.centre, constraints, options, free_dofs, &box);
   if (balance_holds(constraints, options, r)) return r;
@@ -803,13 +802,6 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
   r.iterations = iterations;
   return r;
 }
-
-namespace {
-template <class A, class B>
-bool same_values(const A& a, const B& b) {
-  return a.rows() == b.rows() && a.cols() == b.cols() && (a.array() == b.array()).all();
-}
-}  // namespace
 
 bool operator==(const IkConstraint& a, const IkConstraint& b) {
   if (a.type != b.type || a.name != b.name || a.point.segment != b.point.segment ||

@@ -13,6 +13,8 @@
 #include "posture/motion_check.hpp"  // passable: the one criterion for a pose inside a motion
 #include "posture/sensor_margin.hpp"
 #include "posture/support.hpp"
+#include "posture/same_values.hpp"
+#include "posture/site_travel.hpp"
 
 namespace posture {
 namespace {
@@ -292,15 +294,6 @@ FrameVerdict CollisionFilter::accept(const ProposedFrame& frame) {
   }
   return v;
 }
-
-namespace {
-
-template <class A, class B>
-bool same_values(const A& a, const B& b) {
-  return a.rows() == b.rows() && a.cols() == b.cols() && (a.array() == b.array()).all();
-}
-
-}  // namespace
 
 std::optional<FrameVerdict> CollisionFilter::repeated(const ProposedFrame& frame, const std::vector<bool>& mask) {
   const Repeat& r = repeat_;
@@ -728,10 +721,7 @@ FrameVerdict CollisionFilter::avoid(const ProposedFrame& frame, const Eigen::Vec
 
 double CollisionFilter::site_step(const Eigen::VectorXd& q) {
   forward_kinematics(*figure_, ik_data_, q);
-  double step = 0.0;
-  for (std::size_t s = 0; s < step_from_.size(); ++s)
-    step = std::max(step, (site_position(*figure_, ik_data_, int(s)) - step_from_[s]).norm());
-  return step;
+  return largest_site_move(*figure_, ik_data_, step_from_);
 }
 
 std::optional<CollisionFilter::Held> CollisionFilter::held_back(const ProposedFrame& frame,
@@ -743,8 +733,7 @@ std::optional<CollisionFilter::Held> CollisionFilter::held_back(const ProposedFr
   const double bound = options_.max_site_speed * frame_dt_;
   const Eigen::VectorXd previous = figure_->clamp(*frame.previous);
   forward_kinematics(*figure_, ik_data_, previous);
-  step_from_.resize(figure_->sites.size());
-  for (std::size_t s = 0; s < step_from_.size(); ++s) step_from_[s] = site_position(*figure_, ik_data_, int(s));
+  site_positions(*figure_, ik_data_, step_from_);
   const double wanted = site_step(answer);
   if (wanted <= bound) return std::nullopt;
 

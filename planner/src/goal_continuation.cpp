@@ -10,6 +10,7 @@
 
 #include "posture/behaviour_state.hpp"
 #include "posture/motion_check.hpp"
+#include "posture/site_travel.hpp"
 
 namespace posture {
 
@@ -198,15 +199,12 @@ GoalContinuationResult continue_toward_goal(const Figure& figure, const BodyMap&
     std::size_t held_count = 0;  // constraints' supports, balance and planes (the rest: the goals)
     const auto site_step = [&](const Eigen::VectorXd& to) {
       forward_kinematics(figure, data, to);
-      double moved = 0.0;
-      for (std::size_t i = 0; i < sites_before.size(); ++i)
-        moved = std::max(moved, (site_position(figure, data, int(i)) - sites_before[i]).norm());
-      return moved;
+      return largest_site_move(figure, data, sites_before);
     };
     const auto note_sites = [&](const Eigen::VectorXd& at) {
       if (bound <= 0.0) return;
       forward_kinematics(figure, data, at);
-      for (std::size_t i = 0; i < sites_before.size(); ++i) sites_before[i] = site_position(figure, data, int(i));
+      site_positions(figure, data, sites_before);
     };
     // The checks of a frame `to` reached from `from`: free, the feet planted, balanced, the move
     // free; sets en, com and check, or `failed`.
