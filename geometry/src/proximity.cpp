@@ -14,6 +14,12 @@ namespace {
 const Eigen::Vector3d& force_point(const ProximityTerm& t) {
   return t.potential_point.allFinite() ? t.potential_point : t.point;
 }
+// The world boxes of a scene's obstacles, in its order.
+void obstacle_boxes(const Scene& scene, std::vector<Aabb>& out) {
+  out.resize(scene.obstacles.size());
+  for (std::size_t j = 0; j < out.size(); ++j) out[j] = world_aabb(scene.obstacles[j].shape);
+}
+
 }  // namespace
 
 ProximityModel::ProximityModel(std::vector<Shape> shapes, std::vector<int> groups,
@@ -33,8 +39,7 @@ ProximityModel::ProximityModel(std::vector<Shape> shapes, std::vector<int> group
 void ProximityModel::set_static_scene(const Scene* scene) {
   static_scene_ = scene;
   std::vector<Aabb> boxes;
-  if (scene)
-    for (const Obstacle& o : scene->obstacles) boxes.push_back(world_aabb(o.shape));
+  if (scene) obstacle_boxes(*scene, boxes);
   static_boxes_ = StaticBoxes(std::move(boxes), options_.horizon);
 }
 
@@ -86,10 +91,7 @@ const ProximityReport& ProximityModel::evaluate(const std::vector<Shape>& world,
   Eigen::Vector3d vec;
   if (scene) {
     const bool prepared = scene == static_scene_ && !options_.full_recompute;
-    if (!prepared) {
-      obstacle_boxes_.resize(scene->obstacles.size());
-      for (std::size_t j = 0; j < scene->obstacles.size(); ++j) obstacle_boxes_[j] = world_aabb(scene->obstacles[j].shape);
-    }
+    if (!prepared) obstacle_boxes(*scene, obstacle_boxes_);
     for (auto [i, j] : prepared ? sap_.cross_pairs(boxes_, static_boxes_) : sap_.cross_pairs(boxes_, obstacle_boxes_, horizon)) {
       ProximityTerm term;
       term.kind = ProximityTerm::Kind::Obstacle;
@@ -192,10 +194,7 @@ ProximityCheck ProximityModel::check(const std::vector<Shape>& world, const Scen
   };
   if (scene) {
     const bool prepared = scene == static_scene_;
-    if (!prepared) {
-      obstacle_boxes_.resize(scene->obstacles.size());
-      for (std::size_t j = 0; j < scene->obstacles.size(); ++j) obstacle_boxes_[j] = world_aabb(scene->obstacles[j].shape);
-    }
+    if (!prepared) obstacle_boxes(*scene, obstacle_boxes_);
     // The pairs whose boxes are within `need` (any order: the verdict and the bound do not depend on it).
     for (auto [i, j] : prepared ? sap_.cross_pairs(boxes_, static_boxes_, need) : sap_.cross_pairs(boxes_, obstacle_boxes_, need)) {
       if (!pair(world[std::size_t(i)], scene->obstacles[std::size_t(j)].shape, loose, exact)) return collided();
