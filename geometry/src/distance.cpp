@@ -6,7 +6,7 @@
 
 #include "axial_depth.hpp"
 #include "capsule_sandwich.hpp"
-#include "convex_solver.hpp"
+#include "epa.hpp"
 #include "mesh_bvh.hpp"
 #include "mesh_depth.hpp"
 #include "posture/support.hpp"

@@ -10,7 +10,7 @@
 
 #include "posture/distance.hpp"
 #include "posture/support.hpp"
-#include "../../geometry/src/convex_solver.hpp"
+#include "../../geometry/src/epa.hpp"
 #include "axial_pairs.hpp"
 #include "random_shapes.hpp"
 #include "side_pairs.hpp"
