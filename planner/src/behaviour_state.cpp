@@ -157,6 +157,8 @@ void build_constraints(const Figure& figure, const KinematicsData& data, const B
     double weight = kWeightSupport;
     if (c.phase == ContactState::Phase::Unloading && state.landing_model.measured)
       weight *= std::max(state.landing_model.fade_unloading, 1.0 - std::min(c.unload, pending));
+    if (c.phase == ContactState::Phase::Unloading) weight *= c.hold;  // a release's "fade_hold"
+    if (!(weight > 0.0)) continue;  // a release's last frame: not held any more (still counted by balance)
     for (std::size_t i = 0; i < c.planted.size(); ++i) {
       IkConstraint k;
       k.type = IkConstraint::Type::PointToPoint;

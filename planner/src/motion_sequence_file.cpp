@@ -84,6 +84,7 @@ MotionSpec parse_motion(const Figure& figure, const BodyMap& body, const JsonFie
     case MotionSpec::Kind::Release:
       m.group = parse_contact(body, e["contact"]);
       m.follow_com = e.boolean_or("follow_com", false);
+      m.fade_hold = e.boolean_or("fade_hold", false);
       break;
     case MotionSpec::Kind::Reach: {
       const std::string arm = e["arm"].string();

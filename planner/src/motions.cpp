@@ -265,6 +265,7 @@ class ReleaseMotion final : public Motion {
     const Eigen::Vector2d com = ctx.data.com.head<2>();
     c.unload = spec_.follow_com ? follow_unload(ctx.body, ctx.state, spec_.group, ease(u), com) : ease(u);
     c.phase = ContactState::Phase::Unloading;
+    c.hold = spec_.fade_hold ? 1.0 - ease(u) : 1.0;
     if (spec_.follow_com && u >= 1.0 - 1e-9 && waited_ < ctx.state.landing_model.release_wait &&
         !release_done(ctx.body, ctx.state, spec_.group, com)) {
       waiting_ = true;
@@ -276,6 +277,7 @@ class ReleaseMotion final : public Motion {
     ContactState& c = ctx.state.contacts[spec_.group];
     c.phase = ContactState::Phase::Free;
     c.unload = 0.0;
+    c.hold = 1.0;
     c.planted.clear();
   }
 

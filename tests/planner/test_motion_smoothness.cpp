@@ -33,7 +33,9 @@ constexpr double kMaxSpeed = 2.0;  // m/s, any site
 // Session 13: p passes since its hands' and front's releases are measured ("follow_com": the weight
 // goes off only as fast as the COM follows, and the release waits for it; the polygon used to pass
 // the COM by 5.5 cm in one frame).
-const std::set<std::string> kKnownJumps = {"c", "d", "f", "g", "h", "i", "j", "k", "l", "m", "n", "o"};
+// Session 14: i passes since its backs' releases fade their holds to zero ("fade_hold"; the upper
+// back let go from the fade floor with the pelvis pitch 0.095 rad behind, the head 9 cm in a frame).
+const std::set<std::string> kKnownJumps = {"c", "d", "f", "g", "h", "j", "k", "l", "m", "n", "o"};
 
 struct Jump {
   double distance = 0.0;

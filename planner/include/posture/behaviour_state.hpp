@@ -85,6 +85,10 @@ struct ContactState {
   bool descending = false;               // Moving: coming down onto its surface (the travel's second half)
   double surface_z = 0.0;                // height of the surface it rests on / lands on, m
   std::string surface = "floor";         // what it rests on: "floor" or "seat"
+  /// Unloading by a release whose data says "fade_hold": the share of its hold (the planted
+  /// points' weight) it still keeps, 1 .. 0 over the release, so the hold vanishes continuously
+  /// instead of from its fade floor (LandingOptions::fade_unloading) in its last frame.
+  double hold = 1.0;
 };
 
 struct OrientationBehaviour {

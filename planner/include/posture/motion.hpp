@@ -46,6 +46,7 @@ struct MotionSpec {
   double unload = 0.3;                 // fraction of the duration spent shifting weight off a planted contact
   bool follow_com = false;             // contact / release: a measured release (LandingOptions::release_lead):
                                        // the weight goes off only as fast as the COM follows, and it waits for it
+  bool fade_hold = false;              // release: its hold fades to zero over its duration (ContactState::hold)
   bool to_seat_centre = false;         // contact: land on the seat's centre (offset by `shift` in seat frame)
   bool near_pelvis = false;            // contact: land beside the pelvis (offset by `shift`, arc frame)
   std::vector<Eigen::Vector3d> land_at;  // contact: world landing point of every group point (automatic
