@@ -40,6 +40,8 @@ static void BM_Figs9to11Transit(benchmark::State& state, AvoidMode mode) {
   state.counters["frames_per_s"] = benchmark::Counter(double(frames), benchmark::Counter::kIsRate);
 }
 BENCHMARK_CAPTURE(BM_Figs9to11Transit, off, AvoidMode::Off)->Unit(benchmark::kMillisecond);
+// Descent only (no random walk, no search, no goal escape), the end stage as in full.
+BENCHMARK_CAPTURE(BM_Figs9to11Transit, reactive, AvoidMode::Reactive)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Figs9to11Transit, full, AvoidMode::Full)->Unit(benchmark::kMillisecond);
 
 static void BM_Fig8Reach(benchmark::State& state, SearchOrder order) {

@@ -181,6 +181,49 @@ class Escape {
     return found;
   }
 
+  /// Whether moving only `dofs` (figure indices) within `lower`..`upper` (figure-sized bounds on
+  /// their values) from the stuck pose provably cannot bring the effector within `tolerance` of
+  /// the goal's target. With the rest of the body frozen, for the chain's DOFs in order (anchors
+  /// a_0 .. a_m, revolute): |a_j - a_i| for i < j and |p - a_i| stay what they are at the stuck
+  /// pose (turning DOF i keeps every later point at its distance from a_i, which lies on its axis;
+  /// later points move rigidly together), so the effector stays within R_j = |a_{j+1} - a_j| + ...
+  /// + |p - a_m| of a_j, and a_j within sum_{i<j} |a_j - a_i| * (the most DOF i can turn) of where
+  /// it is. The target is out of reach if for some j it is farther from a_j than both together
+  /// plus the tolerance. No proof (false) with a prismatic DOF on the chain or none on it.
+  bool out_of_reach(const IkConstraint& goal, const std::vector<int>& dofs, const Eigen::VectorXd& lower,
+                    const Eigen::VectorXd& upper) {
+    forward_kinematics(fig_, data_, stuck_);
+    const Eigen::Vector3d p = world_point(data_, point_.point.segment, point_.point.local);
+    std::vector<int> chain;
+    for (int k : dofs) {
+      if (!fig_.is_ancestor(fig_.dof_segment(k), point_.point.segment)) continue;  // moves no effector
+      const Segment& s = fig_.segments[std::size_t(fig_.dof_segment(k))];
+      if (s.joint.dofs[std::size_t(k - s.first_dof)].type == Dof::Type::Prismatic) return false;
+      chain.push_back(k);
+    }
+    if (chain.empty()) return false;
+    std::sort(chain.begin(), chain.end());  // a parent's DOFs come before its children's
+    const std::size_t m = chain.size();
+    auto anchor = [&](std::size_t i) -> const Eigen::Vector3d& { return data_.anchor[std::size_t(chain[i])]; };
+    std::vector<double> turn(m);  // the most DOF i can turn from the stuck pose (rad, at most pi)
+    for (std::size_t i = 0; i < m; ++i) {
+      const int k = chain[i];
+      turn[i] = std::min(M_PI, std::max(std::abs(upper[k] - stuck_[k]), std::abs(stuck_[k] - lower[k])));
+    }
+    double reach = (p - anchor(m - 1)).norm();  // R_j, from the tip down
+    for (std::size_t j = m; j-- > 0;) {
+      if (j + 1 < m) reach += (anchor(j + 1) - anchor(j)).norm();
+      double drift = 0.0;
+      for (std::size_t i = 0; i < j; ++i) drift += (anchor(j) - anchor(i)).norm() * turn[i];
+      if ((goal.target - anchor(j)).norm() > reach + drift + tolerance_) return true;
+    }
+    return false;
+  }
+  /// Whether the search's DOFs within its box cannot bring the effector within the tolerance of `goal`.
+  bool searched_out_of_reach(const IkConstraint& goal) {
+    return searched_.empty() || out_of_reach(goal, searched_, box_lower_, box_upper_);
+  }
+
   /// The walk, then the search, towards `goal`. `known`: its goal configuration, already solved
   /// (null: solved here if the walk fails, as options.goal_configuration says).
   GoalEscapeResult run(const IkConstraint& goal, const Eigen::VectorXd* known, long known_checks) {
@@ -197,7 +240,13 @@ class Escape {
     const DescentTerm pull = pull_of(goal);
     auto escaped = [&](const DescentResult& r) { return r.free && error_at(goal, r.q) <= tolerance_; };
     auto score = [&](const DescentResult& r) { return (r.free ? 0.0 : 1.0) + error_at(goal, r.q); };
-    const RandomWalkResult w = random_walk(body_, stuck_, stuck_, &dofs_, wo, escaped, score, pull);
+    // Neither escape can succeed where its DOFs cannot bring the effector within the tolerance
+    // (out_of_reach): it is not run (the filter follows only a path that reached).
+    // (The walk moves its DOFs within their joint limits, the search within its box.)
+    out.walk_out_of_reach = out_of_reach(goal, list_, fig_.q_min(), fig_.q_max());
+    out.search_out_of_reach = out.walk_out_of_reach || out_of_reach(goal, searched_, box_lower_, box_upper_);
+    const RandomWalkResult w =
+        out.walk_out_of_reach ? RandomWalkResult{} : random_walk(body_, stuck_, stuck_, &dofs_, wo, escaped, score, pull);
     out.which = "random_walk";
     out.checks = body_.evaluations();
     out.walks = w.walks;
@@ -216,7 +265,8 @@ class Escape {
     }
 
     // 2. Lazy grid search over the DOFs that move the effector most, towards a goal configuration.
-    if (searched_.empty()) {
+    if (searched_.empty() || out.search_out_of_reach) {
+      out.checks = body_.evaluations();
       out.path = resample_path(out.path, step_);
       return out;
     }
@@ -328,7 +378,14 @@ class Escape {
     for (const auto& r : reach) searched_.push_back(r.second);
     searched_mask_.assign(std::size_t(fig_.dof_count()), false);
     for (int k : searched_) searched_mask_[std::size_t(k)] = true;
-    if (!searched_.empty()) box_ = box_around(fig_, stuck_, searched_, options_.search_span);
+    if (searched_.empty()) return;
+    box_ = box_around(fig_, stuck_, searched_, options_.search_span);
+    box_lower_ = fig_.q_min();
+    box_upper_ = fig_.q_max();
+    for (std::size_t i = 0; i < searched_.size(); ++i) {
+      box_lower_[searched_[i]] = box_.lower[Eigen::Index(i)];
+      box_upper_[searched_[i]] = box_.upper[Eigen::Index(i)];
+    }
   }
   double error_at(const IkConstraint& goal, const Eigen::VectorXd& q) {
     forward_kinematics(fig_, data_, q);
@@ -344,8 +401,10 @@ class Escape {
       return kg * e.squaredNorm();
     };
   }
+  // Only "free?" is asked: BodyProximity::check gives evaluate's verdict without measuring the
+  // pairs that cannot change it, and stops at the first collision.
   bool free_at(const Eigen::VectorXd& q) {
-    const bool free = body_.evaluate(q).free;
+    const bool free = body_.check(q).free;
     if (options_.on_check) options_.on_check(q, free);
     return free;
   }
@@ -376,6 +435,7 @@ class Escape {
   std::vector<int> searched_;
   std::vector<bool> searched_mask_;
   CSpaceProblem box_;
+  Eigen::VectorXd box_lower_, box_upper_;  // the box as figure-sized bounds (searched DOFs' box, the rest their limits)
 };
 
 void check_goal(const IkConstraint& goal) {
@@ -404,6 +464,8 @@ GoalEscapeResult escape_goal(const BodyProximity& full_body, const Eigen::Vector
   // goal configuration solved, as for one goal, only if its walk fails).
   long checks = 0;
   for (std::size_t i = 0; i + 1 < goals.size(); ++i) {
+    // A target the searched DOFs cannot reach has no goal configuration (it must lie within the tolerance).
+    if (escape.searched_out_of_reach(goals[i])) continue;
     const Eigen::VectorXd qg = escape.goal_configuration(goals[i], checks);
     if (qg.size() > 0) {
       GoalEscapeResult r = escape.run(goals[i], &qg, checks);

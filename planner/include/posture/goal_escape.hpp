@@ -90,6 +90,10 @@ struct GoalEscapeResult {
   double goal_error = std::numeric_limits<double>::infinity();   // at the end of `path`, m
   std::vector<Eigen::VectorXd> path;  // stuck pose ... end (the best found when not successful)
   int aim = 0;                    // the target aimed at: its index in the goals given
+  /// A reach bound proved that the walk's DOFs (all given) / the search's (the <= search_dofs
+  /// chosen) cannot bring the effector within the tolerance of the aimed target: that escape (and
+  /// for the search its goal configuration) was not run. The walk's bound implies the search's.
+  bool walk_out_of_reach = false, search_out_of_reach = false;
 };
 
 /// `goal` is a PointToPoint constraint (effector point, target); `dofs` (size dof_count) the DOFs
