@@ -34,8 +34,9 @@ constexpr double kMaxSpeed = 2.0;  // m/s, any site
 // goes off only as fast as the COM follows, and the release waits for it; the polygon used to pass
 // the COM by 5.5 cm in one frame).
 // Session 14: i passes since its backs' releases fade their holds to zero ("fade_hold"; the upper
-// back let go from the fade floor with the pelvis pitch 0.095 rad behind, the head 9 cm in a frame).
-const std::set<std::string> kKnownJumps = {"c", "d", "f", "g", "h", "j", "k", "l", "m", "n", "o"};
+// back let go from the fade floor with the pelvis pitch 0.095 rad behind, the head 9 cm in a frame);
+// o since its hands travel 0.7 s each (their fingers moved 10.4 cm a frame in 0.27 s of travel).
+const std::set<std::string> kKnownJumps = {"c", "d", "f", "g", "h", "j", "k", "l", "m", "n"};
 
 struct Jump {
   double distance = 0.0;
