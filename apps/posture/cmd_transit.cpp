@@ -29,7 +29,7 @@ struct TransitOptions {
   std::string ik = "regularized";  // per-frame IK: regularized or default (TimelineOptions)
   std::string landing = "measured";  // how landing contacts take weight: measured or timed (LandingOptions)
   double speed_limit = 0.0;     // m/s: the filter's per-frame site speed limit (AvoidanceOptions::max_site_speed)
-  double ik_speed_limit = 0.0;  // m/s: the per-frame IK's trust region (IkOptions::max_site_travel = this / fps)
+  double ik_speed_limit = 0.0;  // m/s: the per-frame IK's trust region (TimelineOptions::max_site_speed)
 };
 
 std::function<int()> setup_transit(CLI::App& sub) {
@@ -61,7 +61,7 @@ std::function<int()> setup_transit(CLI::App& sub) {
                  "default 0, off); a faster correction is taken as far as the limit allows and finished later");
   sub.add_option("--ik-speed-limit", o->ik_speed_limit,
                  "A trust region for the per-frame IK: no solve moves a body site faster than this (m/s; e.g. 1.8; "
-                 "default 0, off; experimental: about 3x slower, and some arcs then end off their posture)");
+                 "default 0, off; experimental: about 2x slower; an arc it holds back lasts up to 1 s longer)");
   return [o] {
     using namespace posture;
     AvoidanceOptions avoid_options;
@@ -106,7 +106,7 @@ std::function<int()> setup_transit(CLI::App& sub) {
     options.stepping.enabled = o->stepping;
     options.ik = o->ik == "regularized" ? TimelineOptions::regularized_ik() : TimelineOptions::default_ik();
     options.landing.measured = o->landing == "measured";
-    options.ik.max_site_travel = o->ik_speed_limit / o->fps;
+    options.max_site_speed = o->ik_speed_limit;
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<ArcReport> reports;
     Trajectory traj;

@@ -1,7 +1,8 @@
 // The motion system without collision checks: Stand -> Prone (arcs a e k m o, the longest path of
 // the paper's graph, 9 s of motion) at 30 frames per second, and one arc (Stand -> Squat), with the
 // library's defaults (the regularised per-frame IK and measured landings since 2026-12-14 session
-// 12); and Stand -> Prone with the unregularised IK and timed landings (the defaults before).
+// 12); Stand -> Prone with the unregularised IK and timed landings (the defaults before); and
+// Stand -> Prone with the IK's speed limit (TimelineOptions::max_site_speed).
 // Reported counter: frames per second of computation (aim: >= 2000 on one core).
 #include <benchmark/benchmark.h>
 
@@ -23,7 +24,7 @@ Setup& setup() {
   return s;
 }
 
-void run(benchmark::State& state, const char* from, const char* to, bool old_defaults = false) {
+void run(benchmark::State& state, const char* from, const char* to, bool old_defaults = false, double speed = 0.0) {
   auto& s = setup();
   const auto arcs = posture::transit(posture::TransitionMatrix(s.graph), s.graph.resolve(from, ""), s.graph.resolve(to, ""));
   const Eigen::VectorXd q0 = s.library.reference_pose(s.graph.resolve(from, ""));
@@ -32,6 +33,7 @@ void run(benchmark::State& state, const char* from, const char* to, bool old_def
     options.ik = posture::TimelineOptions::default_ik();
     options.landing.measured = false;
   }
+  options.max_site_speed = speed;
   std::size_t frames = 0;
   for (auto _ : state) {
     posture::Trajectory t = posture::run_arcs(s.library, arcs, q0, options);
@@ -45,9 +47,13 @@ void BM_TransitStandToProne30fps(benchmark::State& state) { run(state, "Stand", 
 void BM_TransitStandToSquat30fps(benchmark::State& state) { run(state, "Stand", "Squat"); }
 // The same with TimelineOptions::default_ik() (no regularisation) and landings by time.
 void BM_TransitStandToProne30fpsDefaultIk(benchmark::State& state) { run(state, "Stand", "Prone", true); }
+// The same as the first with the per-frame IK's trust region at a person's speed
+// (TimelineOptions::max_site_speed = 1.8 m/s; off by default): the frames it holds back wait.
+void BM_TransitStandToProne30fpsSpeedLimit(benchmark::State& state) { run(state, "Stand", "Prone", false, 1.8); }
 
 }  // namespace
 
 BENCHMARK(BM_TransitStandToProne30fps)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TransitStandToSquat30fps)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TransitStandToProne30fpsDefaultIk)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TransitStandToProne30fpsSpeedLimit)->Unit(benchmark::kMillisecond);

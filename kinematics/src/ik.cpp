@@ -260,6 +260,14 @@ namespace {
 // session 13: floors 0.25 and 0.5 left 2-4 more arcs over the bound than 0.1).
 constexpr int kTrustShrinks = 6;
 constexpr double kShrinkFloor = 0.1;
+// A bounded solve creeps along the region's faces at high damping (its steps of 1e-5 rad, every
+// other trial rejected): an accepted step that needed a damping of at least kCreepDamping counts
+// as no progress for the stall test (session 14: of 68 bounded solves in Stand -> Prone, 31 ran
+// to the 30-iteration cap that way).
+constexpr double kCreepDamping = 1.0;
+// The unbounded solve that comes first stops once a site is this many times the travel away: the
+// bounded solve will be needed (session 14: 2,186 -> 1,613 unbounded iterations in Stand -> Prone).
+constexpr double kWatchFactor = 1.5;
 
 struct TrustRegion {
   Eigen::VectorXd centre, half;
@@ -271,6 +279,21 @@ struct TrustRegion {
 // Half widths of the trust region at the pose of `data`: max_site_travel over each DOF's lever arm,
 // the largest distance of a point below the DOF (a site or a segment origin) from its axis (1 for a
 // prismatic DOF); infinite for a DOF that carries no point.
+// Shrinks DOF d's half width around a step that moved it `step`, scaled back by alpha: to alpha
+// times what it moved, but at least alpha * kShrinkFloor of its bound, so that the DOFs that had
+// not moved can still correct the supports.
+void shrink_dof(TrustRegion& box, int d, double alpha, double step) {
+  box.half[d] = std::min(box.half[d], alpha * std::max(std::abs(step), kShrinkFloor * box.half[d]));
+}
+
+// An unbounded solve watched for a site going farther than `distance` from `sites`: it then stops
+// (`tripped`), since the bounded solve will be needed and the rest of it would be wasted.
+struct Watch {
+  const std::vector<Eigen::Vector3d>* sites = nullptr;
+  double distance = 0.0;
+  bool tripped = false;
+};
+
 Eigen::VectorXd trust_half_widths(const Figure& figure, const KinematicsData& data, double travel) {
   const int n = figure.dof_count();
   Eigen::VectorXd lever = Eigen::VectorXd::Zero(n);
@@ -295,7 +318,7 @@ Eigen::VectorXd trust_half_widths(const Figure& figure, const KinematicsData& da
 
 IkResult solve_from(const Figure& figure, KinematicsData& data, const Eigen::VectorXd& q_start,
                     const std::vector<IkConstraint>& constraints, const IkOptions& options,
-                    const std::vector<bool>* free_dofs, TrustRegion* box) {
+                    const std::vector<bool>* free_dofs, TrustRegion* box, Watch* watch = nullptr) {
   const int n = figure.dof_count();
   if (q_start.size() != n) throw std::invalid_argument("solve_ik: q_start has the wrong size");
   if (free_dofs && static_cast<int>(free_dofs->size()) != n) throw std::invalid_argument("solve_ik: free_dofs has the wrong size");
@@ -702,6 +725,10 @@ IkResult solve_from(const Figure& figure, KinematicsData& data, const Eigen::Vec
       converged = evaluate();
       break;
     }
+    if (watch && largest_site_move(figure, data, *watch->sites) > watch->distance) {  // data: the FK of q
+      watch->tripped = true;
+      break;
+    }
     if (box && box->shrinks > 0) {
       // The trust region bounds each DOF alone; a site moved by several can still go farther
       // than max_site_travel. Then the pose is scaled back toward the centre until the farthest
@@ -715,7 +742,7 @@ IkResult solve_from(const Figure& figure, KinematicsData& data, const Eigen::Vec
         for (int j = 0; j < k; ++j) {
           const int d = cols[j];
           const double from = box->centre[d], step = q[d] - from;
-          box->half[d] = std::min(box->half[d], alpha * std::max(std::abs(step), kShrinkFloor * box->half[d]));
+          shrink_dof(*box, d, alpha, step);
           lo[j] = std::max(figure.q_min()[d], from - box->half[d]);
           hi[j] = std::min(figure.q_max()[d], from + box->half[d]);
           q[d] = std::clamp(from + alpha * step, lo[j], hi[j]);
@@ -731,11 +758,12 @@ IkResult solve_from(const Figure& figure, KinematicsData& data, const Eigen::Vec
     // Stationary: the accepted step moved no DOF by more than step_tolerance.
     if ((q - q_old).cwiseAbs().maxCoeff() < options.step_tolerance) break;
     // Stalled: no unmet level (nor the regularised last one) has improved by more than a
-    // relative 1e-8, three times running.
+    // relative 1e-8 (or, bounded, the step needed kCreepDamping), three times running.
     bool progress = false;
     for (std::size_t l = 0; l < current.size(); ++l)
       if (!before_step[l].satisfied || !current[l].satisfied || (optimise && l + 1 == current.size()))
         progress = progress || before_step[l].value - judged[l].value > 1e-8 * before_step[l].value;
+    if (box && lambda >= kCreepDamping) progress = false;  // creeping along the region's faces
     slow = progress ? 0 : slow + 1;
     if (slow >= 3) break;
   }
@@ -766,40 +794,50 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
                   const std::vector<bool>* free_dofs) {
   if (!(options.max_site_travel > 0.0)) return solve_from(figure, data, q_start, constraints, options, free_dofs, nullptr);
   if (q_start.size() != figure.dof_count()) throw std::invalid_argument("solve_ik: q_start has the wrong size");
-  // The trust region (IkOptions::max_site_travel): bounded around the start, shrunk inside the
-  // solve while some site goes farther than the travel (solve_from), then, while a balance does
-  // not hold, widened kTrustWidening times by kTrustGrowth, each solve going on from the last: a
-  // frame does not lose its balance to the bound, it moves only as far as it must to keep it.
+  // The trust region (IkOptions::max_site_travel). Most frames do not need it: the unbounded
+  // answer is taken when no site moves farther than the travel (watched: it stops early once a
+  // site is kWatchFactor times the travel away). Otherwise the solve starts again from q_start
+  // bounded around it, shrunk inside the solve while some site goes farther than the travel
+  // (solve_from), then, while a balance does not hold, widened kTrustWidening times by
+  // kTrustGrowth, each solve going on from the last: a frame does not lose its balance to the
+  // bound, it moves only as far as it must to keep it.
   constexpr int kTrustWidening = 8;
   constexpr double kTrustGrowth = 2.0;
   TrustRegion box;
   box.centre = figure.clamp(q_start);
-  forward_kinematics(figure, data, box.centre);
-  box.half = trust_half_widths(figure, data, options.max_site_travel);
   box.travel = options.max_site_travel;
+  forward_kinematics(figure, data, box.centre);
   site_positions(figure, data, box.sites);
+  Watch watch{&box.sites, kWatchFactor * box.travel, false};
+  const IkResult unbounded = solve_from(figure, data, box.centre, constraints, options, free_dofs, nullptr, &watch);
+  if (!watch.tripped && largest_site_move(figure, data, box.sites) <= box.travel * (1.0 + 1e-3))  // data: unbounded.q
+    return unbounded;
+  forward_kinematics(figure, data, box.centre);
+  box.half = trust_half_widths(figure, data, box.travel);
   box.shrinks = kTrustShrinks;
   IkResult r = solve_from(figure, data, box.centre, constraints, options, free_dofs, &box);
-  if (balance_holds(constraints, options, r)) return r;
-  // Going on from r.q: the holds keep the targets of the start and the regulariser its reference.
-  std::vector<IkConstraint> from_start = constraints;
-  forward_kinematics(figure, data, box.centre);
-  for (IkConstraint& c : from_start)
-    if (c.type == IkConstraint::Type::Hold && c.hold_start) {
-      c.target = world_point(data, c.point.segment, c.point.local);
-      c.hold_start = false;
+  int iterations = unbounded.iterations + r.iterations;
+  if (!balance_holds(constraints, options, r)) {
+    // Going on from r.q: the holds keep the targets of the start and the regulariser its reference.
+    std::vector<IkConstraint> from_start = constraints;
+    forward_kinematics(figure, data, box.centre);
+    for (IkConstraint& c : from_start)
+      if (c.type == IkConstraint::Type::Hold && c.hold_start) {
+        c.target = world_point(data, c.point.segment, c.point.local);
+        c.hold_start = false;
+      }
+    IkOptions go_on = options;
+    if (go_on.reference.size() == 0) go_on.reference = box.centre;
+    for (int widen = 0; widen < kTrustWidening && !balance_holds(constraints, options, r); ++widen) {
+      // kTrustGrowth times the region as the shrinks left it (r.q is inside it), not shrunk again.
+      box.half *= kTrustGrowth;
+      box.shrinks = 0;
+      r = solve_from(figure, data, r.q, from_start, go_on, free_dofs, &box);
+      iterations += r.iterations;
     }
-  IkOptions go_on = options;
-  if (go_on.reference.size() == 0) go_on.reference = box.centre;
-  int iterations = r.iterations;
-  for (int widen = 0; widen < kTrustWidening && !balance_holds(constraints, options, r); ++widen) {
-    // kTrustGrowth times the region as the shrinks left it (r.q is inside it), not shrunk again.
-    box.half *= kTrustGrowth;
-    box.shrinks = 0;
-    r = solve_from(figure, data, r.q, from_start, go_on, free_dofs, &box);
-    iterations += r.iterations;
   }
   r.iterations = iterations;
+  r.bounded = true;
   return r;
 }
 

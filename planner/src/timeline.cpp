@@ -85,6 +85,13 @@ Trajectory run_arcs(const MotionLibrary& lib, const std::vector<std::size_t>& ar
   const PostureGraph& graph = lib.graph();
   if (q_start.size() != figure.dof_count()) throw std::invalid_argument("run_arcs: q_start has the wrong size");
   if (!(options.fps > 0)) throw std::invalid_argument("run_arcs: fps must be positive");
+  if (!(options.max_site_speed >= 0) || !std::isfinite(options.max_site_speed))
+    throw std::invalid_argument("run_arcs: max_site_speed must be a speed in m/s >= 0 (0 = off)");
+  // The per-frame IK (with the trust region of max_site_speed, if on).
+  IkOptions frame_ik = options.ik;
+  if (options.max_site_speed > 0) frame_ik.max_site_travel = options.max_site_speed / options.fps;
+  const bool bounded = frame_ik.max_site_travel > 0;
+  const int settle_cap = bounded ? static_cast<int>(std::lround(std::max(0.0, options.settle_wait) * options.fps)) : 0;
   PassThroughFilter pass;
   PoseFilter& hook = filter ? *filter : pass;
 
@@ -170,8 +177,17 @@ Trajectory run_arcs(const MotionLibrary& lib, const std::vector<std::size_t>& ar
     // the sequence's clock stands still: the motions that have not started and the settling wait
     // with it; the motions in progress go on. `paused` frames so far; the arc runs steps + paused.
     int paused = 0;
-    int step = 1;
-    for (; step - paused <= steps; ++step) {
+    for (int step = 1;; ++step) {
+      // After the data's end, with the trust region on: settling frames while the posture is not
+      // met (the sequence's clock stands at its end, as in a pause).
+      const bool late = step - paused > steps;
+      if (late) {
+        if (report.settle_frames >= settle_cap ||
+            check_posture(figure, data, body, lib.goal(arc.to), lib.seat(), q[3]).ok())
+          break;
+        ++paused;
+        ++report.settle_frames;
+      }
       const double t = (step - paused) * dt;  // the sequence's time
       state.reset_frame(figure.dof_count());
       Eigen::VectorXd q_frame = q;
@@ -217,9 +233,12 @@ Trajectory run_arcs(const MotionLibrary& lib, const std::vector<std::size_t>& ar
         rest.joint_target = settle_from + share * (*rest_pose - settle_from);
         constraints.push_back(rest);
       }
-      IkOptions ik_options = options.ik;
+      IkOptions ik_options = frame_ik;
       ik_options.regularization *= 1.0 - (1.0 - kSettleRegularization) * share;
       IkResult ik = solve_ik(figure, data, q_frame, constraints, ik_options, &free_dofs);
+      // The trust region held the figure back: the sequence's clock stands still for a frame (all
+      // its motions with it) so that the figure catches up with its goals at the bound's speed.
+      const bool hold = ik.bounded && !late && report.settle_frames < settle_cap;
       if (settling) constraints.pop_back();
       Eigen::VectorXd proposed = ik.q;
       // What the filter may aim at beyond this frame: the goals where their motions end.
@@ -270,7 +289,12 @@ Trajectory run_arcs(const MotionLibrary& lib, const std::vector<std::size_t>& ar
       record(t0 + step * dt, arc.letter, std::move(active), &verdict);
       ++report.frames;
       if (!traj.frames.back().balanced) ++report.unbalanced_frames;
-      if (waits) ++paused;
+      if (hold) {
+        for (RunningMotion& r : running)
+          if (r.started && !r.finished && !r.motion->waiting()) ++r.behind;
+        ++report.settle_frames;
+      }
+      if ((waits || hold) && !late) ++paused;
     }
     t0 += seq.duration + paused * dt;
     // The posture's pelvis and torso tilt are checked relative to the heading the arc ends with

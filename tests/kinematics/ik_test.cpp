@@ -10,6 +10,7 @@
 
 #include "kinematics_fixtures.hpp"
 #include "posture/ik.hpp"
+#include "posture/site_travel.hpp"
 #include "posture/kinematics.hpp"
 
 namespace posture {
@@ -369,6 +370,8 @@ TEST_F(IkTest, TrustRegionBoundsASolveDrivenToAnUnreachableGoal) {
   EXPECT_GT(gained, 0.035);
   EXPECT_LE(gained, 0.05 * 1.001);
   EXPECT_NEAR(r.residual[0], (site_position(f, d, palm) - goal).norm(), 1e-12);
+  EXPECT_TRUE(r.bounded);
+  EXPECT_FALSE(free_solve.bounded);
 }
 
 TEST_F(IkTest, TrustRegionWidensSoThatBalanceHolds) {
@@ -417,6 +420,42 @@ TEST_F(IkTest, TrustRegionOffIsTheUnboundedSolve) {
   ASSERT_TRUE(a.converged);
   EXPECT_EQ(a.iterations, b.iterations);
   EXPECT_EQ((a.q - b.q).cwiseAbs().maxCoeff(), 0.0);
+}
+
+TEST_F(IkTest, TrustRegionKeepsTheUnboundedAnswerWhenItIsWithinTheTravel) {
+  // The region is applied only when the unbounded answer moves a site farther than the travel
+  // (session 14: the bounded solve costs 2-3x per frame). A travel just above the unbounded
+  // answer's farthest site move gives that answer bit for bit, reported unbounded; half of it
+  // bounds the answer: no site farther, the palm no nearer the goal than the travel allows.
+  const Eigen::VectorXd q0 = f.neutral();
+  forward_kinematics(f, d, q0);
+  std::vector<Eigen::Vector3d> sites0;
+  site_positions(f, d, sites0);
+  const Eigen::Vector3d goal = site_position(f, d, f.site_index("right_palm")) + Eigen::Vector3d(0.15, 0.05, 0.1);
+  const std::vector<IkConstraint> cs = {IkConstraint::point_to_point(f, "right_palm", goal, JointSet::chain("lumbar_lower"))};
+  auto goal_distance = [&](const Eigen::VectorXd& q) {
+    forward_kinematics(f, d, q);
+    return (site_position(f, d, f.site_index("right_palm")) - goal).norm();
+  };
+  IkOptions opt;
+  const IkResult a = solve_ik(f, d, q0, cs, opt);
+  ASSERT_TRUE(a.converged);
+  EXPECT_FALSE(a.bounded);
+  forward_kinematics(f, d, a.q);
+  const double far = largest_site_move(f, d, sites0);  // d: the FK of a.q
+  ASSERT_GT(far, 0.1);
+  opt.max_site_travel = far * 1.0005;
+  const IkResult b = solve_ik(f, d, q0, cs, opt);
+  EXPECT_FALSE(b.bounded);
+  EXPECT_EQ((a.q - b.q).cwiseAbs().maxCoeff(), 0.0);
+  opt.max_site_travel = 0.5 * far;
+  const IkResult c = solve_ik(f, d, q0, cs, opt);
+  EXPECT_TRUE(c.bounded);
+  forward_kinematics(f, d, c.q);
+  EXPECT_LE(largest_site_move(f, d, sites0), 0.5 * far * 1.001);
+  EXPECT_GE(c.residual[0], goal_distance(q0) - 0.5 * far * 1.001);
+  EXPECT_FALSE(c.converged);
+  EXPECT_TRUE(within_limits(c.q));
 }
 
 TEST_F(IkTest, FreeDofsRestrictEveryConstraint) {

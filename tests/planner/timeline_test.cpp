@@ -248,3 +248,33 @@ TEST(Timeline, MeasuredReleaseKeepsTheBalancePolygonWithinItsLeadOfTheCom) {
     }
   }
 }
+
+TEST(Timeline, SpeedLimitedArcWaitsForTheFigureAndEndsInItsPosture) {
+  // With max_site_speed the per-frame IK's trust region is speed / fps; a frame it holds back
+  // stops the sequence's clock (its motions with it) so the figure catches up at that speed, and
+  // an arc still off its posture at its data's end goes on settling, both for at most settle_wait.
+  // Arc h (Sit on Ground -> Supine) asks more than 1.8 m/s for many frames: bounded without the
+  // waits, it ended 0.4 rad off Supine (session 13); with them it ends in it.
+  auto& s = shipped();
+  const std::size_t h = *s.graph.arc_by_letter("h");
+  const Eigen::VectorXd& q0 = s.library->reference_pose(s.graph.arcs()[h].from);
+  const int timed_frames = static_cast<int>(std::lround(s.library->sequence(h).duration * 30.0));
+  TimelineOptions o;
+  o.max_site_speed = 1.8;
+  std::vector<ArcReport> reports;
+  const Trajectory t = run_arcs(*s.library, {h}, q0, o, nullptr, &reports);
+  ASSERT_EQ(reports.size(), 1u);
+  EXPECT_TRUE(t.goal_reached) << t.note;
+  EXPECT_GT(reports[0].settle_frames, 0);
+  EXPECT_LE(reports[0].settle_frames, 30);
+  EXPECT_EQ(static_cast<int>(t.frames.size()) - 1, timed_frames + reports[0].settle_frames);
+  EXPECT_NEAR(t.frames.back().t, double(t.frames.size() - 1) / 30.0, 1e-9);
+  for (const TrajectoryFrame& f : t.frames) EXPECT_TRUE(f.balanced) << "t = " << f.t;
+  // Off (the default): the data's frames, no settling frames.
+  reports.clear();
+  const Trajectory off = run_arcs(*s.library, {h}, q0, {}, nullptr, &reports);
+  EXPECT_EQ(static_cast<int>(off.frames.size()) - 1, timed_frames);
+  EXPECT_EQ(reports[0].settle_frames, 0);
+  o.max_site_speed = -1.0;
+  EXPECT_THROW(run_arcs(*s.library, {h}, q0, o), std::invalid_argument);
+}

@@ -135,8 +135,10 @@ struct IkOptions {
   /// somewhat farther). A solve that needs more ends short, its constraints
   /// getting the best the bound allows; only a Balance that would end off its support (more than
   /// half its margin outside the shrunk polygon) widens the region again (x2, up to 8 times).
-  /// Meant as a person's speed times the frame time for the per-frame IK; not yet used there
-  /// (docs/kinematics.md, "A trust region per frame", session 13).
+  /// The region is applied only when the unbounded answer moves a site farther than the travel
+  /// (otherwise that answer is returned, IkResult::bounded = false). A person's speed times the
+  /// frame time for the per-frame IK: TimelineOptions::max_site_speed (off by default;
+  /// docs/kinematics.md, "A trust region per frame", sessions 13 and 14).
   double max_site_travel = 0.0;
 };
 
@@ -144,6 +146,8 @@ struct IkResult {
   bool converged = false;
   int iterations = 0;
   Eigen::VectorXd q;                // final joint vector (within limits)
+  bool bounded = false;             // the trust region (max_site_travel) decided the answer: the
+                                    // unbounded solve would have moved a site farther
   std::vector<double> residual;     // per constraint, in input order: m (or rad for Orientation);
                                     // Balance: distance of the COM outside the shrunk polygon;
                                     // JointTarget: |q - target| (2-norm over its DOFs), rad

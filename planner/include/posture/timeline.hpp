@@ -33,6 +33,16 @@ struct TimelineOptions {
   /// The per-frame IK: the regularised one since 2026-12-14 session 12 (docs/kinematics.md,
   /// "Regularisation"); default_ik() is the unregularised solve of before (posture transit --ik default).
   IkOptions ik = regularized_ik();
+  /// A person's speed (m/s; 0: off): when on, the per-frame IK's trust region is
+  /// ik.max_site_travel = max_site_speed / fps (no site moves farther in one frame), and an arc
+  /// whose data asks more than that reaches its posture late: it goes on settling (below).
+  double max_site_speed = 0.0;
+  /// With the trust region on (max_site_speed, or ik.max_site_travel set directly): an arc that
+  /// ends its data off its target posture goes on settling (its motions ended, the target
+  /// posture's goals at full weight) for up to this long (s) until the posture's constraints are
+  /// met; the frames are recorded (ArcReport::settle_frames), the arc's graph cost stays its data's
+  /// duration.
+  double settle_wait = 1.0;
   int filter_rounds = 3;    // filter / behaviour alternations per frame
   /// Over the last 30% of each arc, pull the joints no behaviour decides toward the target
   /// posture's reference pose (lowest IK priority; see timeline.cpp). Off by default: on the
@@ -83,6 +93,7 @@ struct ArcReport {
   int frames = 0;
   int unbalanced_frames = 0;
   int steps = 0;  // automatic steps taken in the arc (stepping.hpp)
+  int settle_frames = 0;  // frames after the data's end, settling into the posture (TimelineOptions::settle_wait)
 };
 
 /// Runs the arcs (indices into the library's graph, consecutive) starting from q_start, which
