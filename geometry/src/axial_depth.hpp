@@ -220,6 +220,55 @@ inline double witness_cap(const Axial& A, const Axial& B, const Shape& sa, const
   return best > 0 ? std::cos(std::min(best, 1.5)) : -1.0;
 }
 
+/// A cap of directions about the search's normal n in which two cross-section ellipses, one of
+/// each shape through its witness, prove h >= depth - tolerance by their curvature (a rim against
+/// a rim or a side, two sides; docs/geometry.md, session 14): returns the cosine of its
+/// half-angle (at most 1.5 rad), or -1. For X's ellipse E_X at the witness's height z_X (centre
+/// e_X = c_X + z_X a_X, a subset of X), g(n) = n·(e_A - e_B) + m_A(n) + m_B(n) is the support
+/// function of E_A - E_B, so g <= h everywhere. Along a great circle n(s) = cos s n + sin s u
+/// (u ⟂ n unit), phi(s) = g(n(s)) has phi'' + phi = sum over X of (rx ry)_X² (u·(a_X × n))² /
+/// m_X(n(s))³ (the radii of curvature of the ellipses' projections on the circle's plane, >= 0 as
+/// a measure where m_X = 0), so with m_X <= M_X = m_X(n) + max(rx, ry)_X 2 sin(theta/2) in the cap
+/// of half-angle theta: phi'' + phi >= uᵀPu, P = sum (rx ry)_X² / M_X³ (a_X × n)(a_X × n)ᵀ, and
+/// phi(s) >= g* cos s + (G·u) sin s + uᵀPu (1 - cos s) (the Green's function of phi'' + phi is
+/// sin(s - t) >= 0 for t <= s <= pi), g* = g(n), G the tangential gradient of g at n. With
+/// K = lambda_min(P on the tangent plane) - g* > 0 and sin s <= sqrt(2 (1 - cos s)), the minimum
+/// over the cap is at least g* - |G|² / (2K); the widest theta of a fixed list where that is >=
+/// depth - tolerance is taken.
+inline double curvature_cap(const Axial& A, const Axial& B, const AxialDepth& d, double tolerance) {
+  if (A.capsule || B.capsule || !(d.depth > 0)) return -1.0;
+  const Eigen::Vector3d& n = d.normal;
+  auto centre = [](const Axial& X, const Eigen::Vector3d& w) {
+    return Eigen::Vector3d(X.c + std::clamp(X.a.dot(w - X.c), -X.half, X.half) * X.a);
+  };
+  const Eigen::Vector3d ea = centre(A, d.a), eb = centre(B, d.b);
+  Eigen::Vector3d qa, qb;
+  const double ma = A.cross_section(n, qa), mb = B.cross_section(n, qb);
+  if (!(ma > 0) || !(mb > 0)) return -1.0;
+  const double g = n.dot(ea - eb) + ma + mb;
+  const Eigen::Vector3d s = (ea + qa / ma) - (eb - qb / mb);
+  const double G2 = (s - s.dot(n) * n).squaredNorm();
+  const double slack = g - (d.depth - tolerance);  // g* - |G|²/(2K) >= depth - tolerance: |G|² <= 2K slack
+  if (!(slack > 0)) return -1.0;
+  const Eigen::Vector3d t1 = n.unitOrthogonal(), t2 = n.cross(t1);
+  const Eigen::Vector3d ta = A.a.cross(n), tb = B.a.cross(n);
+  const Eigen::Vector2d ua(ta.dot(t1), ta.dot(t2)), ub(tb.dot(t1), tb.dot(t2));
+  const double wa = A.rx2 * A.ry2, wb = B.rx2 * B.ry2;
+  const double ra = std::max(A.rx, A.ry), rb = std::max(B.rx, B.ry);
+  static constexpr double kThetas[] = {1.5, 1.2, 1.0, 0.8, 0.6, 0.45, 0.33, 0.25, 0.18, 0.13, 0.09, 0.06, 0.04};
+  for (const double theta : kThetas) {
+    const double chord = 2.0 * std::sin(0.5 * theta);
+    const double Ma = ma + ra * chord, Mb = mb + rb * chord;
+    const double ca = wa / (Ma * Ma * Ma), cb = wb / (Mb * Mb * Mb);
+    const double p00 = ca * ua.x() * ua.x() + cb * ub.x() * ub.x(), p11 = ca * ua.y() * ua.y() + cb * ub.y() * ub.y();
+    const double p01 = ca * ua.x() * ua.y() + cb * ub.x() * ub.y();
+    const double lambda = 0.5 * (p00 + p11) - std::sqrt(0.25 * (p00 - p11) * (p00 - p11) + p01 * p01);
+    const double K = lambda - g;
+    if (K > 0 && G2 <= 2.0 * K * slack) return std::cos(theta);
+  }
+  return -1.0;
+}
+
 /// The depth from a start n0 near the minimiser (EPA's normal at a loose gap: from 1e-2 the search
 /// ends at the minimiser on 242 of 243 of the benchmark's overlapping cylinder pairs, 2026-12-14
 /// session 12): one search, then the balls' certificate. false when it does not close; then

@@ -179,11 +179,17 @@ DistanceResult convex_pair(const SA& sa, const SB& sb, const Eigen::Vector3d& gu
       if (detail::axial_depth_from(xa, xb, *shape_a, *shape_b, e.normal, req.tolerance, d))
         return depth_result(d, r.iterations + e.iterations);
       // Not certified by the balls. A flat end or a side at the search's normal certifies a cap of
-      // directions about it (witness_cap), and EPA's polytope the rest once its faces outside the
-      // cap are no nearer than the depth: EPA's polytope grown where it is not (epa_cover, at most
-      // kCoverPoints support points), certified to `tolerance`.
-      if (const double cos_cap = d.witnessed ? detail::witness_cap(xa, xb, *shape_a, *shape_b, d, req.tolerance) : -1.0;
-          cos_cap > 0) {
+      // directions about it (witness_cap), as do two cross-section ellipses through the witnesses
+      // by their curvature (curvature_cap; the wider cap is taken), and EPA's polytope the rest
+      // once its faces are no nearer than the depth where they leave the cap: EPA's polytope grown
+      // where they are (epa_cover, at most kCoverPoints support points), certified to `tolerance`.
+      double cos_cap = -1.0;  // the wider of the caps there are (cosines; -1: none)
+      if (d.witnessed) {
+        const double end_or_side = detail::witness_cap(xa, xb, *shape_a, *shape_b, d, req.tolerance);
+        const double curvature = detail::curvature_cap(xa, xb, d, req.tolerance);
+        cos_cap = end_or_side > 0 && curvature > 0 ? std::min(end_or_side, curvature) : std::max(end_or_side, curvature);
+      }
+      if (cos_cap > 0) {
         int added = 0;
         const bool covered = detail::epa_cover(sa, sb, state, d.depth, req.tolerance, d.normal, cos_cap, kCoverPoints, added);
         e.iterations += added;

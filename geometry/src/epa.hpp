@@ -331,34 +331,52 @@ bool vertex_in_cap(P& poly, int v, const Eigen::Vector3d& axis, double cos_cap) 
   return c == 1;
 }
 
+/// Whether face f's part of the sphere has h >= D - tol, where the cap {n : n·axis >= cos_cap}
+/// (half-angle cap_angle = acos cos_cap) is certified by other means: f is at least D - tol from
+/// the origin; or its three vertices' directions lie in the cap (so does its spherical triangle:
+/// a cap narrower than a hemisphere is convex); or (since 2026-12-15) the directions where its
+/// plane's bound falls short, {n : n_f·n > d_f / (D - tol)} (a cap about n_f of half-angle
+/// acos(d_f / (D - tol))), lie in the cap: elsewhere in f's cone the ray t n meets f at
+/// t = d_f / (n_f·n) >= D - tol. Angles by acos carry ~1e-8 rad of rounding: 1e-7 rad is added.
+template <class P>
+bool face_certified(P& poly, const EpaFace& f, double D, double tol, const Eigen::Vector3d& axis, double cos_cap,
+                    double cap_angle) {
+  if (f.d >= D - tol) return true;
+  if (vertex_in_cap(poly, f.v[0], axis, cos_cap) && vertex_in_cap(poly, f.v[1], axis, cos_cap) &&
+      vertex_in_cap(poly, f.v[2], axis, cos_cap))
+    return true;
+  const double short_angle = std::acos(std::min(1.0, f.d / (D - tol)));
+  return std::acos(std::clamp(f.n.dot(axis), -1.0, 1.0)) + short_angle + 1e-7 <= cap_angle;
+}
+
 /// A lower bound D - tol on the depth from the polytope of the thread's last EPA call on these
 /// support map types (valid while `state` is resumable: no other such call in between), where a
-/// cap of directions is certified by other means: true when every face is at least D - tol from
-/// the origin or its three vertices' directions lie in the cap {n : n·axis >= cos_cap |n|} (a cap
-/// narrower than a hemisphere). Proof (docs/geometry.md, session 13): the faces are a closed
-/// surface (EPA's expansion replaces the faces that see the new point by the cone from it over
-/// their boundary, so the faces' chain keeps boundary 0, unless a degenerate face was left out:
-/// then false), each seen positively from the origin (d_f > 0), so their radial cones cover the
-/// sphere; for a unit n in face f's cone the ray t n meets f at t = d_f / (n_f·n) >= d_f, a point
-/// of A - B, so h(n) >= d_f; and a spherical triangle whose corners are in the cap is in it (the
-/// cap is convex).
+/// cap of directions is certified by other means: true when every face is `face_certified`
+/// (cos_cap > 0: a cap narrower than a hemisphere; D - tol > 0). Proof (docs/geometry.md,
+/// sessions 13 and 14): the faces are a closed surface (EPA's expansion replaces the faces that
+/// see the new point by the cone from it over their boundary, so the faces' chain keeps boundary
+/// 0, unless a degenerate face was left out: then false), each seen positively from the origin
+/// (d_f > 0), so their radial cones cover the sphere; for a unit n in face f's cone the ray t n
+/// meets f at t = d_f / (n_f·n) >= d_f, a point of A - B, so h(n) >= t.
 template <class SA, class SB>
 bool epa_covers(const EpaState& state, double D, double tol, const Eigen::Vector3d& axis, double cos_cap) {
   EpaPolytope<SA, SB>& poly = EpaPolytope<SA, SB>::of_thread();
-  if (!state.resumable || state.call != poly.calls || poly.skipped || poly.live == 0 || !(cos_cap > 0)) return false;
+  if (!state.resumable || state.call != poly.calls || poly.skipped || poly.live == 0 || !(cos_cap > 0) ||
+      !(D - tol > 0))
+    return false;
   poly.in_cap.assign(poly.verts.size(), -1);
-  auto in_cap = [&](int v) { return vertex_in_cap(poly, v, axis, cos_cap); };
+  const double cap_angle = std::acos(std::min(1.0, cos_cap));
   for (const EpaFace& f : poly.faces) {
     if (!f.alive) continue;
     if (!(f.d > 0)) return false;
-    if (f.d < D - tol && !(in_cap(f.v[0]) && in_cap(f.v[1]) && in_cap(f.v[2]))) return false;
+    if (!face_certified(poly, f, D, tol, axis, cos_cap, cap_angle)) return false;
   }
   return true;
 }
 
 /// epa_covers' certificate, grown: EPA's polytope (the thread's last call on these types, `state`
-/// resumable) is expanded at the nearest face that is neither D - tol from the origin nor inside
-/// the cap, by the support point along its normal, until epa_covers holds (true) or a support
+/// resumable) is expanded at the nearest face that is not `face_certified`, by the support point
+/// along its normal, until epa_covers holds (true) or a support
 /// value below D - tol shows a direction with h < D - tol, or `max_new` points were added (false).
 /// `state` stays resumable: EPA may go on from the grown polytope (its vertices are support points
 /// as EPA's are, only not the same iterates as one run).
@@ -367,9 +385,9 @@ bool epa_cover(const SA& sa, const SB& sb, EpaState& state, double D, double tol
                double cos_cap, int max_new, int& added) {
   EpaPolytope<SA, SB>& poly = EpaPolytope<SA, SB>::of_thread();
   added = 0;
-  if (!state.resumable || state.call != poly.calls || !(cos_cap > 0)) return false;
+  if (!state.resumable || state.call != poly.calls || !(cos_cap > 0) || !(D - tol > 0)) return false;
   poly.in_cap.assign(poly.verts.size(), -1);
-  auto in_cap = [&](int v) { return vertex_in_cap(poly, v, axis, cos_cap); };
+  const double cap_angle = std::acos(std::min(1.0, cos_cap));
   for (;;) {
     if (poly.skipped) return false;
     int open = -1;
@@ -378,8 +396,7 @@ bool epa_cover(const SA& sa, const SB& sb, EpaState& state, double D, double tol
       const EpaFace& f = poly.faces[k];
       if (!f.alive) continue;
       positive = positive && f.d > 0;
-      if (f.d < D - tol && (open < 0 || f.d < poly.faces[std::size_t(open)].d) &&
-          !(in_cap(f.v[0]) && in_cap(f.v[1]) && in_cap(f.v[2])))
+      if ((open < 0 || f.d < poly.faces[std::size_t(open)].d) && !face_certified(poly, f, D, tol, axis, cos_cap, cap_angle))
         open = int(k);
     }
     if (!positive || poly.live == 0) return false;

@@ -193,20 +193,14 @@ struct WorldMap {
   Eigen::Vector3d operator()(const Eigen::Vector3d& d) const { return support_world(*s, d); }
 };
 
-// The certificate of a depth whose normal is at a flat end or a side (session 13): the lemma's
-// cap of directions (witness_cap) and EPA's polytope, grown outside it (epa_cover), on two of
-// cylinder and elliptical cylinder (distance()'s path after the balls). Every covered depth
-// against the oracle as above; inside each cap the support value (support.hpp) of the lemma's
-// piece of A - B is at least the depth less the tolerance (caps 1.1 times as wide fail it on 409
-// of the 1 663 pairs, 2026-12-14: the lemma is tight on circles); a depth claimed 1e-4 deeper than the search's, with a cap of
-// 1e-6 rad, is not covered.
-TEST(AxialDepth, FlatEndOrSideCapWithEpasPolytopeCertifiesTo1e9) {
-  Tally t;
-  int balls = 0, capable = 0, covered = 0, rejected = 0;
-  long points = 0;
-  std::mt19937 rng(7);
-  std::normal_distribution<double> gauss;
-  for_each_random_axial_pair(5150, 3000, 0.4, [&](const Shape& a, const Shape& b) {
+// distance()'s path for two of cylinder and elliptical cylinder up to the caps, on support.hpp's
+// maps, over the random axial pairs: for each overlapping one (the oracle's g, and GJK) EPA to
+// 1e-2 (its polytope kept for epa_cover through the state) and the search from its normal; the
+// pairs the balls do not certify go to uncertified(a, b, A, B, g, state, d), d the search's answer.
+template <class F>
+void for_each_uncertified_cylinder_pair(unsigned seed, int per_kind_pair, double extent, Tally& t, int& balls,
+                                        F&& uncertified) {
+  for_each_random_axial_pair(seed, per_kind_pair, extent, [&](const Shape& a, const Shape& b) {
     detail::Axial A, B;
     ASSERT_TRUE(detail::axial_of(a, A) && detail::axial_of(b, B));
     if (A.capsule || B.capsule) return;
@@ -225,6 +219,60 @@ TEST(AxialDepth, FlatEndOrSideCapWithEpasPolytopeCertifiesTo1e9) {
       ++balls;
       return;
     }
+    uncertified(a, b, A, B, g, state, d);
+  });
+}
+
+// The cover's claim, checked on the grown polytope at 8 random directions of every face's cone
+// (random convex combinations of its corners): each direction is in the cap or its ray meets the
+// face at least the depth less the tolerance from the origin.
+void check_cover_faces(double depth, const Eigen::Vector3d& axis, double cos_cap, std::mt19937& rng) {
+  const auto& poly = detail::EpaPolytope<WorldMap, WorldMap>::of_thread();
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (const detail::EpaFace& f : poly.faces) {
+    if (!f.alive) continue;
+    for (int k = 0; k < 8; ++k) {
+      double w[3] = {u(rng), u(rng), u(rng)};
+      Eigen::Vector3d x = Eigen::Vector3d::Zero();
+      for (int j = 0; j < 3; ++j) x += w[j] * poly.verts[std::size_t(f.v[std::size_t(j)])].w;
+      const Eigen::Vector3d n = x.normalized();
+      if (n.dot(axis) >= cos_cap) continue;
+      EXPECT_GE(f.d / f.n.dot(n), depth - 1e-9 - 1e-12) << "a direction outside the cap short of the depth";
+    }
+  }
+}
+
+// The search's depth d covered by EPA's polytope (epa_cover, at most 8 points) outside the cap
+// (counted in covered, points), the cover's claim checked and the depth against the oracle g.
+bool cover_and_check(const Shape& a, const Shape& b, const DistanceResult& g, detail::EpaState& state,
+                     detail::AxialDepth& d, double cos_cap, std::mt19937& rng, Tally& t, int& covered, long& points) {
+  const WorldMap sa{&a}, sb{&b};
+  int added = 0;
+  if (!detail::epa_cover(sa, sb, state, d.depth, 1e-9, d.normal, cos_cap, 8, added)) return false;
+  ++covered;
+  points += added;
+  check_cover_faces(d.depth, d.normal, cos_cap, rng);
+  d.lower = d.depth;  // the cover proves depth - 1e-9
+  check_certified(a, b, d, g, t, 1e-11);
+  return true;
+}
+
+// The certificate of a depth whose normal is at a flat end or a side (session 13): the lemma's
+// cap of directions (witness_cap) and EPA's polytope, grown outside it (epa_cover), on two of
+// cylinder and elliptical cylinder (distance()'s path after the balls). Every covered depth
+// against the oracle as above; inside each cap the support value (support.hpp) of the lemma's
+// piece of A - B is at least the depth less the tolerance (caps 1.1 times as wide fail it on 409
+// of the 1 663 pairs, 2026-12-14: the lemma is tight on circles); a depth claimed 1e-4 deeper than the search's, with a cap of
+// 1e-6 rad, is not covered.
+TEST(AxialDepth, FlatEndOrSideCapWithEpasPolytopeCertifiesTo1e9) {
+  Tally t;
+  int balls = 0, capable = 0, covered = 0, rejected = 0;
+  long points = 0;
+  std::mt19937 rng(7);
+  std::normal_distribution<double> gauss;
+  for_each_uncertified_cylinder_pair(5150, 3000, 0.4, t, balls, [&](const Shape& a, const Shape& b, const detail::Axial& A,
+                                                                    const detail::Axial& B, const DistanceResult& g,
+                                                                    detail::EpaState& state, detail::AxialDepth& d) {
     detail::CapPiece piece;
     const double cos_cap = d.witnessed ? detail::witness_cap(A, B, a, b, d, 1e-9, &piece) : -1.0;
     if (!(cos_cap > 0)) return;
@@ -241,12 +289,7 @@ TEST(AxialDepth, FlatEndOrSideCapWithEpasPolytopeCertifiesTo1e9) {
       const double h_piece = piece.in_a ? n.dot(piece.p - support_world(b, -n)) : n.dot(support_world(a, n) - piece.p);
       ASSERT_GE(h_piece, d.depth - 1e-9 - 1e-12) << "inside the cap at " << angle << " of " << cap << " rad";
     }
-    int added = 0;
-    if (!detail::epa_cover(sa, sb, state, d.depth, 1e-9, d.normal, cos_cap, 8, added)) return;
-    ++covered;
-    points += added;
-    d.lower = d.depth;  // the cover proves depth - 1e-9
-    check_certified(a, b, d, g, t, 1e-11);
+    if (!cover_and_check(a, b, g, state, d, cos_cap, rng, t, covered, points)) return;
     if (::testing::Test::HasFatalFailure()) return;
     rejected += !detail::epa_covers<WorldMap, WorldMap>(state, d.depth + 1e-4, 1e-9, d.normal, std::cos(1e-6));
     // distance() takes the same path (unless a side-contact closed form answers first).
@@ -262,4 +305,71 @@ TEST(AxialDepth, FlatEndOrSideCapWithEpasPolytopeCertifiesTo1e9) {
   EXPECT_EQ(rejected, covered);
   RecordProperty("covered", covered);
   RecordProperty("overlapping", t.overlapping);
+}
+
+// The curvature cap (session 14, axial_depth.hpp's curvature_cap: two cross-section ellipses
+// through the witnesses, their difference's support function g <= h bounded below in a cap by
+// its curvature) and EPA's polytope with the faces' own short caps (epa.hpp's face_certified), on
+// two of cylinder and elliptical cylinder where the balls do not certify. Every covered depth
+// against the oracle; inside each curvature cap the support value of the two ellipses'
+// difference (support.hpp's maps of zero-length elliptical cylinders there, so not the lemma's
+// formula), and so of A - B, at 32 random directions is at least the depth less the tolerance
+// (over the whole sphere it is below on some pairs, the far side: the ellipses are a lower bound,
+// not A - B; within three times the cap it was not below on any, 2026-12-15: the cap is
+// conservative); a depth claimed 1e-4 deeper gets no cap.
+TEST(AxialDepth, CurvatureCapWithEpasPolytopeCertifiesTo1e9) {
+  Tally t;
+  int balls = 0, capable = 0, covered = 0, rejected = 0, wider = 0;
+  long points = 0;
+  std::mt19937 rng(11);
+  std::normal_distribution<double> gauss;
+  for (const double extent : {0.4, 0.6})
+    for_each_uncertified_cylinder_pair(5170, 3000, extent, t, balls, [&](const Shape& a, const Shape& b,
+                                                                         const detail::Axial& A, const detail::Axial& B,
+                                                                         const DistanceResult& g, detail::EpaState& state,
+                                                                         detail::AxialDepth& d) {
+      const double cos_cap = d.witnessed ? detail::curvature_cap(A, B, d, 1e-9) : -1.0;
+      if (!(cos_cap > 0)) return;
+      ++capable;
+      // The ellipses: X's cross-section at its witness's height, as a zero-length elliptical cylinder.
+      auto ellipse = [](const Shape& x, const detail::Axial& X, const Eigen::Vector3d& w) {
+        Shape e{EllipticalCylinder{X.rx, X.ry, 0.0}, x.pose};
+        e.pose.translation() = X.c + std::clamp(X.a.dot(w - X.c), -X.half, X.half) * X.a;
+        return e;
+      };
+      const Shape ea = ellipse(a, A, d.a), eb = ellipse(b, B, d.b);
+      const double cap = std::acos(cos_cap);
+      const Eigen::Vector3d t1 = d.normal.unitOrthogonal(), t2 = d.normal.cross(t1);
+      auto direction = [&](double width) {
+        const double angle = width * std::sqrt(std::uniform_real_distribution<double>(0.0, 1.0)(rng));
+        Eigen::Vector2d u(gauss(rng), gauss(rng));
+        u.normalize();
+        return Eigen::Vector3d(std::cos(angle) * d.normal + std::sin(angle) * (u.x() * t1 + u.y() * t2));
+      };
+      for (int k = 0; k < 32; ++k) {
+        const Eigen::Vector3d n = direction(cap);
+        ASSERT_GE(support_value(ea, eb, n), d.depth - 1e-9 - 1e-12) << "the ellipses inside the cap of " << cap;
+        ASSERT_GE(support_value(a, b, n), d.depth - 1e-9 - 1e-12) << "inside the cap of " << cap;
+      }
+      for (int k = 0; k < 64; ++k)
+        if (support_value(ea, eb, direction(M_PI)) < d.depth - 1e-9) {
+          ++wider;
+          break;
+        }
+      detail::AxialDepth deeper = d;
+      deeper.depth += 1e-4;
+      rejected += !(detail::curvature_cap(A, B, deeper, 1e-9) > 0);
+      cover_and_check(a, b, g, state, d, cos_cap, rng, t, covered, points);
+    });
+  if (HasFatalFailure()) return;
+  std::printf("two cylinders overlapping %d: the balls certify %d, a curvature cap %d (%d with a point below the depth "
+              "somewhere on the sphere), covered %d (%.1f points added); largest depth - oracle upper %.2e\n",
+              t.overlapping, balls, capable, wider, covered, covered ? double(points) / covered : 0.0, t.worst_above);
+  EXPECT_GE(t.overlapping, 4000);
+  EXPECT_GT(capable, 100);
+  EXPECT_GT(covered, capable / 4);
+  EXPECT_EQ(rejected, capable);
+  EXPECT_GT(wider, 0);
+  RecordProperty("covered", covered);
+  RecordProperty("capable", capable);
 }
