@@ -177,15 +177,17 @@ Trajectory run_arcs(const MotionLibrary& lib, const std::vector<std::size_t>& ar
     // the sequence's clock stands still: the motions that have not started and the settling wait
     // with it; the motions in progress go on. `paused` frames so far; the arc runs steps + paused.
     int paused = 0;
+    int late_frames = 0;  // settling frames after the data's end (at most settle_cap; the holds have their own)
     for (int step = 1;; ++step) {
       // After the data's end, with the trust region on: settling frames while the posture is not
       // met (the sequence's clock stands at its end, as in a pause).
       const bool late = step - paused > steps;
       if (late) {
-        if (report.settle_frames >= settle_cap ||
+        if (late_frames >= settle_cap ||
             check_posture(figure, data, body, lib.goal(arc.to), lib.seat(), q[3]).ok())
           break;
         ++paused;
+        ++late_frames;
         ++report.settle_frames;
       }
       const double t = (step - paused) * dt;  // the sequence's time

@@ -252,7 +252,7 @@ TEST(Timeline, MeasuredReleaseKeepsTheBalancePolygonWithinItsLeadOfTheCom) {
 TEST(Timeline, SpeedLimitedArcWaitsForTheFigureAndEndsInItsPosture) {
   // With max_site_speed the per-frame IK's trust region is speed / fps; a frame it holds back
   // stops the sequence's clock (its motions with it) so the figure catches up at that speed, and
-  // an arc still off its posture at its data's end goes on settling, both for at most settle_wait.
+  // an arc still off its posture at its data's end goes on settling, each for at most settle_wait.
   // Arc h (Sit on Ground -> Supine) asks more than 1.8 m/s for many frames: bounded without the
   // waits, it ended 0.4 rad off Supine (session 13); with them it ends in it.
   auto& s = shipped();
@@ -266,7 +266,7 @@ TEST(Timeline, SpeedLimitedArcWaitsForTheFigureAndEndsInItsPosture) {
   ASSERT_EQ(reports.size(), 1u);
   EXPECT_TRUE(t.goal_reached) << t.note;
   EXPECT_GT(reports[0].settle_frames, 0);
-  EXPECT_LE(reports[0].settle_frames, 30);
+  EXPECT_LE(reports[0].settle_frames, 60);
   EXPECT_EQ(static_cast<int>(t.frames.size()) - 1, timed_frames + reports[0].settle_frames);
   EXPECT_NEAR(t.frames.back().t, double(t.frames.size() - 1) / 30.0, 1e-9);
   for (const TrajectoryFrame& f : t.frames) EXPECT_TRUE(f.balanced) << "t = " << f.t;

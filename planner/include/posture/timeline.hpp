@@ -37,11 +37,12 @@ struct TimelineOptions {
   /// ik.max_site_travel = max_site_speed / fps (no site moves farther in one frame), and an arc
   /// whose data asks more than that reaches its posture late: it goes on settling (below).
   double max_site_speed = 0.0;
-  /// With the trust region on (max_site_speed, or ik.max_site_travel set directly): an arc that
-  /// ends its data off its target posture goes on settling (its motions ended, the target
-  /// posture's goals at full weight) for up to this long (s) until the posture's constraints are
-  /// met; the frames are recorded (ArcReport::settle_frames), the arc's graph cost stays its data's
-  /// duration.
+  /// With the trust region on (max_site_speed, or ik.max_site_travel set directly): a frame the
+  /// region holds back stops the sequence's clock for a frame (its motions wait), for up to this
+  /// long (s) per arc; and an arc that ends its data off its target posture goes on settling (its
+  /// motions ended, the target posture's goals at full weight) for up to this long again, until the
+  /// posture's constraints are met. The frames are recorded (ArcReport::settle_frames, both kinds);
+  /// the arc's graph cost stays its data's duration.
   double settle_wait = 1.0;
   int filter_rounds = 3;    // filter / behaviour alternations per frame
   /// Over the last 30% of each arc, pull the joints no behaviour decides toward the target
