@@ -17,6 +17,8 @@ struct ConvexResult {
   bool intersecting = false;
   int iterations = 0;
   bool within = false;  // EPA with stop_below: a support plane within stop_below was found
+  bool stopped = false;  // GJK with stop_above: its certified lower bound `lower` exceeded it
+  double lower = 0.0;
 };
 
 struct SimplexVertex {
@@ -61,10 +63,12 @@ struct GjkState {
 /// gap |v| - (v·w)/|v| <= tol. On intersection returns intersecting = true with the final simplex.
 /// With `state`: a resumable state (from an earlier call on the same simplex) is continued
 /// (`guess` unused, max_it counts the earlier iterations too, and the result's iterations are the
-/// total), and the state is updated.
+/// total), and the state is updated. With stop_above > 0 it also stops once its certified lower
+/// bound (v·w)/|v| exceeds stop_above: stopped = true, `lower` that bound (distance, a and b are
+/// then where it was, an upper bound; not resumable).
 template <class SA, class SB>
 ConvexResult gjk(const SA& sa, const SB& sb, Eigen::Vector3d guess, double tol, int max_it, Simplex& s,
-                 GjkState* state = nullptr) {
+                 GjkState* state = nullptr, double stop_above = 0.0) {
   ConvexResult r;
   Eigen::Vector3d v;
   double best;
@@ -89,6 +93,11 @@ ConvexResult gjk(const SA& sa, const SB& sb, Eigen::Vector3d guess, double tol, 
       const double vn = std::sqrt(vv);
       if (vn - vw / vn <= tol) {  // certified: lower bound vw/|v| within tol of |v|
         if (state) *state = GjkState{v, best, it, true};
+        break;
+      }
+      if (stop_above > 0 && vw / vn > stop_above) {
+        r.stopped = true;
+        r.lower = vw / vn;
         break;
       }
       bool dup = false;

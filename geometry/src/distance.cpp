@@ -100,28 +100,60 @@ bool gjk_or_polish(const SA& sa, const SB& sb, const Eigen::Vector3d& guess, dou
   detail::Axial A, B;
   detail::GjkState state;
   const bool axial = req.closed_forms && a && b && detail::axial_of(*a, A) && detail::axial_of(*b, B);
-  auto polish = [&] {
-    detail::SeparationPolish p;
-    // r.distance is an upper bound: at most `swept`, the shapes overlap.
-    if (r.intersecting || !(r.distance > swept + kTouching) || !detail::polish_separation(A, B, r.normal, req.tolerance, p))
-      return false;
+  auto take = [&](const detail::SeparationPolish& p, int iterations) {
     polished = DistanceResult{};
     polished.distance = p.distance;
     polished.point_a = p.a;
     polished.point_b = p.b;
     polished.normal = (p.b - p.a) / p.distance;
     polished.certified_normal = p.normal;
-    polished.iterations = r.iterations;
+    polished.iterations = iterations;
     return true;
   };
+  auto polish = [&] {
+    detail::SeparationPolish p;
+    // r.distance is an upper bound: at most `swept`, the shapes overlap.
+    if (r.intersecting || !(r.distance > swept + kTouching) || !detail::polish_separation(A, B, r.normal, req.tolerance, p))
+      return false;
+    return take(p, r.iterations);
+  };
+  // DistanceRequest::stop_above: a certified lower bound above it ends the measure, the two
+  // points given those of the bound (on the shapes or on the capsules about their axes).
+  auto stop = [&](double lower, const Eigen::Vector3d& pa, const Eigen::Vector3d& pb, const Eigen::Vector3d& n, int iterations) {
+    polished = DistanceResult{};
+    polished.distance = lower;
+    polished.point_a = pa;
+    polished.point_b = pb;
+    polished.normal = n;
+    polished.iterations = iterations;
+    polished.stopped_above = true;
+    return true;
+  };
+  const double above = req.stop_above > 0 ? req.stop_above + swept : 0.0;  // GJK's bound is the core's
+  auto stop_gjk = [&] { return stop(r.lower - swept, r.a + swept * r.normal, r.b, r.normal, r.iterations); };
+  if (axial && req.stop_above > 0) {  // the capsules about the axes (of the larger semi-axis) hold the shapes
+    Eigen::Vector3d pa, pb;
+    const double c = segment_segment(A.c - A.half * A.a, A.c + A.half * A.a, B.c - B.half * B.a, B.c + B.half * B.a, &pa, &pb);
+    const double ra = std::max(A.rx, A.ry), rb = std::max(B.rx, B.ry);
+    if (c - ra - rb > req.stop_above) {
+      const Eigen::Vector3d n = (pb - pa) / c;
+      return stop(c - ra - rb, pa + ra * n, pb - rb * n, n, 0);
+    }
+  }
+  // First without GJK: the flat ends, then the polish from the axes' closest points' direction
+  // (`iterations` then counts the evaluations of h).
+  if (detail::SeparationPolish p; axial && detail::polish_separation_direct(A, B, req.tolerance, p))
+    return take(p, std::max(1, p.evaluations));
   if (axial)
     for (const double gap : kLooseGaps) {
       if (!(gap > tolerance)) break;
-      r = detail::gjk(sa, sb, guess, gap, req.max_iterations, simplex, &state);
+      r = detail::gjk(sa, sb, guess, gap, req.max_iterations, simplex, &state, above);
+      if (r.stopped) return stop_gjk();
       if (!state.resumable) return polish();  // GJK ended for good (see below)
       if (polish()) return true;
     }
-  r = detail::gjk(sa, sb, guess, tolerance, req.max_iterations, simplex, &state);
+  r = detail::gjk(sa, sb, guess, tolerance, req.max_iterations, simplex, &state, above);
+  if (r.stopped) return stop_gjk();
   // GJK stalled (a repeated support point or no progress, on nearly touching or nearly parallel
   // sides) is not certified: its normal may be far off, the polish from it may still close.
   return axial && !state.resumable && polish();

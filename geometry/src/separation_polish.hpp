@@ -20,6 +20,7 @@
 #include <cmath>
 
 #include "axial_support.hpp"
+#include "posture/distance.hpp"
 #include "side_contact_limits.hpp"
 #include "sphere_newton.hpp"
 #include "straight_sides.hpp"
@@ -32,6 +33,9 @@ struct SeparationPolish {
   Eigen::Vector3d normal = Eigen::Vector3d::UnitX();  // the certifying normal n (a to b): -h(n) >= distance - tolerance
   int evaluations = 0;  // evaluations of h
 };
+
+inline constexpr double kNearSide = 0.05;  // |n·axis| below which a side is tried
+inline constexpr double kNearCap = 0.95;   // |n·axis| above which a flat end is tried
 
 namespace separation_detail {
 
@@ -59,10 +63,9 @@ inline Eigen::Vector3d on_side(const Axial& X, const Eigen::Vector3d& base, cons
 }
 
 // The two-sided certificate at n for the contact type: witnesses on the shapes, |pa - pb| - L(n).
-inline bool certify(const Axial& A, const Axial& B, const Eigen::Vector3d& n, Contact type, double tolerance,
-                    SeparationPolish& out) {
-  const AxialPairValue v = axial_pair_value(A, B, n);
-  ++out.evaluations;
+// `v` is h's evaluation at n.
+inline bool certify(const Axial& A, const Axial& B, const Eigen::Vector3d& n, const AxialPairValue& v, Contact type,
+                    double tolerance, SeparationPolish& out) {
   const double lower = -v.h;
   if (!(lower > 0)) return false;
   Eigen::Vector3d pa = v.pa, pb = v.pb;
@@ -106,6 +109,38 @@ inline bool certify(const Axial& A, const Axial& B, const Eigen::Vector3d& n, Co
   return true;
 }
 
+inline bool certify(const Axial& A, const Axial& B, const Eigen::Vector3d& n, Contact type, double tolerance,
+                    SeparationPolish& out) {
+  ++out.evaluations;
+  return certify(A, B, n, axial_pair_value(A, B, n), type, tolerance, out);
+}
+
+// The flat end of X (not a capsule) facing Y's centre, outward normal e = ±X's axis (a separating
+// end plane has Y's centre beyond it): Y's support point against e, projected on the end (pulled
+// onto its ellipse when outside, as on_cap does), certified as certify does: the plane's gap is
+// the lower bound, the two points' distance the upper. `x_is_a`: X is A (then n = e) or B (n = -e).
+inline bool end_contact(const Axial& X, const Axial& Y, bool x_is_a, double tolerance, SeparationPolish& out) {
+  ++out.evaluations;
+  const double s = sign_of(X.a.dot(Y.c - X.c));
+  const Eigen::Vector3d e = s * X.a;
+  // Y's support value against e is at least its half length's share (its centre's cross-section
+  // holds the centre): the gap can be no larger than this.
+  if (!(e.dot(Y.c - X.c) - X.half - Y.half * std::abs(Y.a.dot(e)) > 0)) return false;
+  Eigen::Vector3d q;
+  const double m = Y.cross_section(e, q);
+  const Eigen::Vector3d py = (m > 1e-300 ? Eigen::Vector3d(Y.c - q / m) : Y.c) + (-sign_of(Y.a.dot(e)) * Y.half) * Y.a;
+  const double lower = e.dot(py - X.c) - X.half;
+  if (!(lower > 0)) return false;
+  const Eigen::Vector3d px = on_cap(X, py, s * X.half);
+  const double upper = (px - py).norm();
+  if (!(upper - lower <= tolerance)) return false;
+  out.distance = upper;
+  out.a = x_is_a ? px : py;
+  out.b = x_is_a ? py : px;
+  out.normal = x_is_a ? e : Eigen::Vector3d(-e);
+  return true;
+}
+
 // The closed-form support function of the pair for sphere_newton.hpp: Hessians exact, Newton
 // stopped where the certificate can close (see converged), steps at most 0.3 rad.
 struct AxialModel {
@@ -137,6 +172,47 @@ struct AxialModel {
   }
 };
 
+// polish_separation_direct's model: the same h, stopped once the certificate can close with
+// room (|g| + h <= tolerance / 2 is the smooth contact's certificate itself; the tangential
+// gradient's estimate asked to 1/20 of the tolerance) and the 2x2 Hessian from one set of
+// projections per shape.
+struct DirectModel : AxialModel {
+  bool leave_near_sides = false;  // end the sphere's Newton at |axis·n| < kNearSide (a side's kink)
+  bool leave(const Eigen::Vector3d& n) const {
+    return leave_near_sides && (std::abs(A.a.dot(n)) < kNearSide || std::abs(B.a.dot(n)) < kNearSide);
+  }
+  bool converged(double gt2, const Point& v) const {
+    const double g = (v.pa - v.pb).norm();
+    return g + v.h <= 0.5 * tolerance || gt2 <= 0.1 * tolerance * g;
+  }
+  Eigen::Matrix2d hessian(const Point& v, const Eigen::Vector3d&, const Eigen::Vector3d& t1, const Eigen::Vector3d& t2) const {
+    double h11 = -v.h, h22 = -v.h, h12 = 0.0;
+    auto add = [&](const Axial& X, double m, const Eigen::Vector3d& q) {
+      if (!(m > 1e-300)) return;
+      const double q1 = q.dot(t1), q2 = q.dot(t2), im = 1.0 / m, im2 = im * im;
+      double f11, f22, f12;
+      if (X.capsule) {
+        f11 = X.rx2;
+        f22 = X.rx2;
+        f12 = 0.0;
+      } else {
+        const double x1 = X.x.dot(t1), x2 = X.x.dot(t2), y1 = X.y.dot(t1), y2 = X.y.dot(t2);
+        f11 = X.rx2 * x1 * x1 + X.ry2 * y1 * y1;
+        f22 = X.rx2 * x2 * x2 + X.ry2 * y2 * y2;
+        f12 = X.rx2 * x1 * x2 + X.ry2 * y1 * y2;
+      }
+      h11 += (f11 - q1 * q1 * im2) * im;
+      h22 += (f22 - q2 * q2 * im2) * im;
+      h12 += (f12 - q1 * q2 * im2) * im;
+    };
+    add(A, v.ma, v.qa);
+    add(B, v.mb, v.qb);
+    Eigen::Matrix2d H;
+    H << h11, h12, h12, h22;
+    return H;
+  }
+};
+
 // Newton on the sphere from n0; returns the last normal.
 inline Eigen::Vector3d on_sphere(const Axial& A, const Axial& B, const Eigen::Vector3d& n0, double tolerance,
                                  int& evaluations) {
@@ -159,8 +235,6 @@ inline Eigen::Vector3d on_circle(const Axial& A, const Axial& B, const Eigen::Ve
 
 }  // namespace separation_detail
 
-inline constexpr double kNearSide = 0.05;  // |n·axis| below which a side is tried
-inline constexpr double kNearCap = 0.95;   // |n·axis| above which a flat end is tried
 
 /// The certified distance of a separated axial pair from GJK's normal n0 (from a to b); false
 /// when no candidate's certificate closes within `tolerance` (the caller goes on with GJK).
@@ -189,6 +263,59 @@ inline bool polish_separation(const Axial& A, const Axial& B, const Eigen::Vecto
     return true;
   const Eigen::Vector3d n = on_sphere(A, B, n0, tolerance, out.evaluations);
   return certify(A, B, n, Contact::Smooth, tolerance, out);
+}
+
+/// The certified distance of a separated axial pair without GJK (false: the caller runs GJK and
+/// polish_separation). First each flat end facing the other shape (n = ±axis, towards the other's
+/// centre: a separating end plane has the other's centre beyond it), exact where the other's
+/// support point projects inside the end; then the polish from the direction between the axis
+/// segments' closest points, where its planes part the pair (h < 0 there: never for overlapping
+/// pairs, so they cost a few evaluations here), with the great circle of a side tried where the
+/// sphere's Newton ends near one (the side is a kink of h, where that Newton stalls).
+inline bool polish_separation_direct(const Axial& A, const Axial& B, double tolerance, SeparationPolish& out) {
+  using namespace separation_detail;
+  out.evaluations = 0;
+  if (!A.capsule && end_contact(A, B, true, tolerance, out)) return true;
+  if (!B.capsule && end_contact(B, A, false, tolerance, out)) return true;
+  Eigen::Vector3d pa, pb;
+  const double c = segment_segment(A.c - A.half * A.a, A.c + A.half * A.a, B.c - B.half * B.a, B.c + B.half * B.a, &pa, &pb);
+  if (!(c > 1e-9)) return false;
+  Eigen::Vector3d n0 = (pb - pa) / c;
+  DirectModel model{{A, B, tolerance, out.evaluations}};
+  const AxialPairValue v0 = model.eval(n0);
+  if (!(v0.h < 0)) return false;
+  const double ca = A.a.dot(n0), cb = B.a.dot(n0);
+  if (const Eigen::Vector3d m = A.a.cross(B.a);
+      std::abs(ca) < kNearSide && std::abs(cb) < kNearSide && m.norm() > kCrossing &&
+      certify(A, B, m.dot(n0) >= 0 ? Eigen::Vector3d(m.normalized()) : Eigen::Vector3d(-m.normalized()), Contact::Sides,
+              tolerance, out))
+    return true;
+  Eigen::Vector3d n;
+  AxialPairValue v;
+  auto circle = [&](const Eigen::Vector3d& axis, const Eigen::Vector3d& from, Contact type) {
+    return sphere_newton::on_circle_retracted(model, axis, from, n, v, AxialModel::options()) &&
+           certify(A, B, n, v, type, tolerance, out);
+  };
+  if (std::abs(ca) < kNearSide && circle(A.a, n0, Contact::SideA)) return true;
+  if (std::abs(cb) < kNearSide && circle(B.a, n0, Contact::SideB)) return true;
+  // The sphere's Newton, left where it comes near a side (a kink of h, where it would stall): that
+  // side's circle, then the sphere again from where it was left.
+  n = n0;
+  v = v0;
+  model.leave_near_sides = true;
+  sphere_newton::on_sphere(model, n, v, AxialModel::options());
+  if (certify(A, B, n, v, Contact::Smooth, tolerance, out)) return true;
+  const Eigen::Vector3d n1 = n;
+  const AxialPairValue v1 = v;
+  const bool near_a = std::abs(A.a.dot(n1)) < kNearSide, near_b = std::abs(B.a.dot(n1)) < kNearSide;
+  if (near_a && circle(A.a, n1, Contact::SideA)) return true;
+  if (near_b && circle(B.a, n1, Contact::SideB)) return true;
+  if (!near_a && !near_b) return false;
+  n = n1;
+  v = v1;
+  model.leave_near_sides = false;
+  sphere_newton::on_sphere(model, n, v, AxialModel::options());
+  return certify(A, B, n, v, Contact::Smooth, tolerance, out);
 }
 
 }  // namespace posture::detail

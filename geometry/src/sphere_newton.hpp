@@ -15,6 +15,7 @@
 //                           const Eigen::Vector3d& t2);  // Riemannian Hessian in (t1, t2)
 //   double curvature(const Point&, double t, const Eigen::Vector3d& u, const Eigen::Vector3d& w,
 //                    const Eigen::Vector3d& dn);  // d²h/dt² at cos t u + sin t w
+//   bool leave(const Eigen::Vector3d& n);     // optional: end the sphere's search at n
 // and the options the loop's constants (the two polishes were tuned apart; their answers are
 // kept as they were). Steps are Newton's (or a gradient step where the Hessian is not positive
 // definite), shortened by 1/4 up to 4 times until h decreases; a step that does not decrease h
@@ -61,6 +62,9 @@ void on_sphere(Model& model, Eigen::Vector3d& n, typename Model::Point& v, const
       }
     }
     if (!improved) break;
+    // A model may end the search where it wants another one (e.g. near a kink of h).
+    if constexpr (requires { model.leave(n); })
+      if (model.leave(n)) break;
   }
 }
 
@@ -93,6 +97,40 @@ bool on_circle(Model& model, const Eigen::Vector3d& axis, const Eigen::Vector3d&
         t += step;
         n = m;
         v = vm;
+        break;
+      }
+    }
+    if (!improved) break;
+  }
+  return true;
+}
+
+/// on_circle with each step s from n taken as (n + s dn) / sqrt(1 + s²), dn = axis x n (an angle
+/// of atan s: the same step to second order) instead of cos s n + sin s dn: no sine or cosine per
+/// evaluation (the separation polish without GJK; on_circle keeps the depth search's iterates).
+template <class Model>
+bool on_circle_retracted(Model& model, const Eigen::Vector3d& axis, const Eigen::Vector3d& n0, Eigen::Vector3d& n,
+                         typename Model::Point& v, const Options& o) {
+  const Eigen::Vector3d p = n0 - axis.dot(n0) * axis;
+  if (p.norm() < 1e-6) return false;
+  n = p.normalized();
+  v = model.eval(n);
+  Eigen::Vector3d dn = axis.cross(n);
+  for (int it = 0; it < o.circle_iterations; ++it) {
+    const double f1 = dn.dot(model.gradient(v));
+    if (model.converged(f1 * f1, v)) break;
+    const double f2 = model.curvature(v, 0.0, n, dn, dn);
+    double step = f2 > 0 ? -f1 / f2 : -std::copysign(o.circle_fallback, f1);
+    if (o.max_step > 0) step = std::clamp(step, -o.max_step, o.max_step);
+    bool improved = false;
+    for (int k = 0; k < 4; ++k, step *= 0.25) {
+      const Eigen::Vector3d m = (n + step * dn) / std::sqrt(1.0 + step * step);
+      typename Model::Point vm = model.eval(m);
+      if (model.value(vm) < model.value(v)) {
+        improved = true;
+        n = m;
+        v = vm;
+        dn = axis.cross(n);
         break;
       }
     }

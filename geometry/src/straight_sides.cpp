@@ -21,6 +21,20 @@ Eigen::Vector3d ellipse_offset(const Axial& s, const Eigen::Vector3d& n, double&
 }  // namespace
 
 bool straight_sides(const Shape& a, const Shape& b, bool signed_distance, double tolerance, DistanceResult& out) {
+  // Two circular cylinders: their side lines in n (below) are the axes moved along n, so they
+  // cross where the axes' common perpendicular meets them; outside either segment this fails
+  // below, and apart with both inside, capsule_sandwich (tried first) has answered.
+  if (const auto *ca = std::get_if<Cylinder>(&a.geometry), *cb = std::get_if<Cylinder>(&b.geometry); ca && cb) {
+    const Eigen::Vector3d za = a.pose.linear().col(2), zb = b.pose.linear().col(2), m = za.cross(zb);
+    const double mn = m.norm();
+    if (!(mn >= kCrossing)) return false;
+    const Eigen::Vector3d w = a.pose.translation() - b.pose.translation();
+    double t, u;
+    side_line_crossing(w, za, zb, mn * mn, t, u);
+    if (!(std::abs(t) < 0.5 * ca->length - kMargin) || !(std::abs(u) < 0.5 * cb->length - kMargin) ||
+        std::abs(w.dot(m)) > (ca->radius + cb->radius) * mn)
+      return false;
+  }
   Axial A, B;  // cylinders and elliptical cylinders (flat ends)
   if (!axial_of(a, A) || !axial_of(b, B) || A.capsule || B.capsule) return false;
   const Eigen::Vector3d m = A.a.cross(B.a);

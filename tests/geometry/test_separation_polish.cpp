@@ -91,8 +91,9 @@ void check_pair(const Shape& a, const Shape& b, Tally& t) {
     EXPECT_NEAR((p.b - p.a).norm(), p.distance, 1e-12);
     EXPECT_LE(p.distance, g.distance + 2e-9);
   }
-  // Each polished answer certified exact to 1e-9 by some normal's support planes.
-  if (r.iterations < g.iterations) {
+  // Each polished answer certified exact to 1e-9 by some normal's support planes (the polish
+  // without GJK counts evaluations of h as its iterations; its certified normal is Newton's).
+  if (r.iterations < g.iterations || r.certified_normal != r.normal) {
     ++t.polished;
     const int how =
         certified_by_planes(a, b, (r.point_b - r.point_a) / r.distance, r.distance, p.normal, r.certified_normal);
@@ -210,3 +211,88 @@ TEST(SeparationPolish, CircularPairsAgreeWithFcl) {
   EXPECT_GE(checked, 2500);
 }
 #endif
+
+// The polish without GJK (polish_separation_direct, tried first by distance(): the flat ends
+// facing the other shape, then Newton from the axis segments' closest points' direction): where
+// it answers, the planes of its normal (support.hpp's maps, not its closed forms) are within 1e-9
+// below its distance and its witnesses on the surfaces, so it is exact to 1e-9 whatever the
+// general solvers say; it agrees with them to 2e-9; it never answers an overlapping pair (its
+// certificate is a separating plane); and it answers most separated pairs, near (the benchmark's
+// mix) and far (b moved 1.5 m along X, BM_PairSeparated's). Measured 2026-12-15 on these draws:
+// 96 % of the near ones, 99 % of the far ones.
+TEST(SeparationPolish, WithoutGjkCertifiedToTheToleranceOrDeclined) {
+  int separated = 0, answered = 0, overlapping = 0;
+  for (const double shift : {0.0, 1.5}) {
+    int s = 0, n = 0;
+    for_each_random_axial_pair(4100, 1200, 0.6, [&](const Shape& a, Shape b) {
+      b.pose.translation().x() += shift;
+      detail::Axial A, B;
+      ASSERT_TRUE(detail::axial_of(a, A) && detail::axial_of(b, B));
+      const DistanceResult g = distance(a, b, general());
+      detail::SeparationPolish p;
+      const bool ok = detail::polish_separation_direct(A, B, 1e-9, p);
+      if (g.distance < -1e-9) {
+        ++overlapping;
+        EXPECT_FALSE(ok) << "overlapping by " << -g.distance << ", answered " << p.distance;
+        return;
+      }
+      if (!(g.distance > 1e-9)) return;
+      ++s;
+      if (!ok) return;
+      ++n;
+      EXPECT_GE(plane_bound(a, b, p.normal), p.distance - 1e-9) << "distance " << p.distance;
+      EXPECT_NEAR(p.normal.norm(), 1.0, 1e-12);
+      EXPECT_NEAR(point_distance(a, p.a), 0.0, 1e-7);
+      EXPECT_NEAR(point_distance(b, p.b), 0.0, 1e-7);
+      EXPECT_LE(point_distance(a, p.a), 1e-12);
+      EXPECT_LE(point_distance(b, p.b), 1e-12);
+      EXPECT_NEAR((p.b - p.a).norm(), p.distance, 1e-12);
+      EXPECT_NEAR(p.distance, g.distance, 2e-9);
+      // distance() takes it (the same answer, with evaluations of h as its iterations; a capsule
+      // b is asked as a, the pair swapped).
+      const DistanceResult r = distance(a, b);
+      detail::SeparationPolish q = p;
+      if (std::holds_alternative<Capsule>(b.geometry)) {
+        EXPECT_TRUE(detail::polish_separation_direct(B, A, 1e-9, q));
+      }
+      if (r.iterations > 0) {
+        EXPECT_NEAR(r.distance, q.distance, 1e-15);
+      }
+    });
+    separated += s;
+    answered += n;
+    EXPECT_GT(n, (shift > 0 ? 0.97 : 0.9) * s) << "shift " << shift;
+    RecordProperty(shift > 0 ? "far_answered" : "near_answered", n);
+    RecordProperty(shift > 0 ? "far_separated" : "near_separated", s);
+  }
+  EXPECT_GE(separated, 10000);
+  EXPECT_GE(overlapping, 1000);
+}
+
+// A flat end facing the other shape, the other's lowest point over the end's disc: the end's
+// plane gives the distance in one evaluation, the same as the general solvers' to 1e-9.
+TEST(SeparationPolish, FlatEndFacingARimIsAnsweredInOneEvaluation) {
+  const Shape a{Cylinder{0.2, 1.0}, Pose::Identity()};  // top end at z = 0.5
+  Pose pose = Pose::Identity();
+  pose.linear() = Eigen::AngleAxisd(1.1, Eigen::Vector3d(0.3, 1.0, 0.2).normalized()).toRotationMatrix();
+  for (const double z : {0.9, 1.2, 2.0}) {
+    pose.translation() = Eigen::Vector3d(0.03, -0.02, z);
+    for (const Shape& b : {Shape{Cylinder{0.1, 0.5}, pose}, Shape{EllipticalCylinder{0.12, 0.05, 0.4}, pose},
+                           Shape{Capsule{0.08, 0.3}, pose}}) {
+      const Eigen::Vector3d low = support_world(b, -Eigen::Vector3d::UnitZ());
+      ASSERT_LT(std::hypot(low.x(), low.y()), 0.2);  // over the disc
+      detail::Axial A, B;
+      ASSERT_TRUE(detail::axial_of(a, A) && detail::axial_of(b, B));
+      detail::SeparationPolish p;
+      ASSERT_TRUE(detail::polish_separation_direct(A, B, 1e-9, p)) << "z " << z;
+      EXPECT_EQ(p.evaluations, 1);
+      EXPECT_NEAR(p.distance, low.z() - 0.5, 1e-12);
+      EXPECT_NEAR(p.b.z(), low.z(), 1e-12);
+      EXPECT_NEAR(p.a.z(), 0.5, 1e-12);
+      EXPECT_NEAR((p.normal - Eigen::Vector3d::UnitZ()).norm(), 0.0, 1e-15);
+      EXPECT_NEAR(distance(a, b).distance, low.z() - 0.5, 1e-12);
+      EXPECT_NEAR(distance(a, b, general()).distance, low.z() - 0.5, 1e-9);
+      EXPECT_NEAR(distance(b, a).distance, low.z() - 0.5, 1e-12);  // the end is b's then
+    }
+  }
+}

@@ -50,6 +50,14 @@ struct DistanceRequest {
   /// loose gap and the normal polished, taken when certified to `tolerance` (docs/geometry.md).
   /// false: the general solvers for every such pair (the same answer to 1e-9; for comparisons).
   bool closed_forms = true;
+  /// "Apart by more than this?" (m, 0 = off): a convex pair whose certified lower bound on the
+  /// distance exceeds stop_above as soon as one is had (GJK's v·w/|v|, a separating plane of an
+  /// axial pair, the capsules around two axial shapes' axes) is not measured further: the result
+  /// has stopped_above = true and its distance is that lower bound (> stop_above, <= the exact
+  /// distance), its witnesses only points of the two shapes' bounds. Pairs that are not apart by
+  /// more are measured as without it (an exact closed form may also answer first). Pairs with a
+  /// mesh are always measured in full.
+  double stop_above = 0.0;
 };
 
 struct DistanceResult {
@@ -72,6 +80,9 @@ struct DistanceResult {
   /// With DistanceRequest::depth_allowance > 0: the signed distance is certified >= -allowance
   /// (then distance and witnesses are only bounds, see there). Always false without an allowance.
   bool within_allowance = false;
+  /// With DistanceRequest::stop_above > 0: the pair was certified apart by more than it, and
+  /// `distance` is only a lower bound (see there).
+  bool stopped_above = false;
 };
 
 /// Whether a pair asked with DistanceRequest::depth_allowance = `allowance` is within it: certified
