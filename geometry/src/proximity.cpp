@@ -68,13 +68,19 @@ bool ProximityModel::allowed_obstacle_term(int s, const Shape& world_s, const Sh
 }
 
 const ProximityReport& ProximityModel::evaluate(const std::vector<Shape>& world, const Scene* scene) {
+  return evaluate(world, scene, std::numeric_limits<double>::infinity());
+}
+
+const ProximityReport& ProximityModel::evaluate(const std::vector<Shape>& world, const Scene* scene, double within) {
   if (world.size() != shapes_.size()) throw std::invalid_argument("ProximityModel::evaluate: wrong number of shapes");
   ProximityReport& r = report_;
   const double horizon = options_.horizon;
+  const bool nearer = within < horizon;  // skip the broad phase's pairs farther apart than `within`
+  const double cap = nearer ? within : horizon;
   r.potential = 0.0;
-  r.min_distance = horizon;
+  r.min_distance = cap;
   r.shape_potential.assign(world.size(), 0.0);
-  r.shape_min_distance.assign(world.size(), horizon);
+  r.shape_min_distance.assign(world.size(), cap);
   r.forces.clear();
   r.terms.clear();
   r.narrow_phase_calls = 0;
@@ -92,7 +98,9 @@ const ProximityReport& ProximityModel::evaluate(const std::vector<Shape>& world,
   if (scene) {
     const bool prepared = scene == static_scene_ && !options_.full_recompute;
     if (!prepared) obstacle_boxes(*scene, obstacle_boxes_);
+    const std::vector<Aabb>& scene_boxes = prepared ? static_boxes_.boxes() : obstacle_boxes_;
     for (auto [i, j] : prepared ? sap_.cross_pairs(boxes_, static_boxes_) : sap_.cross_pairs(boxes_, obstacle_boxes_, horizon)) {
+      if (nearer && boxes_[std::size_t(i)].distance(scene_boxes[std::size_t(j)]) > within) continue;
       ProximityTerm term;
       term.kind = ProximityTerm::Kind::Obstacle;
       term.shape = i;
@@ -112,7 +120,7 @@ const ProximityReport& ProximityModel::evaluate(const std::vector<Shape>& world,
     }
     if (options_.include_floor && scene->floor_height) {
       for (std::size_t i = 0; i < world.size(); ++i) {
-        if (boxes_[i].min.z() - *scene->floor_height > horizon) continue;
+        if (boxes_[i].min.z() - *scene->floor_height > cap) continue;
         ProximityTerm term;
         term.kind = ProximityTerm::Kind::Floor;
         term.shape = int(i);
@@ -129,6 +137,7 @@ const ProximityReport& ProximityModel::evaluate(const std::vector<Shape>& world,
     const auto pairs = sap_.self_pairs(boxes_, horizon, dense ? &skip_ : nullptr);  // copy: part_term may not reuse sap_, but be safe
     for (auto [i, j] : pairs) {
       if (!dense && excluded_pair(i, j)) continue;
+      if (nearer && boxes_[std::size_t(i)].distance(boxes_[std::size_t(j)]) > within) continue;
       ProximityTerm term;
       term.kind = ProximityTerm::Kind::Part;
       term.shape = i;

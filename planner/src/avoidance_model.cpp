@@ -136,9 +136,15 @@ BodyCheck BodyProximity::check(const Eigen::VectorXd& q, double need) {
   return {c.free, c.lower_bound};
 }
 
-BodyEvaluation BodyProximity::run(const Eigen::VectorXd& q) {
+BodyEvaluation BodyProximity::run(const Eigen::VectorXd& q, double within) {
   place(q);
-  report_ = &model_->evaluate(model_shapes_, use_scene_ ? &effective_scene_ : nullptr);
+  // Pairs farther apart than `within` are measured only where leaving them out changes nothing
+  // but the distances above it (analytic, no margins or touches): see evaluate(..., within).
+  if (self_model_ || !options_.obstacle_margins.empty() || !model_->can_check()) within = std::numeric_limits<double>::infinity();
+  within = std::max({within, options_.proximity.pair_margin, options_.near_within});
+  const bool nearer = within < options_.proximity.horizon;
+  report_ = nearer ? &model_->evaluate(model_shapes_, use_scene_ ? &effective_scene_ : nullptr, within)
+                   : &model_->evaluate(model_shapes_, use_scene_ ? &effective_scene_ : nullptr);
   if (self_model_) {
     const ProximityReport& self = self_model_->evaluate(model_shapes_, nullptr);
     merged_ = *report_;
@@ -167,7 +173,7 @@ BodyEvaluation BodyProximity::run(const Eigen::VectorXd& q) {
       if (len > 1e-12)
         extra_forces_.push_back({t.shape, t.point, (2.0 * options_.penetration_weight * -t.distance / len) * sep});
     }
-  e.clearance = options_.proximity.horizon;
+  e.clearance = nearer ? within : options_.proximity.horizon;
   double floor_min = std::numeric_limits<double>::infinity();
   const ProximityTerm* closest = nullptr;
   for (const ProximityTerm& t : report_->terms) {
@@ -225,7 +231,12 @@ BodyEvaluation BodyProximity::evaluate(const Eigen::VectorXd& q) { return run(q)
 
 BodyEvaluation BodyProximity::evaluate(const Eigen::VectorXd& q, Eigen::VectorXd& gradient,
                                        const std::vector<bool>* mask) {
-  BodyEvaluation e = run(q);
+  return evaluate(q, gradient, mask, std::numeric_limits<double>::infinity());
+}
+
+BodyEvaluation BodyProximity::evaluate(const Eigen::VectorXd& q, Eigen::VectorXd& gradient, const std::vector<bool>* mask,
+                                       double within) {
+  BodyEvaluation e = run(q, within);
   const int n = figure_->dof_count();
   gradient.setZero(n);
   auto add = [&](const ProximityForce& f) {

@@ -495,6 +495,18 @@ constexpr LinkRetreatOptions kRetreat{0.01, 150};
 /// share of the path's length (joint-space length, as results.csv's path_length).
 constexpr double kShortcutMinGain = 0.01;
 
+/// The descent's line search (our methods, the walks' descents included) gives up below this
+/// step (rad, max-norm; DescentOptions::min_step, 1e-5 before 2026-12-15): pressed against a wall
+/// it halved its step from up to 0.1 rad down to 1e-5, some 14 evaluations at every stall, for
+/// steps far below the 0.05 rad at which every motion is checked. Measured on the full escape
+/// suite (seed 1, session 14): see docs/bench.md.
+constexpr double kDescentMinStep = 2e-2;
+/// The descent's evaluations measure only the pairs whose boxes are within this (m;
+/// DescentOptions::measure_within): the same potential and gradient, so the same descent, as the
+/// potential reaches only 3 mm (pair_margin) past contact; its traced certificates are capped
+/// here instead of at the 5 cm horizon.
+constexpr double kDescentMeasureWithin = 0.01;
+
 /// Greedy shortcutting (as goal_escape.hpp's shortcut_path: from each pose the straight motion
 /// to the farthest later pose that is free, trying spans n, n/2, n/4, ...) with each motion
 /// checked every 0.05 rad (its ends are path poses, known free), lazily: where the longest span
@@ -572,6 +584,8 @@ void run_planning_method(const Figure& figure, const PlanningProblem& problem, c
     dopt.pose_weight = 1e-3;
     dopt.stop_when_free = false;
     dopt.max_step = 0.1;
+    dopt.min_step = kDescentMinStep;
+    dopt.measure_within = kDescentMeasureWithin;
     Eigen::VectorXd x = problem.start;
     Eigen::VectorXd x_free = problem.start;  // last free pose reached (the search starts there)
     auto arrived = [&](const Eigen::VectorXd& y) { return (y - problem.goal).lpNorm<Eigen::Infinity>() <= goal_tol; };
@@ -581,33 +595,35 @@ void run_planning_method(const Figure& figure, const PlanningProblem& problem, c
     // Descends towards the goal in chunks of 8 iterations, following every iterate as a motion
     // checked at 0.05 rad: stuck (a local minimum) when the descent stalls, stops moving, or its
     // next step would collide. The path grows by the free iterates only.
-    std::vector<Eigen::VectorXd> trace;
-    std::vector<TracedMeasure> measures;  // how the descent measured each traced iterate
     auto descend_until_stuck = [&]() {
       for (;;) {
         if (out_of_budget()) return false;
-        trace.clear();
-        measures.clear();
         DescentOptions o = dopt;
-        o.trace = &trace;
-        o.trace_measures = &measures;
-        const DescentResult r = descend(checker.body, problem.full(x), q_goal, &mask, o);
-        // The descent's measures are certificates for the motions along its trace (and recalled
-        // if a later motion or the search comes back to these poses).
-        if (sub(figure.clamp(problem.full(x)), problem.dofs) == x) checker.remember(x, r.start);
         const Eigen::VectorXd before = x;
         bool blocked = false;
-        for (std::size_t k = 0; k < trace.size(); ++k) {
-          const Eigen::VectorXd y = sub(trace[k], problem.dofs);
-          checker.remember(y, measures[k]);
+        // The descent's path followed as it is made, each iterate by a motion checked at 0.05 rad:
+        // the descent stops at the first blocked step (its later iterates would be thrown away).
+        // Its measures are certificates for these motions (and recalled if a later motion or the
+        // search comes back to these poses).
+        bool first = true;
+        o.visit = [&](const Eigen::VectorXd& q, const TracedMeasure& m) {
+          const Eigen::VectorXd y = sub(q, problem.dofs);
+          if (first) {  // the start, as the descent measured it
+            first = false;
+            if (y == x) checker.remember(x, m);
+            return true;
+          }
+          checker.remember(y, m);
           // The descent measured y (the same pose, the same answer): only the samples between.
-          if (!measures[k].free || !segment_free(checker, x, y, 0.05, /*ends=*/false, /*check_b=*/false)) {
+          if (!m.free || !segment_free(checker, x, y, 0.05, /*ends=*/false, /*check_b=*/false)) {
             blocked = true;
-            break;
+            return false;
           }
           path.push_back(y);
           x = y;
-        }
+          return true;
+        };
+        const DescentResult r = descend(checker.body, problem.full(x), q_goal, &mask, o);
         x_free = x;
         const bool moved = (x - before).lpNorm<Eigen::Infinity>() > 1e-4;
         if (arrived(x)) return true;

@@ -47,7 +47,7 @@ DescentResult descend(BodyProximity& body, const Eigen::VectorXd& q_start, const
   };
   auto eval = [&](const Eigen::VectorXd& q, Point& p) {
     p.q = q;
-    p.e = body.evaluate(q, p.g, mask);
+    p.e = body.evaluate(q, p.g, mask, options.measure_within);
     objective(p);
   };
   auto done = [&](const Point& p) {
@@ -76,7 +76,8 @@ DescentResult descend(BodyProximity& body, const Eigen::VectorXd& q_start, const
   }
   double step = options.initial_step;
   int it = 0;
-  while (!done(cur)) {
+  if (options.visit && !options.visit(cur.q, r.start)) r.stopped = true;
+  while (!r.stopped && !done(cur)) {
     if (it >= options.max_iterations) {
       r.budget_exhausted = true;
       break;
@@ -110,9 +111,16 @@ DescentResult descend(BodyProximity& body, const Eigen::VectorXd& q_start, const
       break;
     }
     std::swap(cur, trial);
-    if (options.trace) {
-      options.trace->push_back(cur.q);
-      if (options.trace_measures) options.trace_measures->push_back(measured(cur.e));  // the body's last evaluation
+    if (options.trace || options.visit) {
+      const TracedMeasure m = measured(cur.e);  // the body's last evaluation
+      if (options.trace) {
+        options.trace->push_back(cur.q);
+        if (options.trace_measures) options.trace_measures->push_back(m);
+      }
+      if (options.visit && !options.visit(cur.q, m)) {
+        r.stopped = true;
+        break;
+      }
     }
     step = std::min(step * 1.6, options.max_step);
   }

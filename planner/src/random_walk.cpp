@@ -52,8 +52,8 @@ RandomWalkResult random_walk(BodyProximity& body, const Eigen::VectorXd& q_stuck
   std::vector<Eigen::VectorXd> trace;
   std::vector<TracedMeasure> measures;
   DescentOptions dopt = options.descent;
-  dopt.trace = &trace;
-  dopt.trace_measures = options.motion_valid_measured ? &measures : nullptr;
+  dopt.trace = options.motion_valid_measured ? nullptr : &trace;
+  dopt.trace_measures = nullptr;
   for (int w = 0; w < options.max_walks; ++w) {
     if (options.exhausted && options.exhausted()) {
       out.budget_spent = true;
@@ -67,9 +67,6 @@ RandomWalkResult random_walk(BodyProximity& body, const Eigen::VectorXd& q_stuck
     q = fig.clamp(q);
     trace.clear();
     measures.clear();
-    DescentResult r = descend(body, q, q_ref, mask, dopt, extra);
-    ++out.walks;
-    out.iterations += r.iterations;
     // The walk's path: the perturbation, then the descent's iterates; with a motion validator it
     // ends at the last pose reached by free segments.
     std::vector<Eigen::VectorXd> walked = from_path;
@@ -85,8 +82,21 @@ RandomWalkResult random_walk(BodyProximity& body, const Eigen::VectorXd& q_stuck
       }
       walked.push_back(y);
     };
-    step_to(q, r.start);
-    for (std::size_t k = 0; k < trace.size(); ++k) step_to(trace[k], k < measures.size() ? measures[k] : TracedMeasure{});
+    if (options.motion_valid_measured) {
+      // Each segment checked as the descent makes it: the descent stops at the first blocked
+      // one (the iterates after it would be thrown away).
+      dopt.visit = [&](const Eigen::VectorXd& y, const TracedMeasure& m) {
+        step_to(y, m);
+        return !cut;
+      };
+    }
+    DescentResult r = descend(body, q, q_ref, mask, dopt, extra);
+    ++out.walks;
+    out.iterations += r.iterations;
+    if (!options.motion_valid_measured) {
+      step_to(q, r.start);
+      for (std::size_t k = 0; k < trace.size(); ++k) step_to(trace[k], k < measures.size() ? measures[k] : TracedMeasure{});
+    }
     if (cut) {
       ++out.truncated_walks;
       if (walked.size() == from_path.size()) continue;  // the perturbation itself collides

@@ -5,8 +5,10 @@
 // touches allowed); and update_kinematics against forward_kinematics.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <iostream>
 #include <limits>
 #include <random>
 
@@ -210,11 +212,16 @@ struct NearWall {
   int poses = 0, near = 0, ambiguous = 0;  // near: |clearance| < 5 mm; ambiguous: within the band of the verdict
 };
 
+std::vector<int> dof_ids(const Figure& f, const std::vector<std::string>& names) {
+  std::vector<int> dofs;
+  for (const auto& n : names) dofs.push_back(f.dof_id(n));
+  return dofs;
+}
+
 NearWall check_near_walls(const std::vector<std::string>& dof_names, std::uint64_t seed, int pairs) {
   const Figure f = load_figure(POSTURE_DATA_DIR "/figures/human.json");
   const Scene scene = load_scene(POSTURE_DATA_DIR "/scenes/trap_box.json");
-  std::vector<int> dofs;
-  for (const auto& n : dof_names) dofs.push_back(f.dof_id(n));
+  const std::vector<int> dofs = dof_ids(f, dof_names);
   BodyProximityOptions o;
   o.moving_dofs = dofs;
   o.penetration_tolerance = 1e-3;
@@ -277,4 +284,66 @@ TEST(CheckFastPath, LooseCheckGivesTheExactVerdictNearWallsFiveDofs) {
   d.push_back("right_forearm_pronate");
   const NearWall w = check_near_walls(d, 12, 200);
   EXPECT_GT(w.near, w.poses / 4);
+}
+
+// BodyProximity::evaluate with `within` (the descent's measure_within) against evaluate on poses
+// near the walls of the trap scene (bisected between a free and a colliding random pose, so
+// many penetrate or lie within the part–part potential's reach): the same potential, gradient
+// and verdict to the bit, the clearance capped at `within` (raised to pair_margin), and fewer
+// narrow-phase calls.
+TEST(CheckFastPath, EvaluateWithinKeepsPotentialGradientAndVerdict) {
+  const Figure f = load_figure(POSTURE_DATA_DIR "/figures/human.json");
+  const Scene scene = load_scene(POSTURE_DATA_DIR "/scenes/trap_box.json");
+  const std::vector<int> dofs = dof_ids(f, kArm4);
+  BodyProximityOptions o;
+  o.moving_dofs = dofs;
+  o.penetration_weight = 100.0;
+  const std::vector<bool> moving = moving_segments(f, dofs);
+  std::vector<bool> mask(std::size_t(f.dof_count()), false);
+  for (int d : dofs) mask[std::size_t(d)] = true;
+  const Eigen::VectorXd q0 = f.neutral();
+  BodyProximity all(f, &scene, o, &moving, &q0), near(f, &scene, o, &moving, &q0);
+  std::mt19937_64 rng(21);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  auto random_pose = [&] {
+    Eigen::VectorXd q = q0;
+    for (int d : dofs) q[d] = f.q_min()[d] + u(rng) * (f.q_max()[d] - f.q_min()[d]);
+    return q;
+  };
+  const double withins[] = {0.0, 0.003, 0.01, 0.02, 0.05};
+  int poses = 0, pushed = 0;
+  std::size_t calls_all = 0, calls_near = 0;
+  auto compare = [&](const Eigen::VectorXd& q) {
+    Eigen::VectorXd g, gw;
+    const BodyEvaluation e = all.evaluate(q, g, &mask);
+    const std::size_t n_all = all.report().narrow_phase_calls;
+    ++poses;
+    pushed += e.potential > 0 ? 1 : 0;
+    for (const double within : withins) {
+      const BodyEvaluation w = near.evaluate(q, gw, &mask, within);
+      EXPECT_TRUE(same(w.potential, e.potential)) << "within " << within;
+      EXPECT_EQ(w.free, e.free) << "within " << within;
+      EXPECT_TRUE(same(gw, g)) << "within " << within;
+      const double cap = std::max(within, o.proximity.pair_margin);
+      EXPECT_TRUE(same(w.clearance, std::min(e.clearance, cap))) << "within " << within << ": " << w.clearance << " vs " << e.clearance;
+      EXPECT_LE(near.report().narrow_phase_calls, n_all);
+      calls_all += n_all;
+      calls_near += near.report().narrow_phase_calls;
+    }
+    return e.free;
+  };
+  for (int k = 0; k < 150; ++k) {
+    Eigen::VectorXd a = random_pose(), b = random_pose();
+    const bool fa = compare(a), fb = compare(b);
+    if (fa == fb) continue;
+    if (!fa) std::swap(a, b);
+    for (int step = 0; step < 12; ++step) {  // a free, b colliding
+      const Eigen::VectorXd m = 0.5 * (a + b);
+      (compare(m) ? a : b) = m;
+    }
+  }
+  EXPECT_GT(pushed, poses / 10);  // many poses with a potential (penetrating or part–part close)
+  EXPECT_LT(double(calls_near), 0.8 * double(calls_all));
+  std::cout << "[within] " << poses << " poses, " << pushed << " with a potential; narrow-phase calls " << calls_near
+            << " of " << calls_all << "\n";
 }

@@ -65,6 +65,25 @@ DescentOptions reach_descent() {
   return o;
 }
 
+// Whether every pose of the straight motion a -> b, sampled every `resolution` rad (max-norm),
+// is free (a excluded).
+bool motion_free(BodyProximity& body, const Eigen::VectorXd& a, const Eigen::VectorXd& b, double resolution) {
+  const int n = std::max(1, int(std::ceil((b - a).cwiseAbs().maxCoeff() / resolution)));
+  for (int k = 1; k <= n; ++k)
+    if (!body.evaluate(a + (b - a) * (double(k) / n)).free) return false;
+  return true;
+}
+
+// The walks of these tests: 6 of amplitude 0.3 rad, seed 7, each descending as reach_descent().
+RandomWalkOptions trap_walks() {
+  RandomWalkOptions wo;
+  wo.max_walks = 6;
+  wo.amplitude = 0.3;
+  wo.seed = 7;
+  wo.descent = reach_descent();
+  return wo;
+}
+
 }  // namespace
 
 TEST(EscapeTrap, DescentAloneStaysStuckUnderTheLid) {
@@ -156,16 +175,9 @@ TEST(EscapeTrap, WalkReturnsTheCheckedPathItTook) {
   stuck.q = t.q0;
   ASSERT_TRUE(body.evaluate(t.q0).free);
   auto segment_free = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b, double resolution) {
-    const int n = std::max(1, int(std::ceil((b - a).cwiseAbs().maxCoeff() / resolution)));
-    for (int k = 1; k <= n; ++k)
-      if (!body.evaluate(a + (b - a) * (double(k) / n)).free) return false;
-    return true;
+    return motion_free(body, a, b, resolution);
   };
-  RandomWalkOptions wo;
-  wo.max_walks = 6;
-  wo.amplitude = 0.3;
-  wo.seed = 7;
-  wo.descent = reach_descent();
+  RandomWalkOptions wo = trap_walks();
   wo.motion_valid = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) { return segment_free(a, b, 0.05); };
   const double tol = 0.05;
   auto escaped = [&](const DescentResult& r) { return r.free && t.goal_distance(r.q) <= tol; };
@@ -190,4 +202,97 @@ TEST(EscapeTrap, WalkReturnsTheCheckedPathItTook) {
   std::cout << "[trap] walk path: " << w.path.size() << " poses, " << w.walks << " walks, " << w.truncated_walks
             << " cut at a colliding segment, escaped: " << (w.success ? "yes" : "no") << "; segments grazing at 0.01 rad: "
             << bad << "\n";
+}
+
+// DescentOptions::visit sees the start and every accepted iterate, and stops the descent where it
+// says so: the iterates before are those of the descent without it.
+TEST(EscapeTrap, DescentVisitStopsWhereToldAndChangesNothingBefore) {
+  Trap t;
+  BodyProximity body(t.figure, &t.scene, t.options(), &t.moving, &t.q0);
+  DescentOptions o = reach_descent();
+  o.max_iterations = 40;
+  std::vector<Eigen::VectorXd> plain_trace;
+  o.trace = &plain_trace;
+  const DescentResult plain = descend(body, t.q0, t.q0, &t.mask, o, t.goal_term());
+  ASSERT_GE(plain_trace.size(), 6u);
+  EXPECT_FALSE(plain.stopped);
+
+  std::vector<Eigen::VectorXd> seen, trace;
+  o.trace = &trace;
+  o.visit = [&](const Eigen::VectorXd& q, const TracedMeasure& m) {
+    EXPECT_EQ(m.free, body.evaluate(q).free);  // the descent's own measure of q
+    seen.push_back(q);
+    return true;
+  };
+  const DescentResult all = descend(body, t.q0, t.q0, &t.mask, o, t.goal_term());
+  ASSERT_EQ(seen.size(), plain_trace.size() + 1);
+  EXPECT_EQ((seen.front() - t.figure.clamp(t.q0)).cwiseAbs().maxCoeff(), 0.0);
+  ASSERT_EQ(trace.size(), plain_trace.size());
+  for (std::size_t k = 0; k < trace.size(); ++k) {
+    EXPECT_EQ((trace[k] - plain_trace[k]).cwiseAbs().maxCoeff(), 0.0) << k;
+    EXPECT_EQ((seen[k + 1] - plain_trace[k]).cwiseAbs().maxCoeff(), 0.0) << k;
+  }
+  EXPECT_EQ((all.q - plain.q).cwiseAbs().maxCoeff(), 0.0);
+
+  // Told to stop at the third iterate: the first three, and it ends there.
+  seen.clear();
+  trace.clear();
+  o.visit = [&](const Eigen::VectorXd& q, const TracedMeasure&) {
+    seen.push_back(q);
+    return seen.size() < 4;
+  };
+  const long before = body.evaluations();
+  const DescentResult cut = descend(body, t.q0, t.q0, &t.mask, o, t.goal_term());
+  const long used = body.evaluations() - before;
+  EXPECT_TRUE(cut.stopped);
+  ASSERT_EQ(trace.size(), 3u);
+  for (std::size_t k = 0; k < 3; ++k) EXPECT_EQ((trace[k] - plain_trace[k]).cwiseAbs().maxCoeff(), 0.0) << k;
+  EXPECT_EQ((cut.q - plain_trace[2]).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(cut.iterations, 3);
+  EXPECT_LT(used, long(plain_trace.size()));  // fewer evaluations than the whole descent's iterates
+  // Told to stop at the start: no iteration.
+  o.visit = [](const Eigen::VectorXd&, const TracedMeasure&) { return false; };
+  trace.clear();
+  const DescentResult none = descend(body, t.q0, t.q0, &t.mask, o, t.goal_term());
+  EXPECT_TRUE(none.stopped);
+  EXPECT_EQ(none.iterations, 0);
+  EXPECT_TRUE(trace.empty());
+}
+
+// A walk whose motions are checked with the descent's measures (motion_valid_measured) checks
+// each segment as the descent makes it and stops the descent at the first blocked one: the same
+// walks, path and end as checking the finished descent's path (motion_valid), with fewer
+// evaluations when a walk is cut.
+TEST(EscapeTrap, WalkStopsEachDescentAtItsFirstBlockedSegment) {
+  Trap t;
+  auto run = [&](bool measured, long& evaluations) {
+    BodyProximity body(t.figure, &t.scene, t.options(), &t.moving, &t.q0);
+    auto segment_free = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) { return motion_free(body, a, b, 0.05); };
+    RandomWalkOptions wo = trap_walks();
+    wo.descent.max_iterations = 30;
+    if (measured)
+      wo.motion_valid_measured = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b, const TracedMeasure&) {
+        return segment_free(a, b);
+      };
+    else
+      wo.motion_valid = segment_free;
+    auto escaped = [&](const DescentResult& r) { return r.free && t.goal_distance(r.q) <= 0.05; };
+    auto score = [&](const DescentResult& r) { return t.goal_distance(r.q) + (r.free ? 0.0 : 1.0); };
+    RandomWalkResult w = random_walk(body, t.q0, t.q0, &t.mask, wo, escaped, score, t.goal_term());
+    evaluations = body.evaluations();
+    return w;
+  };
+  long after_n = 0, checked_n = 0;
+  const RandomWalkResult after = run(false, after_n), checked = run(true, checked_n);
+  EXPECT_EQ(checked.success, after.success);
+  EXPECT_EQ(checked.walks, after.walks);
+  EXPECT_EQ(checked.truncated_walks, after.truncated_walks);
+  ASSERT_GT(after.truncated_walks, 0);
+  ASSERT_EQ(checked.path.size(), after.path.size());
+  for (std::size_t i = 0; i < after.path.size(); ++i)
+    EXPECT_EQ((checked.path[i] - after.path[i]).cwiseAbs().maxCoeff(), 0.0) << i;
+  EXPECT_EQ((checked.best.q - after.best.q).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_LT(checked_n, after_n);
+  std::cout << "[trap] walk with segments checked as made: " << checked_n << " evaluations, after each descent: " << after_n
+            << " (" << after.walks << " walks, " << after.truncated_walks << " cut)\n";
 }

@@ -164,6 +164,13 @@ class ProximityModel {
   /// Evaluate with the body shapes at their world poses (same order and geometry as at
   /// construction; only the poses are read). `scene` may be null (self terms only).
   const ProximityReport& evaluate(const std::vector<Shape>& world_shapes, const Scene* scene);
+  /// The same, with the pairs farther apart than `within` by their boxes (m; below the horizon)
+  /// left unmeasured: the same pairs come from the broad phase in the same order, and those are
+  /// skipped, so every term a pair closer than `within` gives is as evaluate(world, scene) gives
+  /// it, and the report's minimum distances are capped at `within`. Analytic models with
+  /// `within` >= pair_margin: the potential and the forces (those of pairs below pair_margin or
+  /// penetrating) are evaluate()'s to the bit. `within` >= the horizon: evaluate(world, scene).
+  const ProximityReport& evaluate(const std::vector<Shape>& world_shapes, const Scene* scene, double within);
   const ProximityOptions& options() const { return options_; }
   std::size_t size() const { return shapes_.size(); }
   /// Obstacle pairs allowed to sink in, from the next evaluate() on (replaces the previous list;

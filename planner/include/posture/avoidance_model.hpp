@@ -142,6 +142,14 @@ class BodyProximity {
   BodyEvaluation evaluate(const Eigen::VectorXd& q);
   /// Same, and dP/dq into `gradient` (size dof_count; entries outside `mask`, if given, are 0).
   BodyEvaluation evaluate(const Eigen::VectorXd& q, Eigen::VectorXd& gradient, const std::vector<bool>* mask = nullptr);
+  /// Same, measuring only the pairs whose boxes are within `within` (m) of each other
+  /// (ProximityModel::evaluate with `within`): potential, gradient and the free flag are those of
+  /// evaluate(q, gradient, mask), bit for bit, and the clearance and report's distances are capped
+  /// at `within`. `within` is raised to the part–part potential's reach (pair_margin) and to
+  /// near_within; where it could change a verdict or a potential (sensors, exact self pairs beside
+  /// sensors, obstacle margins, allowed touches, full_recompute) it is the horizon.
+  BodyEvaluation evaluate(const Eigen::VectorXd& q, Eigen::VectorXd& gradient, const std::vector<bool>* mask,
+                          double within);
   /// "Free, and by at least how much": evaluate(q).free (the same verdict) and a lower bound on
   /// the clearance, floor included, wanted up to `need` (m): ProximityModel::check with
   /// options().check_tolerance, so pairs farther apart than `need` by their boxes, and the loose
@@ -169,7 +177,7 @@ class BodyProximity {
   long evaluations() const { return evaluations_; }
 
  private:
-  BodyEvaluation run(const Eigen::VectorXd& q);
+  BodyEvaluation run(const Eigen::VectorXd& q, double within = std::numeric_limits<double>::infinity());
   void place(const Eigen::VectorXd& q);  // kinematics and model_shapes_ at q
   std::string pair_name(const ProximityTerm& t) const;
   const Figure* figure_;

@@ -40,6 +40,11 @@ struct DescentOptions {
   double min_step = 1e-5;           // rad: below this the descent has stalled
   double potential_tolerance = 1e-9;  // m²: "no potential left"
   bool stop_when_free = true;       // stop as soon as the pose is free (no penetration)
+  /// The descent's evaluations measure only the pairs within this distance of each other (m;
+  /// BodyProximity::evaluate with `within`): the same potential, gradient and free flag, so the
+  /// same iterates, at less cost; the clearances and TracedMeasure bounds are capped at it.
+  /// Infinity: every pair within the body's horizon.
+  double measure_within = std::numeric_limits<double>::infinity();
   /// If set, every accepted iterate (after the start) is appended: the path the descent took.
   std::vector<Eigen::VectorXd>* trace = nullptr;
   /// If set (with `trace`), one entry per traced iterate, in the same order: whether the body's
@@ -47,6 +52,12 @@ struct DescentOptions {
   /// (e.g. as motions sampled every 0.05 rad) already knows these poses and need not measure them
   /// again: the same pose gives the same answer.
   std::vector<TracedMeasure>* trace_measures = nullptr;
+  /// If set, called with the start pose (q_start clamped) and how it measured, then with every
+  /// accepted iterate (after it is traced) and how the descent's own evaluation measured it:
+  /// false ends the descent there (DescentResult::stopped), e.g. for a caller that follows the
+  /// descent's path as checked motions and has just found a step blocked, after which the
+  /// iterates would be thrown away. The iterates up to there are those of a descent without it.
+  std::function<bool(const Eigen::VectorXd& q, const TracedMeasure& measure)> visit;
 };
 
 /// Optional extra objective term: value and gradient (size dof_count) at the kinematic state of
@@ -61,6 +72,7 @@ struct DescentResult {
   bool free = false;
   bool stalled = false;             // no decrease possible before the goal (local minimum or done)
   bool budget_exhausted = false;    // max_iterations reached
+  bool stopped = false;             // DescentOptions::visit said to stop
   int iterations = 0;
   TracedMeasure start;              // how the start pose (q_start clamped) measured
   std::string closest_pair;
