@@ -142,7 +142,8 @@ bool gjk_or_polish(const SA& sa, const SB& sb, const Eigen::Vector3d& guess, dou
   }
   // First without GJK: the flat ends, then the polish from the axes' closest points' direction
   // (`iterations` then counts the evaluations of h).
-  if (detail::SeparationPolish p; axial && detail::polish_separation_direct(A, B, req.tolerance, p))
+  if (detail::SeparationPolish p;
+      axial && req.separation_without_gjk && detail::polish_separation_direct(A, B, req.tolerance, p))
     return take(p, std::max(1, p.evaluations));
   if (axial)
     for (const double gap : kLooseGaps) {

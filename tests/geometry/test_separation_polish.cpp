@@ -250,7 +250,9 @@ TEST(SeparationPolish, WithoutGjkCertifiedToTheToleranceOrDeclined) {
       EXPECT_NEAR(p.distance, g.distance, 2e-9);
       // distance() takes it (the same answer, with evaluations of h as its iterations; a capsule
       // b is asked as a, the pair swapped).
-      const DistanceResult r = distance(a, b);
+      DistanceRequest direct;
+      direct.separation_without_gjk = true;
+      const DistanceResult r = distance(a, b, direct);
       detail::SeparationPolish q = p;
       if (std::holds_alternative<Capsule>(b.geometry)) {
         EXPECT_TRUE(detail::polish_separation_direct(B, A, 1e-9, q));
@@ -290,9 +292,11 @@ TEST(SeparationPolish, FlatEndFacingARimIsAnsweredInOneEvaluation) {
       EXPECT_NEAR(p.b.z(), low.z(), 1e-12);
       EXPECT_NEAR(p.a.z(), 0.5, 1e-12);
       EXPECT_NEAR((p.normal - Eigen::Vector3d::UnitZ()).norm(), 0.0, 1e-15);
-      EXPECT_NEAR(distance(a, b).distance, low.z() - 0.5, 1e-12);
+      DistanceRequest direct;
+      direct.separation_without_gjk = true;
+      EXPECT_NEAR(distance(a, b, direct).distance, low.z() - 0.5, 1e-12);
       EXPECT_NEAR(distance(a, b, general()).distance, low.z() - 0.5, 1e-9);
-      EXPECT_NEAR(distance(b, a).distance, low.z() - 0.5, 1e-12);  // the end is b's then
+      EXPECT_NEAR(distance(b, a, direct).distance, low.z() - 0.5, 1e-12);  // the end is b's then
     }
   }
 }

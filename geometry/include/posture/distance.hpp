@@ -50,6 +50,13 @@ struct DistanceRequest {
   /// loose gap and the normal polished, taken when certified to `tolerance` (docs/geometry.md).
   /// false: the general solvers for every such pair (the same answer to 1e-9; for comparisons).
   bool closed_forms = true;
+  /// With closed_forms: separated axial pairs first without GJK (the flat ends facing the other
+  /// shape, then Newton from the axis segments' closest points' direction; certified to
+  /// `tolerance` as the polish after GJK is, ~30 % fewer instructions, docs/geometry.md session
+  /// 14). Off by default for now: its answers differ from GJK's path within the tolerance, and
+  /// that moves the planner's Figs. 9-11 end stage (AvoidTransit.Figs9to11EndStageIsTheStraightest
+  /// OfADenserSweepOfItsFamily then misses its 0.01 rad margin by 7e-5).
+  bool separation_without_gjk = false;
   /// "Apart by more than this?" (m, 0 = off): a convex pair whose certified lower bound on the
   /// distance exceeds stop_above as soon as one is had (GJK's v·w/|v|, a separating plane of an
   /// axial pair, the capsules around two axial shapes' axes) is not measured further: the result
