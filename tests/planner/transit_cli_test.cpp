@@ -110,9 +110,10 @@ TEST(TransitCli, UnknownLandingIsBadInputAndWritesNothing) {
   EXPECT_FALSE(std::filesystem::exists(out));
 }
 
-// --speed-limit (the filter's AvoidanceOptions::max_site_speed) and --ik-speed-limit (the per-frame
-// IK's trust region, IkOptions::max_site_travel = limit / fps): bad values and a filter limit
-// without a filter are bad input, and nothing is written.
+// --speed-limit (the filter's AvoidanceOptions::max_site_speed) and --ik-speed-limit (the timeline's
+// TimelineOptions::max_site_speed, which sets the per-frame IK's trust region IkOptions::max_site_travel
+// = limit / fps and waits for frames it holds back): bad values and a filter limit without a filter
+// are bad input, and nothing is written.
 TEST(TransitCli, BadSpeedLimitsAreBadInputAndWriteNothing) {
   const std::string out = ::testing::TempDir() + "/speed_never.json";
   std::filesystem::remove(out);
