@@ -181,10 +181,23 @@ ProximityCheck ProximityModel::check(const std::vector<Shape>& world, const Scen
   exact.mesh_depth = options_.mesh_depth;
   DistanceRequest loose = exact, loose_plain = plain;
   loose.tolerance = loose_plain.tolerance = q.tolerance;
+  // A pair certified farther apart than need + 2 tolerance (and than -collision_depth + band +
+  // tolerance, for a negative depth) is free and leaves `lower` where it is: its loose answer r
+  // would lie within tolerance of its exact distance, so r - tolerance > need and r - band >
+  // -collision_depth. Such a pair's measure stops there (DistanceRequest::stop_above; its distance
+  // then a certified lower bound above the bound), the verdict and `lower` the same as measured
+  // in full.
+  if (q.stop_above)
+    loose.stop_above = loose_plain.stop_above = std::max(need + 2.0 * q.tolerance, -q.collision_depth + band + q.tolerance);
   // One pair's distance: false when it collides (the check ends there).
   auto pair = [&](const Shape& a, const Shape& b, const DistanceRequest& as_loose, const DistanceRequest& as_evaluated) {
     ++out.narrow_phase_calls;
-    const double r = distance(a, b, as_loose).distance;
+    const DistanceResult loose_result = distance(a, b, as_loose);
+    if (loose_result.stopped_above) {
+      ++out.stopped_calls;
+      return true;
+    }
+    const double r = loose_result.distance;
     if (r - band >= -q.collision_depth) {
       lower = std::min(lower, r - q.tolerance);
       return true;

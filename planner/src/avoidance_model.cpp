@@ -131,9 +131,10 @@ BodyCheck BodyProximity::check(const Eigen::VectorXd& q, double need) {
   request.collision_depth = options_.penetration_tolerance;
   request.need = need;
   request.tolerance = options_.check_tolerance;
+  request.stop_above = options_.check_stop_above;
   const ProximityCheck c = model_->check(model_shapes_, use_scene_ ? &effective_scene_ : nullptr, request);
   ++evaluations_;
-  return {c.free, c.lower_bound};
+  return {c.free, c.lower_bound, c.narrow_phase_calls, c.stopped_calls};
 }
 
 BodyEvaluation BodyProximity::run(const Eigen::VectorXd& q, double within) {

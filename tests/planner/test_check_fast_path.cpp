@@ -205,11 +205,14 @@ TEST(CheckFastPath, UpdateKinematicsMatchesForwardKinematics) {
 // free verdict on every pose (a loose answer within its tolerance of the verdict is measured
 // again), never free below -tolerance, and, when free, a lower bound on every measured pair's
 // distance (floor included) that is at most `tolerance` (+ the solvers' 1e-5) below the smaller
-// of that distance and `need`.
+// of that distance and `need`; and against a check that measures every pair in full
+// (check_stop_above off): the same verdict, calls and bound to the bit, while some of the pairs'
+// narrow phase stops once they are certified farther apart than the bound wants.
 namespace {
 
 struct NearWall {
   int poses = 0, near = 0, ambiguous = 0;  // near: |clearance| < 5 mm; ambiguous: within the band of the verdict
+  std::size_t calls = 0, stopped = 0;       // the checks' narrow-phase calls, and those stopped above the bound
 };
 
 std::vector<int> dof_ids(const Figure& f, const std::vector<std::string>& names) {
@@ -227,7 +230,9 @@ NearWall check_near_walls(const std::vector<std::string>& dof_names, std::uint64
   o.penetration_tolerance = 1e-3;
   const std::vector<bool> moving = moving_segments(f, dofs);
   const Eigen::VectorXd q0 = f.neutral();
-  BodyProximity exact(f, &scene, o, &moving, &q0), loose(f, &scene, o, &moving, &q0);
+  BodyProximityOptions o_full = o;
+  o_full.check_stop_above = false;
+  BodyProximity exact(f, &scene, o, &moving, &q0), loose(f, &scene, o, &moving, &q0), full(f, &scene, o_full, &moving, &q0);
   const double tol = o.check_tolerance, slack = tol + 2e-5;
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -247,6 +252,14 @@ NearWall check_near_walls(const std::vector<std::string>& dof_names, std::uint64
     out.ambiguous += std::fabs(e.clearance + o.penetration_tolerance) < slack ? 1 : 0;
     for (const double need : needs) {
       const BodyCheck c = loose.check(q, need);
+      out.calls += c.narrow_phase_calls;
+      out.stopped += c.stopped_calls;
+      EXPECT_LE(c.stopped_calls, c.narrow_phase_calls);
+      const BodyCheck m = full.check(q, need);  // every pair measured: the same verdict and bound to the bit
+      EXPECT_EQ(m.stopped_calls, 0u);
+      EXPECT_EQ(m.narrow_phase_calls, c.narrow_phase_calls);
+      EXPECT_EQ(c.free, m.free);
+      EXPECT_TRUE(same(c.lower_bound, m.lower_bound)) << c.lower_bound << " vs " << m.lower_bound << ", need " << need;
       EXPECT_EQ(c.free, e.free) << "clearance " << e.clearance << ", need " << need;
       if (e.clearance < -o.penetration_tolerance) {
         EXPECT_FALSE(c.free) << "clearance " << e.clearance;
@@ -277,6 +290,10 @@ TEST(CheckFastPath, LooseCheckGivesTheExactVerdictNearWalls) {
   const NearWall w = check_near_walls(kArm4, 11, 300);
   EXPECT_GT(w.near, w.poses / 4);  // the comparison is mostly of poses near contact
   EXPECT_GT(w.ambiguous, 0);       // and some within the tolerance band of the verdict
+  // The narrow phase stopped (DistanceRequest::stop_above) on pairs certified farther apart than
+  // the bound wants, the verdicts and bounds above unchanged by it.
+  EXPECT_GT(w.stopped, w.calls / 10);
+  std::cout << "[stop_above] " << w.poses << " poses, narrow-phase calls " << w.calls << ", stopped " << w.stopped << "\n";
 }
 
 TEST(CheckFastPath, LooseCheckGivesTheExactVerdictNearWallsFiveDofs) {
@@ -284,6 +301,8 @@ TEST(CheckFastPath, LooseCheckGivesTheExactVerdictNearWallsFiveDofs) {
   d.push_back("right_forearm_pronate");
   const NearWall w = check_near_walls(d, 12, 200);
   EXPECT_GT(w.near, w.poses / 4);
+  EXPECT_GT(w.stopped, w.calls / 10);
+  std::cout << "[stop_above] " << w.poses << " poses, narrow-phase calls " << w.calls << ", stopped " << w.stopped << "\n";
 }
 
 // BodyProximity::evaluate with `within` (the descent's measure_within) against evaluate on poses

@@ -142,6 +142,10 @@ struct ProximityCheckRequest {
   /// change; a pair whose loose answer lies within it (and the solvers' own 1e-5) of
   /// -collision_depth is measured again as evaluate() measures it.
   double tolerance = 2e-4;
+  /// A pair certified farther apart than need + 2 tolerance is not measured further
+  /// (DistanceRequest::stop_above): its loose answer could not have lowered the bound, so the
+  /// verdict and lower_bound are the same to the bit as with every pair measured (false).
+  bool stop_above = true;
 };
 
 struct ProximityCheck {
@@ -152,6 +156,9 @@ struct ProximityCheck {
   double lower_bound = 0.0;
   std::size_t narrow_phase_calls = 0;  // all of them, the repeated ones included
   std::size_t repeated_calls = 0;      // pairs measured again at evaluate()'s accuracy
+  /// Pairs whose measure stopped once they were certified apart by more than need + 2 tolerance
+  /// (DistanceRequest::stop_above): free, and farther than the bound wants.
+  std::size_t stopped_calls = 0;
 };
 
 class ProximityModel {

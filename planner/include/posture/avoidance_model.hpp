@@ -60,6 +60,10 @@ struct BodyProximityOptions {
   ProximityOptions proximity = default_proximity();
   /// BodyProximity::check's narrow-phase accuracy (m) for pairs whose verdict it cannot change.
   double check_tolerance = 2e-4;
+  /// BodyProximity::check stops a pair's measure once it is certified farther apart than the bound
+  /// wants (ProximityCheckRequest::stop_above; the verdict and bound the same to the bit). false:
+  /// every pair measured to check_tolerance (for comparisons).
+  bool check_stop_above = true;
   /// Mesh obstacles measure their penetration depth (a hand inside the chair is felt); seated
   /// supports are allowed touches (AllowedTouch), so the seat does not push the sitter out.
   static ProximityOptions default_proximity() {
@@ -114,6 +118,10 @@ struct BodyCheck {
   /// Free: a certified lower bound on the signed distance of every pair evaluate() measures,
   /// floor included, at most min(need, horizon) (m). Not free: 0.
   double lower_bound = 0.0;
+  /// The proximity model's check (0 where the check is an evaluation): narrow-phase calls, and
+  /// those of them stopped once the pair was certified farther apart than the bound wants.
+  std::size_t narrow_phase_calls = 0;
+  std::size_t stopped_calls = 0;
 };
 
 /// The segments that move when only `dofs` (figure DOF indices) change: the segments those DOFs
