@@ -276,9 +276,6 @@ struct TrustRegion {
   int shrinks = 0;                      // shrinks left (below)
 };
 
-// Half widths of the trust region at the pose of `data`: max_site_travel over each DOF's lever arm,
-// the largest distance of a point below the DOF (a site or a segment origin) from its axis (1 for a
-// prismatic DOF); infinite for a DOF that carries no point.
 // Shrinks DOF d's half width around a step that moved it `step`, scaled back by alpha: to alpha
 // times what it moved, but at least alpha * kShrinkFloor of its bound, so that the DOFs that had
 // not moved can still correct the supports.
@@ -294,6 +291,9 @@ struct Watch {
   bool tripped = false;
 };
 
+// Half widths of the trust region at the pose of `data`: max_site_travel over each DOF's lever arm,
+// the largest distance of a point below the DOF (a site or a segment origin) from its axis (1 for a
+// prismatic DOF); infinite for a DOF that carries no point.
 Eigen::VectorXd trust_half_widths(const Figure& figure, const KinematicsData& data, double travel) {
   const int n = figure.dof_count();
   Eigen::VectorXd lever = Eigen::VectorXd::Zero(n);
