@@ -50,7 +50,6 @@ RandomWalkResult random_walk(BodyProximity& body, const Eigen::VectorXd& q_stuck
   Eigen::VectorXd from = q_stuck;
   std::vector<Eigen::VectorXd> from_path{q_stuck};  // path from q_stuck to `from`
   std::vector<Eigen::VectorXd> trace;
-  std::vector<TracedMeasure> measures;
   DescentOptions dopt = options.descent;
   dopt.trace = options.motion_valid_measured ? nullptr : &trace;
   dopt.trace_measures = nullptr;
@@ -66,7 +65,6 @@ RandomWalkResult random_walk(BodyProximity& body, const Eigen::VectorXd& q_stuck
     }
     q = fig.clamp(q);
     trace.clear();
-    measures.clear();
     // The walk's path: the perturbation, then the descent's iterates; with a motion validator it
     // ends at the last pose reached by free segments.
     std::vector<Eigen::VectorXd> walked = from_path;
@@ -95,7 +93,7 @@ RandomWalkResult random_walk(BodyProximity& body, const Eigen::VectorXd& q_stuck
     out.iterations += r.iterations;
     if (!options.motion_valid_measured) {
       step_to(q, r.start);
-      for (std::size_t k = 0; k < trace.size(); ++k) step_to(trace[k], k < measures.size() ? measures[k] : TracedMeasure{});
+      for (const Eigen::VectorXd& y : trace) step_to(y, TracedMeasure{});  // motion_valid takes no measure
     }
     if (cut) {
       ++out.truncated_walks;
