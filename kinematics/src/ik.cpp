@@ -397,13 +397,16 @@ IkResult solve_from(const Figure& figure, KinematicsData& data, const Eigen::Vec
   };
 
   Eigen::Matrix3Xd Jp(3, n), Jc(3, n);
-  Eigen::MatrixXd Jl;
+  Eigen::MatrixXd Jl(0, k);  // k columns even before a row (a level of satisfied one-sided planes has none)
   Eigen::VectorXd el, dq(k);
 
   // Append the rows of one constraint (full Jacobian J_rows over cols, masked) to Jl / el.
   // Rows of the level being built: Jl.topRows(rcount), el.head(rcount) (capacity grows as needed).
+  // With IkOptions::one_sided_band, inequality[r] flags the level's rows that are one-sided planes.
   Eigen::Index rcount = 0;
-  auto append = [&](const Prepared& p, const Eigen::MatrixXd& rows, const Eigen::VectorXd& err) {
+  const bool inequalities = options.one_sided_band > 0.0;
+  std::vector<char> inequality;
+  auto append = [&](const Prepared& p, const Eigen::MatrixXd& rows, const Eigen::VectorXd& err, bool one_sided = false) {
     const double w = std::sqrt(p.c.weight);
     const Eigen::Index r0 = rcount, m = rows.rows();
     if (Jl.rows() < r0 + m) {
@@ -414,6 +417,7 @@ IkResult solve_from(const Figure& figure, KinematicsData& data, const Eigen::Vec
     for (int j : p.columns) Jl.block(r0, j, m, 1) = w * rows.col(cols[j]);
     el.segment(r0, m) = w * err;
     rcount += m;
+    if (inequalities) inequality.resize(static_cast<std::size_t>(rcount), one_sided ? 1 : 0);
   };
 
   auto linearise = [&](const Prepared& p) {
@@ -428,12 +432,13 @@ IkResult solve_from(const Figure& figure, KinematicsData& data, const Eigen::Vec
       }
       case IkConstraint::Type::PointToPlane: {
         const double d = c.normal.dot(world_point(data, c.point.segment, c.point.local) - c.target);
-        if (c.one_sided && d >= 0) break;
+        const bool inequality_row = c.one_sided && inequalities;
+        if (c.one_sided && d >= (inequality_row ? options.one_sided_band : 0.0)) break;
         point_jacobian(figure, data, c.point.segment, c.point.local, Jp);
         Eigen::MatrixXd row = c.normal.transpose() * Jp;
         Eigen::VectorXd e(1);
         e[0] = std::clamp(-d, -options.max_task_step, options.max_task_step);
-        append(p, row, e);
+        append(p, row, e, inequality_row);
         break;
       }
       case IkConstraint::Type::Orientation: {
@@ -501,6 +506,7 @@ IkResult solve_from(const Figure& figure, KinematicsData& data, const Eigen::Vec
           el[r0 + r] = w * std::clamp(c.joint_target[cols[j]] - data.q[cols[j]], -options.max_step, options.max_step);
         }
         rcount += m;
+        if (inequalities) inequality.resize(static_cast<std::size_t>(rcount), 0);
         break;
       }
     }
@@ -565,6 +571,7 @@ IkResult solve_from(const Figure& figure, KinematicsData& data, const Eigen::Vec
 
   std::vector<Eigen::MatrixXd> Js;
   std::vector<Eigen::VectorXd> es;
+  std::vector<std::vector<char>> flags;  // per level: its inequality rows (one_sided_band)
   // The inner step (PrioritizedStep): `levels_step` holds this iteration's linearisation (Js, es)
   // with the regulariser's prior on the last level, `restore_step` the Gauss-Newton restore of
   // met levels (no prior); every trial of an iteration is solved from them.
@@ -587,7 +594,10 @@ IkResult solve_from(const Figure& figure, KinematicsData& data, const Eigen::Vec
   auto load = [&](PrioritizedStep& step, bool prior) {
     step.reset(k);
     step.set_exact(!options.fast_step);
-    for (std::size_t l = 0; l < Js.size(); ++l) step.add_level(Js[l], es[l]);
+    for (std::size_t l = 0; l < Js.size(); ++l) {
+      if (inequalities) step.add_level(Js[l], es[l], flags[l]);
+      else step.add_level(Js[l], es[l]);
+    }
     if (prior && optimise) step.set_prior(mu, toward_cols);
   };
   // One prioritised damped least-squares step from q, limited to max_step per DOF.
@@ -639,11 +649,14 @@ IkResult solve_from(const Figure& figure, KinematicsData& data, const Eigen::Vec
     // Linearise all levels once per iteration.
     Js.clear();
     es.clear();
+    flags.clear();
     for (auto& [prio, ids] : levels) {
       rcount = 0;
+      inequality.clear();
       for (int id : ids) linearise(prep[id]);
       Js.push_back(Jl.topRows(rcount));
       es.push_back(el.head(rcount));
+      flags.push_back(inequality);
     }
     load(levels_step, true);
     // Levenberg-Marquardt style acceptance: if the full step does not improve the levels in
@@ -677,18 +690,22 @@ IkResult solve_from(const Figure& figure, KinematicsData& data, const Eigen::Vec
           // instead of shortened by the damping until its drift no longer matters.
           auto saved_J = std::move(Js);
           auto saved_e = std::move(es);
+          auto saved_flags = std::move(flags);
           for (int pass = 0; pass < 2; ++pass) {
             Js.clear();
             es.clear();
+            flags.clear();
             std::size_t l = 0;
             for (auto& [prio, ids] : levels) {
               if (l >= restore_levels) break;
               rcount = 0;
+              inequality.clear();
               for (int id : ids)
                 if (l < first_unmet || residual_old[id] <= 10.0 * prep[id].tolerance) linearise(prep[id]);
               ++l;
               Js.push_back(Jl.topRows(rcount));
               es.push_back(el.head(rcount));
+              flags.push_back(inequality);
             }
             const Eigen::VectorXd q_base = q;
             q = q_new;  // compute_step measures limits from q
@@ -702,6 +719,7 @@ IkResult solve_from(const Figure& figure, KinematicsData& data, const Eigen::Vec
           }
           Js = std::move(saved_J);
           es = std::move(saved_e);
+          flags = std::move(saved_flags);
           moved = (q_new - q_old).norm();
         }
         if ((converged && !optimise) || better(m, current)) {

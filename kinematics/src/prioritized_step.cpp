@@ -26,9 +26,19 @@ void PrioritizedStep::add_level(const Eigen::Ref<const Eigen::MatrixXd>& J, cons
   Level& level = levels_[used_++];
   level.J = J;
   level.e = e;
+  level.inequality.clear();
   level.gram_valid = false;
   level.grams.clear();
   level.next_gram = 0;
+}
+
+void PrioritizedStep::add_level(const Eigen::Ref<const Eigen::MatrixXd>& J, const Eigen::Ref<const Eigen::VectorXd>& e,
+                                const std::vector<char>& inequality) {
+  if (static_cast<Eigen::Index>(inequality.size()) != J.rows())
+    throw std::invalid_argument("PrioritizedStep::add_level: the inequality flags need one entry per row");
+  add_level(J, e);
+  if (std::any_of(inequality.begin(), inequality.end(), [](char c) { return c != 0; }))
+    levels_[used_ - 1].inequality = inequality;
 }
 
 // y_ = A_^-1 rhs_ (Cholesky; pivoted LDLT if A_ is only semi-definite, with no damping).
@@ -70,9 +80,119 @@ const Eigen::MatrixXd& PrioritizedStep::gram_for(Level& level, const Eigen::Matr
 
 const Eigen::VectorXd& PrioritizedStep::solve(double lambda2, std::size_t level_limit, const Eigen::VectorXd& base,
                                               const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) {
-  const Eigen::Index k = k_;
-  if (base.size() != k || lo.size() != k || hi.size() != k)
+  if (base.size() != k_ || lo.size() != k_ || hi.size() != k_)
     throw std::invalid_argument("PrioritizedStep::solve: base or limits have the wrong size");
+  cascades_ = 1;
+  settled_ = true;
+  const std::size_t levels = std::min(level_limit, used_);
+  for (std::size_t l = 0; l < levels; ++l)
+    if (!levels_[l].inequality.empty()) return solve_active_set(lambda2, level_limit, base, lo, hi);
+  return solve_cascade(lambda2, level_limit, base, lo, hi);
+}
+
+// The inequality rows' active set (see the header). Each candidate set's cascade is solved by
+// inner_ over the levels' active rows (every level added, so the prior and the level limit mean
+// the same there); the rows' checks use the full rows of this object.
+const Eigen::VectorXd& PrioritizedStep::solve_active_set(double lambda2, std::size_t level_limit,
+                                                         const Eigen::VectorXd& base, const Eigen::VectorXd& lo,
+                                                         const Eigen::VectorXd& hi) {
+  const std::size_t levels = std::min(level_limit, used_);
+  if (!inner_) inner_ = std::make_unique<PrioritizedStep>();
+  active_.resize(used_);
+  for (std::size_t l = 0; l < used_; ++l) {
+    const Level& level = levels_[l];
+    active_[l].assign(static_cast<std::size_t>(level.J.rows()), 1);
+    if (level.inequality.empty()) continue;
+    for (Eigen::Index i = 0; i < level.J.rows(); ++i)
+      if (level.inequality[static_cast<std::size_t>(i)]) active_[l][static_cast<std::size_t>(i)] = level.e[i] > 0.0;
+  }
+  auto cascade = [&]() -> const Eigen::VectorXd& {
+    inner_->reset(k_);
+    inner_->set_exact(exact_);
+    for (std::size_t l = 0; l < used_; ++l) {
+      const Level& level = levels_[l];
+      const std::vector<char>& a = active_[l];
+      const Eigen::Index rows = static_cast<Eigen::Index>(std::count(a.begin(), a.end(), char(1)));
+      if (rows == level.J.rows()) {
+        inner_->add_level(level.J, level.e);
+        continue;
+      }
+      Jsub_.resize(rows, k_);
+      esub_.resize(rows);
+      Eigen::Index r = 0;
+      for (Eigen::Index i = 0; i < level.J.rows(); ++i)
+        if (a[static_cast<std::size_t>(i)]) {
+          Jsub_.row(r) = level.J.row(i);
+          esub_[r++] = level.e[i];
+        }
+      inner_->add_level(Jsub_, esub_);
+    }
+    if (mu_ > 0.0) inner_->set_prior(mu_, prior_);
+    return inner_->solve(lambda2, level_limit, base, lo, hi);
+  };
+  // How far the step x leaves inequality row i of level l short (> 0: violated).
+  auto shortfall = [&](const Eigen::VectorXd& x, std::size_t l, Eigen::Index i) {
+    return levels_[l].e[i] - levels_[l].J.row(i).dot(x);
+  };
+  constexpr double kViolation = 1e-10;  // in the rows' (weighted) units
+  best_ = cascade();
+  int solves = 1;
+  settled_ = false;
+  while (solves < kActiveSetSolves) {
+    // The most violated inactive row (first in level and row order among equals).
+    double worst = kViolation;
+    std::size_t wl = 0;
+    Eigen::Index wi = -1;
+    for (std::size_t l = 0; l < levels; ++l) {
+      if (levels_[l].inequality.empty()) continue;
+      for (Eigen::Index i = 0; i < levels_[l].J.rows(); ++i) {
+        if (!levels_[l].inequality[static_cast<std::size_t>(i)] || active_[l][static_cast<std::size_t>(i)]) continue;
+        const double v = shortfall(best_, l, i);
+        if (v > worst) {
+          worst = v;
+          wl = l;
+          wi = i;
+        }
+      }
+    }
+    if (wi >= 0) {
+      active_[wl][static_cast<std::size_t>(wi)] = 1;
+      best_ = cascade();
+      ++solves;
+      continue;
+    }
+    // None violated: drop the first active inequality row the step keeps without it.
+    bool dropped = false;
+    for (std::size_t l = 0; l < levels && !dropped && solves < kActiveSetSolves; ++l) {
+      if (levels_[l].inequality.empty()) continue;
+      for (Eigen::Index i = 0; i < levels_[l].J.rows() && solves < kActiveSetSolves; ++i) {
+        char& a = active_[l][static_cast<std::size_t>(i)];
+        if (!levels_[l].inequality[static_cast<std::size_t>(i)] || !a) continue;
+        a = 0;
+        trial_ = cascade();
+        ++solves;
+        if (shortfall(trial_, l, i) <= kViolation) {
+          best_.swap(trial_);
+          dropped = true;
+          break;
+        }
+        a = 1;
+      }
+    }
+    if (!dropped) {
+      settled_ = solves < kActiveSetSolves;
+      break;
+    }
+  }
+  cascades_ = solves;
+  dq_ = best_;
+  return dq_;
+}
+
+const Eigen::VectorXd& PrioritizedStep::solve_cascade(double lambda2, std::size_t level_limit,
+                                                      const Eigen::VectorXd& base, const Eigen::VectorXd& lo,
+                                                      const Eigen::VectorXd& hi) {
+  const Eigen::Index k = k_;
   const std::size_t levels = std::min(level_limit, used_);
   locked_.assign(static_cast<std::size_t>(k), 0);
   locked_list_.clear();

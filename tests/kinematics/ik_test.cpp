@@ -169,6 +169,34 @@ TEST_F(IkTest, KneeOntoTheFloorPlane) {
   EXPECT_TRUE(within_limits(res.q));
 }
 
+TEST_F(IkTest, OneSidedPlaneAsInequalityStopsTheHandOnThePlane) {
+  // The right palm pulled 20 cm across a one-sided plane that ranks above the pull (session 15:
+  // IkOptions::one_sided_band). The solve ends with the palm on the plane, stationary before the
+  // iteration cap, and a 1e-9 m shift of the pull's target moves the answer by at most 1e-6 rad.
+  forward_kinematics(f, d, f.neutral());
+  const Eigen::Vector3d palm = site_position(f, d, f.site_index("right_palm"));
+  const Eigen::Vector3d n = Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d on_plane = palm + 0.05 * n;  // the palm starts 5 cm on the free side (normal -n)
+  auto solve = [&](double shift, double band) {
+    IkConstraint plane = IkConstraint::point_to_plane(f, "right_palm", on_plane, -n, JointSet::chain("right_clavicle"), 0);
+    plane.one_sided = true;
+    const IkConstraint pull = IkConstraint::point_to_point(f, "right_palm", palm + (0.25 + shift) * n,
+                                                           JointSet::chain("right_clavicle"), 1);
+    IkOptions opt;
+    opt.one_sided_band = band;
+    return solve_ik(f, d, f.neutral(), {plane, pull}, opt);
+  };
+  const IkResult r = solve(0.0, 0.1);
+  forward_kinematics(f, d, r.q);
+  const double beyond = n.dot(site_position(f, d, f.site_index("right_palm")) - on_plane);
+  EXPECT_LE(beyond, 10 * IkOptions{}.tolerance);  // on the plane (the met level may drift to 10x its tolerance)
+  EXPECT_GE(beyond, -1e-3);                       // and not held short of it
+  EXPECT_LT(r.iterations, IkOptions{}.max_iterations);
+  EXPECT_FALSE(r.converged);                      // the pull is not met: it lies beyond the plane
+  EXPECT_TRUE(within_limits(r.q));
+  for (double shift : {-1e-9, 1e-9}) EXPECT_LE((solve(shift, 0.1).q - r.q).cwiseAbs().maxCoeff(), 1e-6) << shift;
+}
+
 TEST_F(IkTest, PrioritiesReachWhileFeetHoldAndBalance) {
   // Level 0: both feet hold, COM stays over the feet. Level 1: the right palm reaches forward and
   // down, further than the arm alone can: the trunk and legs must move, and the feet must not.

@@ -214,6 +214,93 @@ TEST(PrioritizedStep, PriorDecidesOnlyWhatTheLevelsLeaveFree) {
   EXPECT_THROW(step.set_prior(1.0, Eigen::Vector2d::Zero()), std::invalid_argument);
 }
 
+// Inequality rows (session 15): J_i dq >= e_i, kept by the step's active set over the cascade.
+// Two columns; level 0 a one-sided plane on column 0 (dq0 >= e0), level 1 pulls both columns.
+Eigen::VectorXd plane_step(PrioritizedStep& step, double e0, double pull0, double pull1) {
+  step.reset(2);
+  step.set_exact(true);
+  step.add_level(Eigen::RowVector2d(1, 0), Eigen::VectorXd::Constant(1, e0), std::vector<char>{1});
+  Eigen::MatrixXd J1 = Eigen::MatrixXd::Identity(2, 2);
+  step.add_level(J1, Eigen::Vector2d(pull0, pull1));
+  const Eigen::VectorXd wide = Eigen::VectorXd::Constant(2, 100.0);
+  return step.solve(1e-12, 2, Eigen::VectorXd::Zero(2), -wide, wide);
+}
+
+TEST(PrioritizedStep, InequalityRowStopsAStepPulledAcrossItOnThePlane) {
+  PrioritizedStep step;
+  // The plane 0.5 away (e0 = -0.5: satisfied now), the pull 2 across it: the step stops on it,
+  // and the other column, which the plane does not constrain, goes all the way.
+  Eigen::VectorXd dq = plane_step(step, -0.5, -2.0, 1.0);
+  EXPECT_NEAR(dq[0], -0.5, 1e-9);
+  EXPECT_NEAR(dq[1], 1.0, 1e-9);
+  EXPECT_TRUE(step.last_settled());
+  EXPECT_GT(step.last_cascades(), 1);  // it had to add the row
+  // Not reached: the row is left out and the pull is met.
+  dq = plane_step(step, -0.5, -0.2, 1.0);
+  EXPECT_NEAR(dq[0], -0.2, 1e-9);
+  EXPECT_TRUE(step.last_settled());
+  // Violated now (e0 = 0.1 > 0: it starts active) but the level below pulls further out: it is
+  // dropped, not held on the plane.
+  dq = plane_step(step, 0.1, 0.5, 0.0);
+  EXPECT_NEAR(dq[0], 0.5, 1e-9);
+  EXPECT_TRUE(step.last_settled());
+  // Violated, the level below pulls back in: held on the plane (out by 0.1).
+  dq = plane_step(step, 0.1, -0.3, 0.0);
+  EXPECT_NEAR(dq[0], 0.1, 1e-9);
+  // Without the flag the same row is an equality: the step lands on the plane whatever the pull.
+  step.reset(2);
+  step.add_level(Eigen::RowVector2d(1, 0), Eigen::VectorXd::Constant(1, -0.5));
+  step.add_level(Eigen::MatrixXd::Identity(2, 2), Eigen::Vector2d(-0.2, 1.0));
+  const Eigen::VectorXd wide = Eigen::VectorXd::Constant(2, 100.0);
+  EXPECT_NEAR(step.solve(1e-12, 2, Eigen::VectorXd::Zero(2), -wide, wide)[0], -0.5, 1e-9);
+  EXPECT_EQ(step.last_cascades(), 1);
+}
+
+TEST(PrioritizedStep, InequalityStepIsContinuousWhereTheRowTurnsActive) {
+  // Pulled exactly to the plane +- 1e-9, and the plane moved by 1e-9: the step moves by no more
+  // than the shift (an active set chosen by a threshold would jump here only if the answers of
+  // the two sets differed).
+  PrioritizedStep step;
+  const Eigen::VectorXd at = plane_step(step, -0.5, -0.5, 0.3);
+  for (double shift : {-1e-9, 1e-9}) {
+    EXPECT_LE((plane_step(step, -0.5, -0.5 + shift, 0.3) - at).norm(), 2e-9) << shift;
+    EXPECT_LE((plane_step(step, -0.5 + shift, -0.5, 0.3) - at).norm(), 2e-9) << shift;
+  }
+  // A random cascade: 3 planes over 6 columns in level 1 under a level 0 that holds two columns'
+  // sum; 4 goals in level 2 pull across them. Every plane is kept (to 1e-9), and a
+  // 1e-9 change of every goal moves the step by at most a few times that.
+  std::mt19937 rng(7);
+  std::normal_distribution<double> g(0.0, 1.0);
+  const Eigen::VectorXd wide = Eigen::VectorXd::Constant(6, 100.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    Eigen::MatrixXd P(3, 6);
+    for (Eigen::Index i = 0; i < P.size(); ++i) P.data()[i] = g(rng);
+    Eigen::VectorXd pe(3);
+    for (Eigen::Index i = 0; i < 3; ++i) pe[i] = -0.2 * std::abs(g(rng));
+    Eigen::MatrixXd G(4, 6);
+    for (Eigen::Index i = 0; i < G.size(); ++i) G.data()[i] = g(rng);
+    Eigen::VectorXd ge(4);
+    for (Eigen::Index i = 0; i < 4; ++i) ge[i] = g(rng);
+    auto solve = [&](const Eigen::VectorXd& goals) -> Eigen::VectorXd {
+      step.reset(6);
+      step.set_exact(true);
+      Eigen::MatrixXd J0 = Eigen::MatrixXd::Zero(1, 6);
+      J0(0, 0) = J0(0, 1) = 1.0;
+      step.add_level(J0, Eigen::VectorXd::Zero(1));
+      step.add_level(P, pe, std::vector<char>(3, 1));
+      step.add_level(G, goals);
+      return step.solve(1e-8, 3, Eigen::VectorXd::Zero(6), -wide, wide);
+    };
+    const Eigen::VectorXd dq = solve(ge);
+    ASSERT_TRUE(step.last_settled()) << trial;
+    EXPECT_NEAR(dq[0] + dq[1], 0.0, 1e-7) << trial;
+    EXPECT_GE((P * dq - pe).minCoeff(), -1e-7) << trial;
+    Eigen::VectorXd moved = ge;
+    for (Eigen::Index i = 0; i < 4; ++i) moved[i] += 1e-9 * g(rng);
+    EXPECT_LE((solve(moved) - dq).norm(), 1e-6) << trial;
+  }
+}
+
 TEST(PrioritizedStep, RejectsMismatchedSizes) {
   PrioritizedStep step;
   step.reset(5);
@@ -222,6 +309,8 @@ TEST(PrioritizedStep, RejectsMismatchedSizes) {
   step.add_level(Eigen::MatrixXd::Identity(2, 5), Eigen::VectorXd::Ones(2));
   const Eigen::VectorXd ok = Eigen::VectorXd::Ones(5);
   EXPECT_THROW(step.solve(1e-6, 1, Eigen::VectorXd::Zero(4), -ok, ok), std::invalid_argument);
+  EXPECT_THROW(step.add_level(Eigen::MatrixXd::Identity(2, 5), Eigen::VectorXd::Ones(2), std::vector<char>{1}),
+               std::invalid_argument);
 }
 
 }  // namespace

@@ -140,6 +140,13 @@ struct IkOptions {
   /// frame time for the per-frame IK: TimelineOptions::max_site_speed (off by default;
   /// docs/kinematics.md, "A trust region per frame", sessions 13 and 14).
   double max_site_travel = 0.0;
+  /// One-sided planes as inequalities of the step (0: off; m). Off, a one-sided PointToPlane gives
+  /// a row only while it is violated (d < 0): a step ignores a plane it is about to cross, the next
+  /// iterate is through it, and the solve chatters across it. On, every one-sided plane nearer than
+  /// this (d < one_sided_band) gives the inequality row n.J dq >= -d, kept by the step's active set
+  /// (PrioritizedStep, add_level with inequality flags): a step crosses no plane to first order.
+  /// The collision filter's re-solve uses it (AvoidanceOptions::default_ik, session 15).
+  double one_sided_band = 0.0;
 };
 
 struct IkResult {

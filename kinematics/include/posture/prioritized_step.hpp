@@ -16,9 +16,20 @@
 // mu |base + dq - target|^2 inside the null space of the levels above, i.e. level l's increment x
 // solves min |Jt x - r|^2 + lambda^2 |x|^2 + mu |x - d|^2, d = target - base - dq, x in that null
 // space: x = P c + Jt^T (Jt Jt^T + s I)^-1 (r - Jt c), s = lambda^2 + mu, c = (mu / s) d.
+//
+// Rows may be inequalities (add_level's `inequality`): row i of a level then asks only
+// J_i dq >= e_i (a one-sided plane: the point's distance d plus its step stays >= 0 for e = -d).
+// The step keeps them by an active set over the whole cascade (session 15): the rows violated at
+// the start (e_i > 0) begin active (held as equalities in their level, and so also fixing the
+// levels below in their null space), the rest inactive (left out). After each cascade the most
+// violated inactive row (J_i dq < e_i) is added; when none is violated, each active inequality row
+// in turn (level, then row order) is tried without: if the step without it still keeps it, it is
+// dropped. Each (lexicographic, damped) problem has one answer, so the step is a continuous
+// function of J and e wherever the active set search ends (at most kActiveSetSolves cascades).
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <cstddef>
+#include <memory>
 #include <vector>
 
 namespace posture {
@@ -34,7 +45,18 @@ class PrioritizedStep {
   void reset(Eigen::Index columns);
   /// Appends the next (less important) level. J must have `columns` columns.
   void add_level(const Eigen::Ref<const Eigen::MatrixXd>& J, const Eigen::Ref<const Eigen::VectorXd>& e);
+  /// The same, with rows flagged in `inequality` (size J.rows(); nonzero: J_i dq >= e_i) kept as
+  /// inequalities (see above). All zero: as add_level(J, e).
+  void add_level(const Eigen::Ref<const Eigen::MatrixXd>& J, const Eigen::Ref<const Eigen::VectorXd>& e,
+                 const std::vector<char>& inequality);
   std::size_t level_count() const { return used_; }
+  /// Cascades solved by the last solve() (1 without inequality rows; the active-set search's count
+  /// with them).
+  int last_cascades() const { return cascades_; }
+  /// Whether the last solve()'s active-set search ended with no inequality row violated and none
+  /// it could drop (true without inequality rows).
+  bool last_settled() const { return settled_; }
+  static constexpr int kActiveSetSolves = 40;
   /// Exact (default off): every level's A = Jt Jt^T is formed from its pinned-masked rows (cached
   /// per pinned set) and factorised by LDLT, which reproduces the rounding of solve_ik's own step
   /// before it moved onto this class. Off: a level with nothing above it takes J J^T once and
@@ -55,6 +77,7 @@ class PrioritizedStep {
   struct Level {
     Eigen::MatrixXd J;
     Eigen::VectorXd e;
+    std::vector<char> inequality;  // per row (empty: all equalities)
     Eigen::MatrixXd gram;  // J J^T (levels solved with no basis above them, not exact)
     bool gram_valid = false;
     struct Gram {
@@ -65,6 +88,10 @@ class PrioritizedStep {
     std::size_t next_gram = 0;   // the entry replaced next when the cache is full
   };
   void solve_spd();
+  const Eigen::VectorXd& solve_cascade(double lambda2, std::size_t level_limit, const Eigen::VectorXd& base,
+                                       const Eigen::VectorXd& lo, const Eigen::VectorXd& hi);
+  const Eigen::VectorXd& solve_active_set(double lambda2, std::size_t level_limit, const Eigen::VectorXd& base,
+                                          const Eigen::VectorXd& lo, const Eigen::VectorXd& hi);
   const Eigen::MatrixXd& gram_for(Level& level, const Eigen::MatrixXd& Jt);
 
   Eigen::Index k_ = 0;
@@ -72,7 +99,16 @@ class PrioritizedStep {
   std::size_t used_ = 0;
   double mu_ = 0.0;
   bool exact_ = false;
+  int cascades_ = 0;
+  bool settled_ = true;
   Eigen::VectorXd prior_;
+  // The inequality rows' active-set search: the cascades of each active set are solved by inner_
+  // (the levels' active rows only); active_[l][i] for row i of level l.
+  std::unique_ptr<PrioritizedStep> inner_;
+  std::vector<std::vector<char>> active_;
+  Eigen::VectorXd best_, trial_;
+  Eigen::MatrixXd Jsub_;
+  Eigen::VectorXd esub_;
   // Work buffers, reused between solves.
   Eigen::VectorXd dq_, fixed_, rhs_, y_, back_, pull_;
   std::vector<char> locked_;
