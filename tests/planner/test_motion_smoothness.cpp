@@ -36,7 +36,10 @@ constexpr double kMaxSpeed = 2.0;  // m/s, any site
 // Session 14: i passes since its backs' releases fade their holds to zero ("fade_hold"; the upper
 // back let go from the fade floor with the pelvis pitch 0.095 rad behind, the head 9 cm in a frame);
 // o since its hands travel 0.7 s each (their fingers moved 10.4 cm a frame in 0.27 s of travel).
-const std::set<std::string> kKnownJumps = {"c", "d", "f", "g", "h", "j", "k", "l", "m", "n"};
+// Session 15: j passes since the torso leans over the front foot while the knee and toes let go
+// (measured and fading: the COM had to travel 35 cm to the front foot, pushed by balance alone, and
+// the hand moved 92.6 cm in a frame).
+const std::set<std::string> kKnownJumps = {"c", "d", "f", "g", "h", "k", "l", "m", "n"};
 
 struct Jump {
   double distance = 0.0;
