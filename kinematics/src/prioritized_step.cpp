@@ -5,11 +5,17 @@
 #include <stdexcept>
 
 namespace posture {
+namespace {
+// An inequality row's state in the active set: 0 left out, 1 held, 2 left out after a drop, 3 held
+// again after one (a row is dropped at most once per round: the search cannot cycle).
+bool held(char state) { return state == 1 || state == 3; }
+}  // namespace
 
 void PrioritizedStep::reset(Eigen::Index columns) {
   k_ = columns;
   used_ = 0;
   mu_ = 0.0;
+  active_valid_ = false;
 }
 
 void PrioritizedStep::set_prior(double mu, const Eigen::Ref<const Eigen::VectorXd>& target) {
@@ -28,6 +34,7 @@ void PrioritizedStep::add_level(const Eigen::Ref<const Eigen::MatrixXd>& J, cons
   level.e = e;
   level.inequality.clear();
   level.gram_valid = false;
+  active_valid_ = false;
   level.grams.clear();
   level.next_gram = 0;
 }
@@ -84,109 +91,189 @@ const Eigen::VectorXd& PrioritizedStep::solve(double lambda2, std::size_t level_
     throw std::invalid_argument("PrioritizedStep::solve: base or limits have the wrong size");
   cascades_ = 1;
   settled_ = true;
-  const std::size_t levels = std::min(level_limit, used_);
-  for (std::size_t l = 0; l < levels; ++l)
-    if (!levels_[l].inequality.empty()) return solve_active_set(lambda2, level_limit, base, lo, hi);
   return solve_cascade(lambda2, level_limit, base, lo, hi);
 }
 
-// The inequality rows' active set (see the header). Each candidate set's cascade is solved by
-// inner_ over the levels' active rows (every level added, so the prior and the level limit mean
-// the same there); the rows' checks use the full rows of this object.
-const Eigen::VectorXd& PrioritizedStep::solve_active_set(double lambda2, std::size_t level_limit,
-                                                         const Eigen::VectorXd& base, const Eigen::VectorXd& lo,
-                                                         const Eigen::VectorXd& hi) {
-  const std::size_t levels = std::min(level_limit, used_);
-  if (!inner_) inner_ = std::make_unique<PrioritizedStep>();
-  active_.resize(used_);
-  for (std::size_t l = 0; l < used_; ++l) {
-    const Level& level = levels_[l];
-    active_[l].assign(static_cast<std::size_t>(level.J.rows()), 1);
-    if (level.inequality.empty()) continue;
+// The prior's pull c (see the header) on level l if it is the regularised last one: added to dq_,
+// in the null space of the levels above, 0 on pinned columns (the rows of the level then correct
+// what it does to them). Returns the level's damping s (lambda2, plus mu with the prior).
+double PrioritizedStep::prior_pull(std::size_t l, double lambda2, const Eigen::VectorXd& base) {
+  if (!(mu_ > 0.0 && l + 1 == used_)) return lambda2;
+  const double s = lambda2 + mu_;
+  pull_ = (mu_ / s) * (prior_ - base - dq_);
+  for (Eigen::Index j : locked_list_) pull_[j] = 0.0;
+  if (zc_ > 0) pull_.noalias() -= Zbuf_.leftCols(zc_) * (Zbuf_.leftCols(zc_).transpose() * pull_);
+  dq_ += pull_;
+  return s;
+}
+
+// Level l of a cascade below the first level with inequality rows: its active rows only (all of a
+// level without inequality rows), A = Jt Jt^T formed each time (the active set changes it and the
+// basis above), pinned columns masked.
+void PrioritizedStep::solve_general_level(std::size_t l, double lambda2, std::size_t level_limit,
+                                          const Eigen::VectorXd& base) {
+  Level& level = levels_[l];
+  const Eigen::MatrixXd* J = &level.J;
+  const Eigen::VectorXd* e = &level.e;
+  if (!level.inequality.empty()) {
+    const std::vector<char>& a = active_[l];
+    const Eigen::Index rows = static_cast<Eigen::Index>(std::count_if(a.begin(), a.end(), held));
+    Jsub_.resize(rows, k_);
+    esub_.resize(rows);
+    Eigen::Index r = 0;
     for (Eigen::Index i = 0; i < level.J.rows(); ++i)
-      if (level.inequality[static_cast<std::size_t>(i)]) active_[l][static_cast<std::size_t>(i)] = level.e[i] > 0.0;
-  }
-  auto cascade = [&]() -> const Eigen::VectorXd& {
-    inner_->reset(k_);
-    inner_->set_exact(exact_);
-    for (std::size_t l = 0; l < used_; ++l) {
-      const Level& level = levels_[l];
-      const std::vector<char>& a = active_[l];
-      const Eigen::Index rows = static_cast<Eigen::Index>(std::count(a.begin(), a.end(), char(1)));
-      if (rows == level.J.rows()) {
-        inner_->add_level(level.J, level.e);
-        continue;
+      if (held(a[static_cast<std::size_t>(i)])) {
+        Jsub_.row(r) = level.J.row(i);
+        esub_[r++] = level.e[i];
       }
-      Jsub_.resize(rows, k_);
-      esub_.resize(rows);
-      Eigen::Index r = 0;
-      for (Eigen::Index i = 0; i < level.J.rows(); ++i)
-        if (a[static_cast<std::size_t>(i)]) {
-          Jsub_.row(r) = level.J.row(i);
-          esub_[r++] = level.e[i];
-        }
-      inner_->add_level(Jsub_, esub_);
+    J = &Jsub_;
+    e = &esub_;
+  }
+  const double s = prior_pull(l, lambda2, base);
+  if (J->rows() == 0) return;
+  const bool more = l + 1 < used_ && l + 1 < level_limit;
+  rhs_ = *e - *J * dq_;
+  Jm_ = *J;
+  for (Eigen::Index j : locked_list_) Jm_.col(j).setZero();
+  if (zc_ > 0)
+    Jt_.noalias() = Jm_ - (Jm_ * Zbuf_.leftCols(zc_)) * Zbuf_.leftCols(zc_).transpose();
+  else
+    Jt_ = Jm_;
+  A_.noalias() = Jt_ * Jt_.transpose();
+  A_.diagonal().array() += s;
+  if (exact_) {
+    ldlt_.compute(A_);
+    y_ = ldlt_.solve(rhs_);
+  } else {
+    solve_spd();
+  }
+  dq_.noalias() += Jt_.transpose() * y_;
+  if (more) extend_orthonormal_basis(Zbuf_, zc_, Jm_);
+}
+
+constexpr double kMetResidual = 1e-8;  // in the rows' (weighted) units
+
+// How much the levels below l gain (> 0) when active inequality row i of level l is let off its
+// plane (see solve_active_set), for the step best_: along its row projected off every other held
+// row of levels top..l and the levels above (pinned columns masked), the first level below whose
+// residual r that changes decides, r.(J d) / (|r| |J d|); 0 when none does.
+double PrioritizedStep::release_gain(std::size_t top, std::size_t l, Eigen::Index i, std::size_t levels,
+                                     const Eigen::VectorXd& base) {
+  Eigen::Index count = zc_top_;
+  if (Zd_.rows() != k_ || Zd_.cols() < Zbuf_.cols()) Zd_.resize(k_, Zbuf_.cols());
+  Zd_.leftCols(count) = Zbuf_.leftCols(count);
+  for (std::size_t m = top; m <= l; ++m) {
+    const Level& level = levels_[m];
+    const std::vector<char>& a = active_[m];
+    const Eigen::Index rows = static_cast<Eigen::Index>(std::count_if(a.begin(), a.end(), held)) - (m == l ? 1 : 0);
+    if (rows <= 0) continue;
+    Jsub_.resize(rows, k_);
+    Eigen::Index r = 0;
+    for (Eigen::Index j = 0; j < level.J.rows(); ++j)
+      if (held(a[static_cast<std::size_t>(j)]) && !(m == l && j == i)) Jsub_.row(r++) = level.J.row(j);
+    for (Eigen::Index j : locked_list_) Jsub_.col(j).setZero();
+    extend_orthonormal_basis(Zd_, count, Jsub_);
+  }
+  pull_ = levels_[l].J.row(i).transpose();
+  for (Eigen::Index j : locked_list_) pull_[j] = 0.0;
+  if (count > 0) pull_.noalias() -= Zd_.leftCols(count) * (Zd_.leftCols(count).transpose() * pull_);
+  if (pull_.norm() < 1e-12) return 0.0;
+  for (std::size_t p = l + 1; p < levels; ++p) {
+    const Level& below = levels_[p];
+    rhs_ = below.e - below.J * best_;
+    back_ = below.J * pull_;
+    double v = rhs_.dot(back_), scale = rhs_.norm() * back_.norm();
+    if (mu_ > 0.0 && p + 1 == used_) {  // the prior is part of the last level's objective
+      y_ = mu_ * (prior_ - base - best_);
+      v += y_.dot(pull_);
+      scale += y_.norm() * pull_.norm();
     }
-    if (mu_ > 0.0) inner_->set_prior(mu_, prior_);
-    return inner_->solve(lambda2, level_limit, base, lo, hi);
+    // Only a level the step leaves short by more than rounding decides (a met level's residual
+    // of 1e-12 would give its direction any sign).
+    if (rhs_.norm() > kMetResidual && scale > 0.0 && std::abs(v) > 1e-9 * scale) return v / scale;
+  }
+  return 0.0;
+}
+
+// The inequality rows' active set (see the header) for the levels from `top` (the first with
+// inequality rows) down, over dq_ and the basis the levels above left (kept in dq_top_, zc_top_):
+// each candidate set re-solves only those levels. Leaves the answer in dq_.
+void PrioritizedStep::solve_active_set(std::size_t top, std::size_t levels, double lambda2, std::size_t level_limit,
+                                       const Eigen::VectorXd& base) {
+  dq_top_ = dq_;
+  const Eigen::Index zc_top = zc_;
+  zc_top_ = zc_top;
+  for (std::vector<char>& a : active_)
+    for (char& c : a) c = held(c) ? 1 : 0;
+  const int first = cascades_;  // this round's cascades: cascades_ - first
+  auto cascade = [&]() {
+    dq_ = dq_top_;
+    zc_ = zc_top;
+    for (std::size_t l = top; l < levels; ++l) solve_general_level(l, lambda2, level_limit, base);
+    ++cascades_;
   };
   // How far the step x leaves inequality row i of level l short (> 0: violated).
   auto shortfall = [&](const Eigen::VectorXd& x, std::size_t l, Eigen::Index i) {
     return levels_[l].e[i] - levels_[l].J.row(i).dot(x);
   };
   constexpr double kViolation = 1e-10;  // in the rows' (weighted) units
-  best_ = cascade();
-  int solves = 1;
+  cascade();
+  best_ = dq_;
   settled_ = false;
-  while (solves < kActiveSetSolves) {
-    // The most violated inactive row (first in level and row order among equals).
-    double worst = kViolation;
-    std::size_t wl = 0;
-    Eigen::Index wi = -1;
-    for (std::size_t l = 0; l < levels; ++l) {
+  while (cascades_ - first < kActiveSetSolves) {
+    // Every violated row left out is added.
+    int added = 0;
+    for (std::size_t l = top; l < levels; ++l) {
       if (levels_[l].inequality.empty()) continue;
       for (Eigen::Index i = 0; i < levels_[l].J.rows(); ++i) {
-        if (!levels_[l].inequality[static_cast<std::size_t>(i)] || active_[l][static_cast<std::size_t>(i)]) continue;
+        const char a = active_[l][static_cast<std::size_t>(i)];
+        if (!levels_[l].inequality[static_cast<std::size_t>(i)] || a == 1 || a == 3) continue;
         const double v = shortfall(best_, l, i);
-        if (v > worst) {
-          worst = v;
-          wl = l;
-          wi = i;
+        if (v > kViolation) {  // every violated row at once (a drop undoes one not needed)
+          char& c = active_[l][static_cast<std::size_t>(i)];
+          c = c == 2 ? 3 : 1;  // a row dropped before comes back for good (no cycling)
+          ++added;
         }
       }
     }
-    if (wi >= 0) {
-      active_[wl][static_cast<std::size_t>(wi)] = 1;
-      best_ = cascade();
-      ++solves;
+    if (added > 0) {
+      cascade();
+      best_ = dq_;
       continue;
     }
-    // None violated: drop the first active inequality row the step keeps without it.
+    // None violated: the KKT test of the active rows. Row i (level l) moved off its plane along
+    // d, its row projected off every other active row of the levels down to l (and the levels
+    // above), changes no other of those rows; the first level below whose residual d changes
+    // decides: if moving off lowers it, row i holds the step back for nothing and is dropped (the
+    // one that gains most, relative to its level's residual and d, first).
     bool dropped = false;
-    for (std::size_t l = 0; l < levels && !dropped && solves < kActiveSetSolves; ++l) {
+    double gain = 0.0;
+    std::size_t dl = 0;
+    Eigen::Index di = -1;
+    for (std::size_t l = top; l < levels; ++l) {
       if (levels_[l].inequality.empty()) continue;
-      for (Eigen::Index i = 0; i < levels_[l].J.rows() && solves < kActiveSetSolves; ++i) {
-        char& a = active_[l][static_cast<std::size_t>(i)];
-        if (!levels_[l].inequality[static_cast<std::size_t>(i)] || !a) continue;
-        a = 0;
-        trial_ = cascade();
-        ++solves;
-        if (shortfall(trial_, l, i) <= kViolation) {
-          best_.swap(trial_);
-          dropped = true;
-          break;
+      for (Eigen::Index i = 0; i < levels_[l].J.rows(); ++i) {
+        if (!levels_[l].inequality[static_cast<std::size_t>(i)] || active_[l][static_cast<std::size_t>(i)] != 1) continue;
+        const double g = release_gain(top, l, i, levels, base);
+        if (g > gain) {
+          gain = g;
+          dl = l;
+          di = i;
         }
-        a = 1;
       }
     }
+    if (di >= 0) {
+      active_[dl][static_cast<std::size_t>(di)] = 2;  // inactive, dropped once: not dropped again
+      cascade();
+      best_ = dq_;
+      dropped = true;
+    }
     if (!dropped) {
-      settled_ = solves < kActiveSetSolves;
+      settled_ = true;
       break;
     }
   }
-  cascades_ = solves;
   dq_ = best_;
-  return dq_;
 }
 
 const Eigen::VectorXd& PrioritizedStep::solve_cascade(double lambda2, std::size_t level_limit,
@@ -194,6 +281,24 @@ const Eigen::VectorXd& PrioritizedStep::solve_cascade(double lambda2, std::size_
                                                       const Eigen::VectorXd& hi) {
   const Eigen::Index k = k_;
   const std::size_t levels = std::min(level_limit, used_);
+  // The first level with inequality rows (levels: none); from there down the active set decides.
+  std::size_t top = levels;
+  for (std::size_t l = 0; l < levels && top == levels; ++l)
+    if (!levels_[l].inequality.empty()) top = l;
+  if (top < levels) {
+    cascades_ = 0;
+    // Warm: the last solve's active set when the levels are the same (another damping or limit).
+    if (!active_valid_) {
+      active_.resize(used_);
+      for (std::size_t l = 0; l < used_; ++l) {
+        const Level& level = levels_[l];
+        active_[l].assign(static_cast<std::size_t>(level.J.rows()), 1);
+        for (std::size_t i = 0; i < level.inequality.size(); ++i)
+          if (level.inequality[i]) active_[l][i] = level.e[static_cast<Eigen::Index>(i)] > 0.0;
+      }
+      active_valid_ = true;
+    }
+  }
   locked_.assign(static_cast<std::size_t>(k), 0);
   locked_list_.clear();
   fixed_.setZero(k);  // steps of pinned columns (to their limit)
@@ -207,18 +312,10 @@ const Eigen::VectorXd& PrioritizedStep::solve_cascade(double lambda2, std::size_
     dq_ = fixed_;
     zc_ = 0;
     const bool any_locked = !locked_list_.empty();
-    for (std::size_t l = 0; l < levels; ++l) {
+    for (std::size_t l = 0; l < top; ++l) {
       Level& level = levels_[l];
       const Eigen::Index m = level.J.rows();
-      // The prior's pull c (see the header), in the null space of the levels above, 0 on pinned columns.
-      const bool prior = mu_ > 0.0 && l + 1 == used_;
-      const double s = prior ? lambda2 + mu_ : lambda2;
-      if (prior) {
-        pull_ = (mu_ / s) * (prior_ - base - dq_);
-        for (Eigen::Index j : locked_list_) pull_[j] = 0.0;
-        if (zc_ > 0) pull_.noalias() -= Zbuf_.leftCols(zc_) * (Zbuf_.leftCols(zc_).transpose() * pull_);
-        dq_ += pull_;  // the rows below (if any) then correct what the pull does to this level
-      }
+      const double s = prior_pull(l, lambda2, base);
       if (m == 0) continue;
       const bool more = l + 1 < used_ && l + 1 < level_limit;
       rhs_ = level.e - level.J * dq_;
@@ -279,6 +376,7 @@ const Eigen::VectorXd& PrioritizedStep::solve_cascade(double lambda2, std::size_
       }
       if (more) extend_orthonormal_basis(Zbuf_, zc_, J);
     }
+    if (top < levels) solve_active_set(top, levels, lambda2, level_limit, base);
     // Pin columns whose step would cross a limit, and re-solve without them.
     bool changed = false;
     for (Eigen::Index j = 0; j < k; ++j) {

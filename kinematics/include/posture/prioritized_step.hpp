@@ -19,17 +19,18 @@
 //
 // Rows may be inequalities (add_level's `inequality`): row i of a level then asks only
 // J_i dq >= e_i (a one-sided plane: the point's distance d plus its step stays >= 0 for e = -d).
-// The step keeps them by an active set over the whole cascade (session 15): the rows violated at
-// the start (e_i > 0) begin active (held as equalities in their level, and so also fixing the
-// levels below in their null space), the rest inactive (left out). After each cascade the most
-// violated inactive row (J_i dq < e_i) is added; when none is violated, each active inequality row
-// in turn (level, then row order) is tried without: if the step without it still keeps it, it is
-// dropped. Each (lexicographic, damped) problem has one answer, so the step is a continuous
-// function of J and e wherever the active set search ends (at most kActiveSetSolves cascades).
+// The step keeps them by an active set over the cascade (session 15), searched for the levels from
+// the first with inequality rows down (the levels above are solved once per round of the limits'
+// pinning): the rows violated at the start (e_i > 0) begin held (as equalities in their level, so
+// also fixing the levels below in their null space), the rest left out; a solve of the same levels
+// again (another damping or level limit) starts from the last one's set. Every left-out row the
+// step violates is then held; when none is, a held row is let go when moving off its plane (along
+// its row projected off the other held rows above and beside it) lowers the first level below
+// that this changes (a KKT multiplier of the wrong sign), the largest such gain first. A row is
+// let go at most once per round, so the search ends (at most kActiveSetSolves cascades a round).
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <cstddef>
-#include <memory>
 #include <vector>
 
 namespace posture {
@@ -90,8 +91,11 @@ class PrioritizedStep {
   void solve_spd();
   const Eigen::VectorXd& solve_cascade(double lambda2, std::size_t level_limit, const Eigen::VectorXd& base,
                                        const Eigen::VectorXd& lo, const Eigen::VectorXd& hi);
-  const Eigen::VectorXd& solve_active_set(double lambda2, std::size_t level_limit, const Eigen::VectorXd& base,
-                                          const Eigen::VectorXd& lo, const Eigen::VectorXd& hi);
+  double prior_pull(std::size_t l, double lambda2, const Eigen::VectorXd& base);
+  void solve_general_level(std::size_t l, double lambda2, std::size_t level_limit, const Eigen::VectorXd& base);
+  double release_gain(std::size_t top, std::size_t l, Eigen::Index i, std::size_t levels, const Eigen::VectorXd& base);
+  void solve_active_set(std::size_t top, std::size_t levels, double lambda2, std::size_t level_limit,
+                        const Eigen::VectorXd& base);
   const Eigen::MatrixXd& gram_for(Level& level, const Eigen::MatrixXd& Jt);
 
   Eigen::Index k_ = 0;
@@ -102,11 +106,13 @@ class PrioritizedStep {
   int cascades_ = 0;
   bool settled_ = true;
   Eigen::VectorXd prior_;
-  // The inequality rows' active-set search: the cascades of each active set are solved by inner_
-  // (the levels' active rows only); active_[l][i] for row i of level l.
-  std::unique_ptr<PrioritizedStep> inner_;
+  // The inequality rows' active set: active_[l][i] for row i of level l, kept between solves of
+  // the same levels (active_valid_) as the next one's start.
   std::vector<std::vector<char>> active_;
-  Eigen::VectorXd best_, trial_;
+  bool active_valid_ = false;
+  Eigen::VectorXd best_, dq_top_;
+  Eigen::Index zc_top_ = 0;
+  Eigen::MatrixXd Zd_;
   Eigen::MatrixXd Jsub_;
   Eigen::VectorXd esub_;
   // Work buffers, reused between solves.
