@@ -112,10 +112,12 @@ void BM_PairOverlapping(benchmark::State& state) {
                  ", " + std::to_string(ps.size()) + " pairs");
 }
 // (distance() takes the path only where a capsule is in the pair: the cylinder rows are the same
-// EPA path with and without it, a control.)
+// EPA path with and without it, a control; the elliptical rows, since session 15, the overlapping
+// pairs of the other BM_Pair mixes.)
 BENCHMARK(BM_PairOverlapping)->ArgsProduct({{kCylinder, kEllipse}, {kCapsule}, {1, 0}})
     ->ArgsProduct({{kCapsule}, {kCylinder, kEllipse}, {1, 0}})->Args({kCylinder, kCylinder, 1})
-    ->Args({kCylinder, kCylinder, 0});
+    ->Args({kCylinder, kCylinder, 0})->Args({kEllipse, kEllipse, 1})->Args({kEllipse, kCylinder, 1})
+    ->Args({kCylinder, kEllipse, 1});
 
 // Separated pairs only (the common case in a planner frame).
 void BM_PairSeparated(benchmark::State& state) {

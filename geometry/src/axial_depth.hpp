@@ -18,7 +18,9 @@
 // against a side thinner than the depth; deep pairs) the pair goes to EPA.
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstddef>
 
 #include "posture/distance.hpp"
 #include "separation_polish.hpp"
@@ -220,6 +222,26 @@ inline double witness_cap(const Axial& A, const Axial& B, const Shape& sa, const
   return best > 0 ? std::cos(std::min(best, 1.5)) : -1.0;
 }
 
+namespace axial_depth_detail {
+
+// The half-angles the curvature caps try, widest first, with their cosines, sines and chords
+// (2 sin(theta/2)), computed once (by std::cos and std::sin, as the loops did each time).
+struct CapAngle {
+  double theta, cosine, sine, chord;
+};
+inline const std::array<CapAngle, 13>& cap_angles() {
+  static const std::array<CapAngle, 13> table = [] {
+    constexpr double kThetas[] = {1.5, 1.2, 1.0, 0.8, 0.6, 0.45, 0.33, 0.25, 0.18, 0.13, 0.09, 0.06, 0.04};
+    std::array<CapAngle, 13> t{};
+    for (std::size_t i = 0; i < t.size(); ++i)
+      t[i] = {kThetas[i], std::cos(kThetas[i]), std::sin(kThetas[i]), 2.0 * std::sin(0.5 * kThetas[i])};
+    return t;
+  }();
+  return table;
+}
+
+}  // namespace axial_depth_detail
+
 /// A cap of directions about the search's normal n in which two cross-section ellipses, one of
 /// each shape through its witness, prove h >= depth - tolerance by their curvature (a rim against
 /// a rim or a side, two sides; docs/geometry.md, session 14): returns the cosine of its
@@ -255,16 +277,123 @@ inline double curvature_cap(const Axial& A, const Axial& B, const AxialDepth& d,
   const Eigen::Vector2d ua(ta.dot(t1), ta.dot(t2)), ub(tb.dot(t1), tb.dot(t2));
   const double wa = A.rx2 * A.ry2, wb = B.rx2 * B.ry2;
   const double ra = std::max(A.rx, A.ry), rb = std::max(B.rx, B.ry);
-  static constexpr double kThetas[] = {1.5, 1.2, 1.0, 0.8, 0.6, 0.45, 0.33, 0.25, 0.18, 0.13, 0.09, 0.06, 0.04};
-  for (const double theta : kThetas) {
-    const double chord = 2.0 * std::sin(0.5 * theta);
+  for (const axial_depth_detail::CapAngle& angle : axial_depth_detail::cap_angles()) {
+    const double chord = angle.chord;
     const double Ma = ma + ra * chord, Mb = mb + rb * chord;
     const double ca = wa / (Ma * Ma * Ma), cb = wb / (Mb * Mb * Mb);
     const double p00 = ca * ua.x() * ua.x() + cb * ub.x() * ub.x(), p11 = ca * ua.y() * ua.y() + cb * ub.y() * ub.y();
     const double p01 = ca * ua.x() * ua.y() + cb * ub.x() * ub.y();
     const double lambda = 0.5 * (p00 + p11) - std::sqrt(0.25 * (p00 - p11) * (p00 - p11) + p01 * p01);
     const double K = lambda - g;
-    if (K > 0 && G2 <= 2.0 * K * slack) return std::cos(theta);
+    if (K > 0 && G2 <= 2.0 * K * slack) return angle.cosine;
+  }
+  return -1.0;
+}
+
+namespace axial_depth_detail {
+
+// The least of a c + k sin s over c = 1 - cos s in [0, C] (C <= 1, sin s = sqrt(c (2 - c))): where
+// k >= 0 the function is concave in c, so the least is at an end; else sin s <= sqrt(2 c) bounds
+// it by a t² + k sqrt(2) t, t = sqrt(c) in [0, sqrt(C)]. `sine` is sin of the cap's half-angle.
+inline double least_on_cap(double a, double k, double C, double sine) {
+  if (k >= 0) return std::min(0.0, a * C + k * sine);
+  const double t_star = -k / (std::sqrt(2.0) * a);  // where a t² + sqrt(2) k t is least (a > 0)
+  if (a > 0 && t_star * t_star <= C) return -k * k / (2.0 * a);
+  return a * C + k * std::sqrt(2.0 * C);
+}
+
+}  // namespace axial_depth_detail
+
+/// A cap of directions about the search's normal n in which a side at n (of one shape or both)
+/// proves h >= depth - tolerance by its kink together with the cross-sections' curvature: the deep
+/// rim-side and side-side pairs, where the side lemma's room (witness_cap) and curvature_cap's
+/// lambda fall short (docs/geometry.md, session 15). Returns the cosine of its half-angle (at most
+/// 1.5 rad), or -1. Along n(s) = cos s n + sin s u (u ⟂ n unit, s in [0, theta]) each term of
+/// h = (c_A - c_B)·n + m_A + m_B + half_A |a_A·n| + half_B |a_B·n| is bounded below by one whose
+/// phi'' + phi is known: the linear term is itself a sinusoid; a rim's |a·n(s)| >= sign(a·n) a·n(s)
+/// (exact at s = 0), a side's (|a·n| ~ 0) |a·n(s)| >= |a·u| sin s - |a·n| cos s (its kink, the
+/// slope |a·u| in every direction u); m_X as in curvature_cap (phi'' + phi >= u'P_X u). So with
+/// D0 = h(n) less twice the sides' half |a·n|, k(u) = G·u + sum over sides half |a·u| (G the
+/// tangential gradient of the smooth terms), c = 1 - cos s:
+///   h(n(s)) - D0 >= c (u'Pu - D0) + k(u) sin s,
+/// which must be >= depth - tolerance - D0 for every u and s. For one side (axis direction e2 in
+/// the tangent plane, e1 = n x e2; x = |u·e2|, y = |u·e1|) k(u) >= (half |e2 part| - |G·e2|) x -
+/// |G·e1| and u'Pu >= P11 - (max(0, P11 - P22) + 2 |P12|) x: linear in x, so the least over u is at
+/// x = 0 or x = 1, and over s by least_on_cap. For two sides k(u) >= kappa, the least support value
+/// of the parallelogram G + half_A [-1, 1] a_A + half_B [-1, 1] a_B at its edges' normals (the
+/// origin inside it), with u'Pu >= lambda_min(P); and each side alone as above (the other's term
+/// >= 0). The widest theta of a fixed list that passes is taken.
+inline double side_kink_cap(const Axial& A, const Axial& B, const AxialDepth& d, double tolerance) {
+  using axial_depth_detail::least_on_cap;
+  if (A.capsule || B.capsule || !(d.depth > 0)) return -1.0;
+  const Eigen::Vector3d& n = d.normal;
+  const AxialPairValue v = axial_pair_value(A, B, n);
+  if (!(v.ma > 0) || !(v.mb > 0)) return -1.0;
+  const double za = A.a.dot(n), zb = B.a.dot(n);
+  // A side where taking |a·n| as -|a·n| loses at most 1e-3 of the tolerance.
+  const bool side_a = A.half * std::abs(za) <= 5e-4 * tolerance, side_b = B.half * std::abs(zb) <= 5e-4 * tolerance;
+  if (!side_a && !side_b) return -1.0;
+  const double D0 = v.h - (side_a ? 2.0 * A.half * std::abs(za) : 0.0) - (side_b ? 2.0 * B.half * std::abs(zb) : 0.0);
+  const double slack = D0 - (d.depth - tolerance);  // the bound's least must be >= -slack
+  if (!(slack > 0)) return -1.0;
+  Eigen::Vector3d g = (A.c - B.c) + v.qa / v.ma + v.qb / v.mb;
+  if (!side_a) g += (sign_of(za) * A.half) * A.a;
+  if (!side_b) g += (sign_of(zb) * B.half) * B.a;
+  const Eigen::Vector3d G = g - g.dot(n) * n;
+  const Eigen::Vector3d ta = A.a.cross(n), tb = B.a.cross(n);  // the curvature's directions
+  const double wa = A.rx2 * A.ry2, wb = B.rx2 * B.ry2;
+  const double ra = std::max(A.rx, A.ry), rb = std::max(B.rx, B.ry);
+  // One side's frame: e2 along its axis in the tangent plane.
+  struct Frame {
+    Eigen::Vector3d e1, e2;
+    double kx = 0.0, g1 = 0.0;  // k(u) >= kx x - g1
+    bool ok = false;
+  };
+  auto frame = [&](const Axial& X, double zx) {
+    Frame f;
+    const Eigen::Vector3d s = X.a - zx * n;
+    const double len = s.norm();
+    if (!(len > 0.5)) return f;
+    f.e2 = s / len;
+    f.e1 = n.cross(f.e2);
+    f.kx = X.half * len - std::abs(G.dot(f.e2));
+    f.g1 = std::abs(G.dot(f.e1));
+    f.ok = f.kx > 0;
+    return f;
+  };
+  Frame frames[2];
+  if (side_a) frames[0] = frame(A, za);
+  if (side_b) frames[1] = frame(B, zb);
+  double kappa = -1.0;  // two sides: the parallelogram's least support value on the unit circle
+  if (side_a && side_b) {
+    const Eigen::Vector3d sa = A.a - za * n, sb = B.a - zb * n;
+    const Eigen::Vector3d na = n.cross(sa), nb = n.cross(sb);
+    const double la = na.norm(), lb = nb.norm();
+    if (la > 0.5 && lb > 0.5) {
+      const Eigen::Vector3d ua = na / la, ub = nb / lb;
+      kappa = std::min(B.half * std::abs(sb.dot(ua)) - std::abs(G.dot(ua)), A.half * std::abs(sa.dot(ub)) - std::abs(G.dot(ub)));
+    }
+  }
+  for (const axial_depth_detail::CapAngle& angle : axial_depth_detail::cap_angles()) {
+    const double C = 1.0 - angle.cosine, sine = angle.sine, chord = angle.chord;
+    const double Ma = v.ma + ra * chord, Mb = v.mb + rb * chord;
+    const double ca = wa / (Ma * Ma * Ma), cb = wb / (Mb * Mb * Mb);
+    auto P = [&](const Eigen::Vector3d& e, const Eigen::Vector3d& f) {
+      return ca * ta.dot(e) * ta.dot(f) + cb * tb.dot(e) * tb.dot(f);
+    };
+    for (const Frame& f : frames) {
+      if (!f.ok) continue;
+      const double p11 = P(f.e1, f.e1), p22 = P(f.e2, f.e2), p12 = P(f.e1, f.e2);
+      const double a0 = p11 - D0, a1 = a0 - std::max(0.0, p11 - p22) - 2.0 * std::abs(p12);
+      if (least_on_cap(a0, -f.g1, C, sine) >= -slack && least_on_cap(a1, f.kx - f.g1, C, sine) >= -slack)
+        return angle.cosine;
+    }
+    if (kappa > 0) {
+      const Eigen::Vector3d e1 = frames[0].ok ? frames[0].e1 : n.unitOrthogonal(), e2 = n.cross(e1);
+      const double p11 = P(e1, e1), p22 = P(e2, e2), p12 = P(e1, e2);
+      const double lambda = 0.5 * (p11 + p22) - std::sqrt(0.25 * (p11 - p22) * (p11 - p22) + p12 * p12);
+      if (least_on_cap(lambda - D0, kappa, C, sine) >= -slack) return angle.cosine;
+    }
   }
   return -1.0;
 }

@@ -220,7 +220,9 @@ DistanceResult convex_pair(const SA& sa, const SB& sb, const Eigen::Vector3d& gu
       if (d.witnessed) {
         const double end_or_side = detail::witness_cap(xa, xb, *shape_a, *shape_b, d, req.tolerance);
         const double curvature = detail::curvature_cap(xa, xb, d, req.tolerance);
-        cos_cap = end_or_side > 0 && curvature > 0 ? std::min(end_or_side, curvature) : std::max(end_or_side, curvature);
+        const double kink = detail::side_kink_cap(xa, xb, d, req.tolerance);
+        for (const double c : {end_or_side, curvature, kink})
+          if (c > 0 && (cos_cap < 0 || c < cos_cap)) cos_cap = c;
       }
       if (cos_cap > 0) {
         int added = 0;

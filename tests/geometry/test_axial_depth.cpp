@@ -373,3 +373,72 @@ TEST(AxialDepth, CurvatureCapWithEpasPolytopeCertifiesTo1e9) {
   RecordProperty("covered", covered);
   RecordProperty("capable", capable);
 }
+
+// The side's kink cap (session 15, axial_depth.hpp's side_kink_cap: along great circles from the
+// normal, h bounded below by sinusoids for the linear and end terms, a side's kink as its slope
+// half |a·u| in every direction, and the cross-sections' curvature) and EPA's polytope, on two of
+// cylinder and elliptical cylinder where the balls do not certify: the deep rim-side and
+// side-side pairs that neither witness_cap nor curvature_cap certified. Every covered depth
+// against the oracle; inside each cap the support value of A - B (support.hpp's maps, not the
+// closed form the cap is proved on) at 48 directions (uniform, at the cap's edge, and along the
+// axes' tangent directions, where the kink's bound is tight) is at least the depth less the
+// tolerance; caps 3 times as wide are below it on some pairs (most pairs have no other minimum
+// nearby, so a cap is only seen overstated where one is: dropping the gradient's share from the
+// side's slope, or the off-diagonal curvature, failed 3 of 2 842 capped pairs of a 7 660-pair
+// scratch sweep at 3 000 directions each, 2026-12-15); a depth claimed 1e-4 deeper gets no cap.
+TEST(AxialDepth, SideKinkCapWithEpasPolytopeCertifiesTo1e9) {
+  Tally t;
+  int balls = 0, capable = 0, covered = 0, rejected = 0, wider = 0, others = 0;
+  long points = 0;
+  std::mt19937 rng(13);
+  std::normal_distribution<double> gauss;
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  for (const double extent : {0.3, 0.4, 0.6})
+    for_each_uncertified_cylinder_pair(5190, 2000, extent, t, balls, [&](const Shape& a, const Shape& b,
+                                                                         const detail::Axial& A, const detail::Axial& B,
+                                                                         const DistanceResult& g, detail::EpaState& state,
+                                                                         detail::AxialDepth& d) {
+      const double cos_cap = d.witnessed ? detail::side_kink_cap(A, B, d, 1e-9) : -1.0;
+      if (!(cos_cap > 0)) return;
+      ++capable;
+      others += detail::witness_cap(A, B, a, b, d, 1e-9) > 0 || detail::curvature_cap(A, B, d, 1e-9) > 0;
+      const double cap = std::acos(cos_cap);
+      const Eigen::Vector3d t1 = d.normal.unitOrthogonal(), t2 = d.normal.cross(t1);
+      auto direction = [&](double angle, int k) {
+        Eigen::Vector2d u(gauss(rng), gauss(rng));
+        if (k % 3 == 0) {  // near the tangent direction of an axis, either way
+          Eigen::Vector3d s = (k % 2 ? A.a : B.a) - (k % 2 ? A.a : B.a).dot(d.normal) * d.normal;
+          if (s.norm() > 0.5) u = Eigen::Vector2d(s.dot(t1), s.dot(t2)) * (k % 4 < 2 ? 1.0 : -1.0) + 1e-3 * u;
+        }
+        u.normalize();
+        return Eigen::Vector3d(std::cos(angle) * d.normal + std::sin(angle) * (u.x() * t1 + u.y() * t2));
+      };
+      for (int k = 0; k < 48; ++k) {
+        const double angle = k < 16 ? cap * std::sqrt(uniform(rng)) : k < 32 ? cap * (1.0 - 1e-3 * uniform(rng)) : cap * uniform(rng);
+        ASSERT_GE(support_value(a, b, direction(angle, k)), d.depth - 1e-9 - 1e-12) << "inside the cap of " << cap;
+      }
+      for (int k = 0; k < 256; ++k)
+        if (support_value(a, b, direction(std::min(3.0 * cap, 0.5 * M_PI) * std::sqrt(uniform(rng)), k)) < d.depth - 1e-9) {
+          ++wider;
+          break;
+        }
+      detail::AxialDepth deeper = d;
+      deeper.depth += 1e-4;
+      rejected += !(detail::side_kink_cap(A, B, deeper, 1e-9) > 0);
+      cover_and_check(a, b, g, state, d, cos_cap, rng, t, covered, points);
+    });
+  if (HasFatalFailure()) return;
+  std::printf("two cylinders overlapping %d: the balls certify %d, a side kink cap %d (%d also with another cap, %d "
+              "with a point below the depth within 3 times it), covered %d (%.1f points added); largest depth - "
+              "oracle upper %.2e\n",
+              t.overlapping, balls, capable, others, wider, covered, covered ? double(points) / covered : 0.0,
+              t.worst_above);
+  EXPECT_GE(t.overlapping, 4000);
+  EXPECT_GT(capable, 1000);
+  EXPECT_GT(covered, capable / 2);
+  EXPECT_GT(capable - others, capable / 4);  // pairs no other cap certifies
+  EXPECT_EQ(rejected, capable);
+  EXPECT_GT(wider, 0);
+  RecordProperty("covered", covered);
+  RecordProperty("capable", capable);
+}
