@@ -104,7 +104,11 @@ struct Checker {
         certify(certify_motions) {
     if (certify) sweep = sweep_bound(f, p.dofs, moving);
   }
-  bool valid(const Eigen::VectorXd& x) { return certify ? measure(x).first : body.evaluate(problem->full(x)).free; }
+  /// Free or not. Uncertified (the generator's witnesses, path_free): BodyProximity::check with
+  /// need 0, evaluate()'s verdict without its potential, forces or any distance beyond what the
+  /// verdict needs (pairs whose boxes are apart are not measured, a pair certified farther than
+  /// the band around -tolerance stops early).
+  bool valid(const Eigen::VectorXd& x) { return certify ? measure(x).first : body.check(problem->full(x), 0.0).free; }
   double clearance(const Eigen::VectorXd& x) { return body.evaluate(problem->full(x)).clearance; }
   /// {free, certified distance}: the smallest signed distance of every measured pair, the floor's
   /// included, capped at the horizon (m). Recalled when x was measured before.
@@ -492,8 +496,12 @@ LinkLines effector_lines(const Figure& f, const PlanningProblem& p) {
 constexpr LinkRetreatOptions kRetreat{0.01, 150};
 
 /// Lazy shortcutting: a shortcut is checked only if it would shorten the path by more than this
-/// share of the path's length (joint-space length, as results.csv's path_length).
-constexpr double kShortcutMinGain = 0.01;
+/// share of the path's length (joint-space length, as results.csv's path_length). 3 % since
+/// 2026-12-15 (1 % before): on the full escape suite (seed 1, the 95 problems full and RRTConnect
+/// both solve) shortcutting took 35 checks instead of 44, the median path the same (3.825 rad),
+/// the mean +1.5 % (up to +10 % on one problem), still shorter than RRTConnect's on 81 of the 95
+/// (83 with 1 %); 5 % saved 13 more checks for a mean path +5 % (up to +35 %). docs/bench.md.
+constexpr double kShortcutMinGain = 0.03;
 
 /// The descent's line search (our methods, the walks' descents included) gives up below this
 /// step (rad, max-norm; DescentOptions::min_step, 1e-5 before 2026-12-15): pressed against a wall

@@ -352,6 +352,20 @@ TEST(BenchEscape, GeneratesAHundredFreeGradedTrapProblems) {
       }
     }
     EXPECT_TRUE(path_free(figure, p, p.witness)) << "problem " << i;
+    // The generator's checker asks BodyProximity::check for the verdict only (need 0): on the
+    // straight start -> goal, sampled every 0.05 rad as it was, evaluate() gives the same verdict.
+    {
+      BodyProximityOptions shared = o;  // the suite's checker: only the searched DOFs' pairs
+      shared.moving_dofs = p.dofs;
+      BodyProximity checker(figure, &p.scene, shared, &moving, &p.q_base);
+      const Eigen::VectorXd delta = p.goal - p.start;
+      const int n = std::max(1, int(std::ceil(delta.lpNorm<Eigen::Infinity>() / 0.05)));
+      bool blocked_by_evaluate = false;
+      for (int j = 0; j <= n && !blocked_by_evaluate; ++j)
+        blocked_by_evaluate = !checker.evaluate(p.full(p.start + delta * (double(j) / n))).free;
+      EXPECT_EQ(p.straight_line_blocked, blocked_by_evaluate) << "problem " << i;
+      EXPECT_EQ(path_free(figure, p, {p.start, p.goal}), !blocked_by_evaluate) << "problem " << i;
+    }
     if (i < 5) {  // same seed, same problem
       const PlanningProblem again = make_escape_problem(figure, i, derive_seed(1, std::uint64_t(i), 0xe5c));
       EXPECT_EQ(again.start, p.start);
