@@ -16,6 +16,9 @@ namespace posture {
 
 namespace {
 
+// m: the first trust region of a frame solved again (shrinks) when no site bound is set.
+constexpr double kShrinkTravel = 0.05;
+
 // The rotation `s` of the way from a to b (about the one axis taking a to b).
 Eigen::Matrix3d turned(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b, double s) {
   const Eigen::AngleAxisd d(a.transpose() * b);
@@ -160,6 +163,15 @@ GoalContinuationResult continue_toward_goal(const Figure& figure, const BodyMap&
   const Eigen::VectorXd q_start = q;
   const bool start_ends = r.before.pelvis_error <= options.pelvis_tolerance;
   const BodyEvaluation e_start = e;
+  // The arms' DOFs (clavicles to wrists), which a rest pull brings toward the standing pose.
+  std::vector<std::string> arm_dofs;
+  for (const std::string& n : figure.dof_names())
+    for (const char* part : {"clavicle", "shoulder", "elbow", "forearm", "wrist"})
+      if (n.find(part) != std::string::npos) {
+        arm_dofs.push_back(n);
+        break;
+      }
+  const JointSet arms = JointSet::list(arm_dofs);
   const int head = figure.segment_index("head");
   const Eigen::Matrix3d head_from = head >= 0 ? Eigen::Matrix3d(data.world[std::size_t(head)].linear()) : Eigen::Matrix3d::Identity();
   // One continuation of the family with `variant` from the last frame: its frames up to its
@@ -239,7 +251,7 @@ GoalContinuationResult continue_toward_goal(const Figure& figure, const BodyMap&
       }
       return true;
     };
-    auto attempt = [&](double s, const ClearancePlanes& planes, std::string& failed) {
+    auto attempt = [&](double s, const ClearancePlanes& planes, std::string& failed, double travel = 0.0) {
       constraints = base;
       const std::size_t first_plane = constraints.size();
       planes.append_to(constraints);
@@ -265,8 +277,19 @@ GoalContinuationResult continue_toward_goal(const Figure& figure, const BodyMap&
         h.weight = variant.head_weight;
         constraints.push_back(h);
       }
+      if (variant.rest > 0) {
+        IkConstraint j;
+        j.type = IkConstraint::Type::JointTarget;
+        j.name = "continue: arms down";
+        j.joint_target = q_start + s * (figure.neutral() - q_start);
+        j.joints = arms;
+        j.priority = variant.rest_priority;
+        j.weight = variant.rest;
+        constraints.push_back(j);
+      }
       IkOptions ik_options = options.ik;
       ik_options.reference = q;
+      ik_options.max_site_travel = travel;
       ik = solve_ik(figure, data, q, constraints, ik_options, &free_dofs);
       ++r.steps;
       next = figure.clamp(ik.q);
@@ -359,6 +382,19 @@ GoalContinuationResult continue_toward_goal(const Figure& figure, const BodyMap&
         }
         next = far;
         ik.iterations = iterations;
+        if (!ok && from != q) {  // some of its frames appended: the continuation goes on from the last
+          q = from;
+          e = checker.evaluate(q);
+          ++r.evaluations;
+          continue;
+        }
+      }
+      // Still failing: solved again within a trust region, halved each time (a shorter move stays
+      // nearer where the planes were measured), with the planes of what the failed answer hit.
+      for (int h = 1; !ok && !met && failed != "time" && h <= options.shrinks; ++h) {
+        if (!en.near.empty()) planes.update(en);
+        ok = attempt(s, planes, failed, (bound > 0.0 ? bound : kShrinkTravel) * std::pow(0.5, h));
+        r.shrunk += ok;
       }
       if (met) {
         run.stop = "goal met";
@@ -397,12 +433,16 @@ GoalContinuationResult continue_toward_goal(const Figure& figure, const BodyMap&
   const std::vector<ContinuationVariant> variants =
       options.variants.empty() ? std::vector<ContinuationVariant>{ContinuationVariant{}} : options.variants;
   std::optional<bool> dips;  // whether the dips run: decided at the first one, from the ends before it
+  std::optional<bool> rests;  // the same for the rest pulls without a dip
   for (std::size_t v = 0; v < variants.size(); ++v) {
     // The dips only when no end before them is within dip_above of the posture (what a dip leaves
-    // is a basin whose ends are far from it); then all of them.
-    if (variants[v].dip > 0 && v > 0) {
-      if (!dips) dips = (added.empty() && !start_ends) || best_check.angle_error > options.dip_above;
-      if (!*dips) {
+    // is a basin whose ends are far from it); then all of them. The rest pulls likewise.
+    if (v > 0 && (variants[v].dip > 0 || variants[v].rest > 0)) {
+      std::optional<bool>& runs = variants[v].dip > 0 ? dips : rests;
+      if (!runs)
+        runs = (added.empty() && !start_ends) ||
+               best_check.angle_error > (variants[v].dip > 0 ? options.dip_above : options.rest_above);
+      if (!*runs) {
         ++r.variants_skipped;
         continue;
       }

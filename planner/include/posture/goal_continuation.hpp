@@ -37,6 +37,12 @@
 // height lowered a few cm over the ramp and raised back, the head brought forward meanwhile), each
 // with every check above, and the straightest end among them is the stage's answer. The dips run
 // only when the plain ones end farther than dip_above from the posture (the basin they leave).
+//
+// Session 15: a frame still failing after its retries is solved again within a trust region
+// (`shrinks`) instead of ending its continuation there, and when the plain continuations end
+// farther than rest_above, continuations that also bring the arms down toward the figure's
+// standing pose (`rest`) run: arc b's corrections can leave an arm raised beside the beam (the
+// shoulder abducted to 2 rad), which holds the torso bent wherever the arc happened to stop.
 #include <Eigen/Core>
 #include <optional>
 #include <string>
@@ -68,6 +74,16 @@ struct ContinuationVariant {
   std::optional<double> head_pitch;
   int head_priority = 3;
   double head_weight = 1.0;
+  /// A pull of the arms (clavicles to wrists) toward the figure's standing pose (figure.neutral(),
+  /// the arms hanging), its target turned with the ramp's s from where the last frame has them,
+  /// at rest_priority (4: below the orientations, in what they leave free) with this weight. 0: none.
+  double rest = 0.0;
+  int rest_priority = 4;
+  static ContinuationVariant resting(double weight) {
+    ContinuationVariant v;
+    v.rest = weight;
+    return v;
+  }
   static ContinuationVariant dipping(double dip, double head_pitch) {
     ContinuationVariant v;
     v.dip = dip;
@@ -97,6 +113,14 @@ struct GoalContinuationOptions {
   /// A frame whose pose (or move) hits a pair the planes did not hold is solved again with that
   /// pair's planes, measured where it hit, this many times before the stage ends.
   int retries = 2;
+  /// A frame still failing then (a pose or move through something, the feet slipping, balance
+  /// lost, or a split step failing before its first frame) is solved again within a trust region
+  /// (IkOptions::max_site_travel) of half the site bound, then a quarter, ... this many times,
+  /// before its continuation ends there; a split step failing after some of its frames goes on
+  /// from the last of them. A shorter move stays nearer where the frame before's planes were
+  /// measured (session 15: collisions had ended 4 of the 7 sensor continuations of the
+  /// nm-perturbed Figs. 9-11 runs).
+  int shrinks = 4;
   double support_tolerance = 1e-3;  // m: planted contact points stay this close to where they were
   double balance_margin = 0.01;     // m: the balance constraint keeps the COM this far inside the feet
   ClearanceConstraintOptions clearance = default_clearance();
@@ -123,13 +147,25 @@ struct GoalContinuationOptions {
   /// at 0.33-0.34 rad; from the other basin (plain ends 0.09-0.12 rad) no dip did better (session 13,
   /// docs/avoidance.md). 0: every variant runs.
   double dip_above = 0.2;
-  /// The continuation as it was (session 11) at `step` and at 0.005 rad per frame, then dips of
-  /// 6, 4 and 8 cm with the head brought forward to 0.3 rad (measured 2026-12-14 on five starts
-  /// of Figs. 9-11, docs/avoidance.md).
+  /// rad: the variants with a rest pull (and no dip) run (all of them) only if the straightest
+  /// end of the variants before the first of them is farther than this (or there is none). From
+  /// the 14 arc-b ends of session 15 the plain ones end at 0.089-0.0997 rad or at 0.11-0.20, the
+  /// rest pulls at 0.11-0.14 (docs/avoidance.md). 0: every variant runs.
+  double rest_above = 0.1;
+  /// The continuation as it was (session 11) at `step` and at 0.005 rad per frame; the arms
+  /// brought down with weights 1, 3 and 0.3 (session 15); then dips of 6, 4 and 8 cm with the
+  /// head brought forward to 0.3 rad (measured 2026-12-14 on five starts of Figs. 9-11,
+  /// docs/avoidance.md).
   static std::vector<ContinuationVariant> default_variants() {
     ContinuationVariant fine;
     fine.step = 0.005;
-    return {ContinuationVariant{}, fine, ContinuationVariant::dipping(0.06, 0.3), ContinuationVariant::dipping(0.04, 0.3),
+    return {ContinuationVariant{},
+            fine,
+            ContinuationVariant::resting(1.0),
+            ContinuationVariant::resting(3.0),
+            ContinuationVariant::resting(0.3),
+            ContinuationVariant::dipping(0.06, 0.3),
+            ContinuationVariant::dipping(0.04, 0.3),
             ContinuationVariant::dipping(0.08, 0.3)};
   }
   static ClearanceConstraintOptions default_clearance() {
@@ -154,9 +190,10 @@ struct GoalContinuationResult {
   double min_clearance = 0.0;       // m, the checker's, over the appended frames and the frame before them
   long evaluations = 0;             // checks made (poses and motion samples), all variants
   int variants_run = 0;             // continuations tried
-  int variants_skipped = 0;         // dips not run: an end before them was within dip_above
+  int variants_skipped = 0;         // variants not run: an end before them was within rest_above or dip_above
   int variant = -1;                 // the one appended (index into GoalContinuationOptions::variants)
   int splits = 0;                   // frames of split steps (max_site_speed), every variant run
+  int shrunk = 0;                   // frames solved within a trust region (shrinks), every variant run
 };
 
 /// Continues `traj` from its last frame toward `goal` (see above), appending the frames of the
