@@ -9,6 +9,7 @@
 
 #include "posture/behaviour_state.hpp"
 #include "posture/contact_layout.hpp"
+#include "posture/site_travel.hpp"
 
 namespace posture {
 
@@ -70,6 +71,18 @@ void add_settling_goals(const Figure& figure, const BodyMap& body, const Posture
 // value and the arc still ends in its posture.
 constexpr double kSettleRegularization = 0.1;
 
+// With the trust region on (TimelineOptions::max_site_speed): a frame the region decided
+// (IkResult::bounded) stops the sequence's clock only when the figure really moves at the bound's
+// speed, its answer carrying some site at least kHoldProgress of the travel from the frame's start.
+// A bounded answer that moves less sits at a local minimum inside the region while the unbounded
+// solve jumps elsewhere (another basin): holding the clock does not bring it nearer, and such waits
+// never ended (session 15: arc f held 16 frames at 1.13 s of its data, each 40 iterations, its
+// fingers 1-2 cm to and fro; h after d 60 frames without moving, 2 iterations each).
+constexpr double kHoldProgress = 0.5;
+// Settling after the data's end stops when a frame moves no site farther than this (m): the
+// figure is at rest, and waiting longer would not bring it into its posture.
+constexpr double kSettleStill = 1e-4;
+
 struct RunningMotion {
   std::unique_ptr<Motion> motion;
   bool started = false, finished = false, pending_post = false;
@@ -87,11 +100,17 @@ Trajectory run_arcs(const MotionLibrary& lib, const std::vector<std::size_t>& ar
   if (!(options.fps > 0)) throw std::invalid_argument("run_arcs: fps must be positive");
   if (!(options.max_site_speed >= 0) || !std::isfinite(options.max_site_speed))
     throw std::invalid_argument("run_arcs: max_site_speed must be a speed in m/s >= 0 (0 = off)");
+  if (!(options.hold_wait >= 0) || !std::isfinite(options.hold_wait) || !(options.settle_wait >= 0) ||
+      !std::isfinite(options.settle_wait))
+    throw std::invalid_argument("run_arcs: hold_wait and settle_wait must be times in s >= 0");
   // The per-frame IK (with the trust region of max_site_speed, if on).
   IkOptions frame_ik = options.ik;
   if (options.max_site_speed > 0) frame_ik.max_site_travel = options.max_site_speed / options.fps;
   const bool bounded = frame_ik.max_site_travel > 0;
-  const int settle_cap = bounded ? static_cast<int>(std::lround(std::max(0.0, options.settle_wait) * options.fps)) : 0;
+  const int hold_cap = bounded ? static_cast<int>(std::lround(options.hold_wait * options.fps)) : 0;
+  const int settle_cap = bounded ? static_cast<int>(std::lround(options.settle_wait * options.fps)) : 0;
+  KinematicsData start_data(figure);           // a frame's start pose (bounded frames, settling frames)
+  std::vector<Eigen::Vector3d> start_sites;    // its sites
   PassThroughFilter pass;
   PoseFilter& hook = filter ? *filter : pass;
 
@@ -177,15 +196,18 @@ Trajectory run_arcs(const MotionLibrary& lib, const std::vector<std::size_t>& ar
     // the sequence's clock stands still: the motions that have not started and the settling wait
     // with it; the motions in progress go on. `paused` frames so far; the arc runs steps + paused.
     int paused = 0;
-    int late_frames = 0;  // settling frames after the data's end (at most settle_cap; the holds have their own)
+    int late_frames = 0;  // settling frames after the data's end (at most settle_cap)
+    bool at_rest = false;  // the last settling frame moved no site farther than kSettleStill
     for (int step = 1;; ++step) {
       // After the data's end, with the trust region on: settling frames while the posture is not
       // met (the sequence's clock stands at its end, as in a pause).
       const bool late = step - paused > steps;
       if (late) {
-        if (late_frames >= settle_cap ||
+        if (late_frames >= settle_cap || at_rest ||
             check_posture(figure, data, body, lib.goal(arc.to), lib.seat(), q[3]).ok())
           break;
+        forward_kinematics(figure, start_data, q);
+        site_positions(figure, start_data, start_sites);
         ++paused;
         ++late_frames;
         ++report.settle_frames;
@@ -239,8 +261,14 @@ Trajectory run_arcs(const MotionLibrary& lib, const std::vector<std::size_t>& ar
       ik_options.regularization *= 1.0 - (1.0 - kSettleRegularization) * share;
       IkResult ik = solve_ik(figure, data, q_frame, constraints, ik_options, &free_dofs);
       // The trust region held the figure back: the sequence's clock stands still for a frame (all
-      // its motions with it) so that the figure catches up with its goals at the bound's speed.
-      const bool hold = ik.bounded && !late && report.settle_frames < settle_cap;
+      // its motions with it) so that the figure catches up with its goals at the bound's speed
+      // (if it moves at that speed: kHoldProgress; data holds the forward kinematics of ik.q).
+      bool hold = ik.bounded && !late && report.hold_frames < hold_cap;
+      if (hold) {
+        forward_kinematics(figure, start_data, q_frame);
+        site_positions(figure, start_data, start_sites);
+        hold = largest_site_move(figure, data, start_sites) >= kHoldProgress * frame_ik.max_site_travel;
+      }
       if (settling) constraints.pop_back();
       Eigen::VectorXd proposed = ik.q;
       // What the filter may aim at beyond this frame: the goals where their motions end.
@@ -272,6 +300,7 @@ Trajectory run_arcs(const MotionLibrary& lib, const std::vector<std::size_t>& ar
       }
       q = figure.clamp(verdict.q);
       forward_kinematics(figure, data, q);
+      if (late) at_rest = largest_site_move(figure, data, start_sites) <= kSettleStill;
       // Postactions see the accepted pose (a landed contact is planted where it really is).
       for (RunningMotion& r : running)
         if (r.pending_post) {
@@ -294,6 +323,7 @@ Trajectory run_arcs(const MotionLibrary& lib, const std::vector<std::size_t>& ar
       if (hold) {
         for (RunningMotion& r : running)
           if (r.started && !r.finished && !r.motion->waiting()) ++r.behind;
+        ++report.hold_frames;
         ++report.settle_frames;
       }
       if ((waits || hold) && !late) ++paused;

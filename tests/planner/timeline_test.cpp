@@ -252,7 +252,7 @@ TEST(Timeline, MeasuredReleaseKeepsTheBalancePolygonWithinItsLeadOfTheCom) {
 TEST(Timeline, SpeedLimitedArcWaitsForTheFigureAndEndsInItsPosture) {
   // With max_site_speed the per-frame IK's trust region is speed / fps; a frame it holds back
   // stops the sequence's clock (its motions with it) so the figure catches up at that speed, and
-  // an arc still off its posture at its data's end goes on settling, each for at most settle_wait.
+  // an arc still off its posture at its data's end goes on settling (hold_wait, settle_wait).
   // Arc h (Sit on Ground -> Supine) asks more than 1.8 m/s for many frames: bounded without the
   // waits, it ended 0.4 rad off Supine (session 13); with them it ends in it.
   auto& s = shipped();
@@ -265,8 +265,9 @@ TEST(Timeline, SpeedLimitedArcWaitsForTheFigureAndEndsInItsPosture) {
   const Trajectory t = run_arcs(*s.library, {h}, q0, o, nullptr, &reports);
   ASSERT_EQ(reports.size(), 1u);
   EXPECT_TRUE(t.goal_reached) << t.note;
-  EXPECT_GT(reports[0].settle_frames, 0);
-  EXPECT_LE(reports[0].settle_frames, 60);
+  EXPECT_GT(reports[0].hold_frames, 0);
+  EXPECT_LE(reports[0].hold_frames, static_cast<int>(std::lround(o.hold_wait * 30.0)));
+  EXPECT_LE(reports[0].settle_frames - reports[0].hold_frames, static_cast<int>(std::lround(o.settle_wait * 30.0)));
   EXPECT_EQ(static_cast<int>(t.frames.size()) - 1, timed_frames + reports[0].settle_frames);
   EXPECT_NEAR(t.frames.back().t, double(t.frames.size() - 1) / 30.0, 1e-9);
   for (const TrajectoryFrame& f : t.frames) EXPECT_TRUE(f.balanced) << "t = " << f.t;
@@ -277,4 +278,31 @@ TEST(Timeline, SpeedLimitedArcWaitsForTheFigureAndEndsInItsPosture) {
   EXPECT_EQ(reports[0].settle_frames, 0);
   o.max_site_speed = -1.0;
   EXPECT_THROW(run_arcs(*s.library, {h}, q0, o), std::invalid_argument);
+  o.max_site_speed = 1.8;
+  o.hold_wait = -1.0;
+  EXPECT_THROW(run_arcs(*s.library, {h}, q0, o), std::invalid_argument);
+}
+
+TEST(Timeline, SpeedLimitHoldsTheClockOnlyWhileTheFigureMovesAtTheBound) {
+  // A frame the trust region decided stops the clock only when its answer moves some site at
+  // least half the travel: arc f (Sit on Chair -> Squat) at 1.8 m/s reaches a frame (1.13 s of
+  // its data) where the bounded answer moves the fingers 1-2 cm to and fro while the unbounded
+  // solve would jump 13 cm; holding the clock there never ended: it held until its budget ran out
+  // (30 of 30 frames at 1 s, 90 of 90 at 3 s; session 15), the arc then lasting data + budget.
+  // Now it holds only the frames that catch up (14 measured) whatever the budget.
+  auto& s = shipped();
+  const std::size_t f = *s.graph.arc_by_letter("f");
+  const Eigen::VectorXd& q0 = s.library->reference_pose(s.graph.arcs()[f].from);
+  TimelineOptions o;
+  o.max_site_speed = 1.8;
+  for (double budget : {1.0, 3.0}) {
+    o.hold_wait = budget;
+    std::vector<ArcReport> reports;
+    const Trajectory t = run_arcs(*s.library, {f}, q0, o, nullptr, &reports);
+    ASSERT_EQ(reports.size(), 1u);
+    EXPECT_TRUE(t.goal_reached) << "budget " << budget << " s: " << t.note;
+    EXPECT_GT(reports[0].hold_frames, 0) << "budget " << budget << " s";
+    EXPECT_LE(reports[0].hold_frames, 20) << "budget " << budget << " s";
+    for (const TrajectoryFrame& fr : t.frames) EXPECT_TRUE(fr.balanced) << "budget " << budget << " s, t = " << fr.t;
+  }
 }

@@ -38,11 +38,13 @@ struct TimelineOptions {
   /// whose data asks more than that reaches its posture late: it goes on settling (below).
   double max_site_speed = 0.0;
   /// With the trust region on (max_site_speed, or ik.max_site_travel set directly): a frame the
-  /// region holds back stops the sequence's clock for a frame (its motions wait), for up to this
-  /// long (s) per arc; and an arc that ends its data off its target posture goes on settling (its
-  /// motions ended, the target posture's goals at full weight) for up to this long again, until the
-  /// posture's constraints are met. The frames are recorded (ArcReport::settle_frames, both kinds);
-  /// the arc's graph cost stays its data's duration.
+  /// region holds back (the figure moving at the bound's speed, at least half the travel, while the
+  /// unbounded answer is farther) stops the sequence's clock for a frame (its motions wait), for up
+  /// to hold_wait (s) per arc; and an arc that ends its data off its target posture goes on settling
+  /// (its motions ended, the target posture's goals at full weight) for up to settle_wait, until the
+  /// posture's constraints are met or the figure is at rest. The frames are recorded
+  /// (ArcReport::settle_frames, both kinds); the arc's graph cost stays its data's duration.
+  double hold_wait = 2.0;
   double settle_wait = 1.0;
   int filter_rounds = 3;    // filter / behaviour alternations per frame
   /// Over the last 30% of each arc, pull the joints no behaviour decides toward the target
@@ -94,7 +96,8 @@ struct ArcReport {
   int frames = 0;
   int unbalanced_frames = 0;
   int steps = 0;  // automatic steps taken in the arc (stepping.hpp)
-  int settle_frames = 0;  // frames after the data's end, settling into the posture (TimelineOptions::settle_wait)
+  int settle_frames = 0;  // frames the clock stood for the speed limit: held frames and settling after the data's end
+  int hold_frames = 0;    // of those, the frames the trust region held (TimelineOptions::hold_wait)
 };
 
 /// Runs the arcs (indices into the library's graph, consecutive) starting from q_start, which
