@@ -120,6 +120,24 @@ TEST_P(AllPaths, EveryPathEndsInItsGoalPostureBalancedWithinLimits) {
   RecordProperty("paths_checked", check_paths_from(static_cast<std::size_t>(GetParam()), TimelineOptions{}));
 }
 
+// The same with the speed limit (TimelineOptions::max_site_speed = 1.8 m/s, posture transit
+// --ik-speed-limit 1.8) and the shipped (regularised) IK, with automatic stepping off and on: the
+// trust region holds the clock while the figure moves at the bound (up to hold_wait per arc) and
+// settles after the data until the posture is met or the figure is at rest. Before 36b5bc3 (holds
+// on any bounded frame, one budget with the settling) f e k q (Sit on Chair -> Sit on Heels) ended
+// with the pelvis 6 cm off (docs/kinematics.md, session 15); with hold_wait = 0.2 s k m o ends
+// 0.2 rad off Prone and arc j after n l loses balance.
+TEST_P(AllPaths, EveryPathEndsInItsGoalPostureWithTheSpeedLimit) {
+  for (const bool stepping : {false, true}) {
+    TimelineOptions options;
+    options.max_site_speed = 1.8;
+    options.stepping.enabled = stepping;
+    SCOPED_TRACE(stepping ? "stepping on" : "stepping off");
+    RecordProperty(stepping ? "paths_checked_stepping" : "paths_checked",
+                   check_paths_from(static_cast<std::size_t>(GetParam()), options));
+  }
+}
+
 // The same with automatic stepping on (stepping.hpp): the steps it takes (measured 2026-12-14:
 // one in arc f, shared by the 9 paths from Sit on Chair) must not cost any path its posture.
 TEST_P(AllPaths, EveryPathEndsInItsGoalPostureWithAutomaticStepping) {
