@@ -163,14 +163,21 @@ GoalContinuationResult continue_toward_goal(const Figure& figure, const BodyMap&
   const Eigen::VectorXd q_start = q;
   const bool start_ends = r.before.pelvis_error <= options.pelvis_tolerance;
   const BodyEvaluation e_start = e;
-  // The arms' DOFs (clavicles to wrists), which a rest pull brings toward the standing pose.
+  // The arms' DOFs, which a rest pull brings toward the standing pose: the body map's arm chains,
+  // each from its hand up to its "to shoulder" segment (the clavicles, for the shipped figure).
+  std::vector<bool> in_arm(std::size_t(figure.segment_count()), false);
+  for (const ArmBinding& arm : body.arms) {
+    const int top = figure.segment_index(arm.shoulder);
+    for (int s = figure.segment_index(arm.hand); s >= 0; s = figure.segments[std::size_t(s)].parent) {
+      in_arm[std::size_t(s)] = true;
+      if (s == top) break;
+    }
+  }
   std::vector<std::string> arm_dofs;
-  for (const std::string& n : figure.dof_names())
-    for (const char* part : {"clavicle", "shoulder", "elbow", "forearm", "wrist"})
-      if (n.find(part) != std::string::npos) {
-        arm_dofs.push_back(n);
-        break;
-      }
+  for (int s = 0; s < figure.segment_count(); ++s)
+    if (in_arm[std::size_t(s)])
+      for (int k = 0; k < figure.segments[std::size_t(s)].dof_count(); ++k)
+        arm_dofs.push_back(figure.dof_names()[std::size_t(figure.segments[std::size_t(s)].first_dof + k)]);
   const JointSet arms = JointSet::list(arm_dofs);
   const int head = figure.segment_index("head");
   const Eigen::Matrix3d head_from = head >= 0 ? Eigen::Matrix3d(data.world[std::size_t(head)].linear()) : Eigen::Matrix3d::Identity();
@@ -278,13 +285,9 @@ GoalContinuationResult continue_toward_goal(const Figure& figure, const BodyMap&
         constraints.push_back(h);
       }
       if (variant.rest > 0) {
-        IkConstraint j;
-        j.type = IkConstraint::Type::JointTarget;
+        IkConstraint j = IkConstraint::toward_joints(q_start + s * (figure.neutral() - q_start), arms,
+                                                     variant.rest_priority, variant.rest);
         j.name = "continue: arms down";
-        j.joint_target = q_start + s * (figure.neutral() - q_start);
-        j.joints = arms;
-        j.priority = variant.rest_priority;
-        j.weight = variant.rest;
         constraints.push_back(j);
       }
       IkOptions ik_options = options.ik;
