@@ -17,6 +17,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
 #include <stdexcept>
 
 namespace posture {
@@ -268,6 +269,9 @@ constexpr double kCreepDamping = 1.0;
 // The unbounded solve that comes first stops once a site is this many times the travel away: the
 // bounded solve will be needed (session 14: 2,186 -> 1,613 unbounded iterations in Stand -> Prone).
 constexpr double kWatchFactor = 1.5;
+// IkOptions::trust_pursuit: scalings of the unbounded answer toward the centre (each by the travel
+// over the farthest site's move) before its supports are restored.
+constexpr int kPursuitScalings = 6;
 
 struct TrustRegion {
   Eigen::VectorXd centre, half;
@@ -805,6 +809,64 @@ bool balance_holds(const std::vector<IkConstraint>& constraints, const IkOptions
   return true;
 }
 
+// IkOptions::trust_pursuit: the unbounded answer `toward` scaled back toward the region's centre
+// until no site moves farther than the travel (a few passes: sites move nonlinearly with the
+// scale), then the supports restored near it inside the region (an unregularised solve, stopping
+// once they are met). The result's residuals are every constraint's, the holds measured from the
+// centre. Empty when the restored pose loses a balance (the bounded solve decides then).
+std::optional<IkResult> pursue(const Figure& figure, KinematicsData& data, const TrustRegion& box,
+                               const IkResult& toward, const std::vector<IkConstraint>& constraints,
+                               const IkOptions& options, const std::vector<bool>* free_dofs) {
+  Eigen::VectorXd q = toward.q;
+  for (int pass = 0; pass < kPursuitScalings; ++pass) {
+    forward_kinematics(figure, data, q);
+    const double far = largest_site_move(figure, data, box.sites);
+    if (far <= box.travel * (1.0 + 1e-3)) break;
+    q = box.centre + (box.travel / far) * (q - box.centre);
+  }
+  // The holds keep their targets of the centre (the start of the frame), not of q.
+  std::vector<IkConstraint> held = constraints, supports;
+  forward_kinematics(figure, data, box.centre);
+  for (IkConstraint& c : held) {
+    if (c.type == IkConstraint::Type::Hold && c.hold_start) {
+      c.target = world_point(data, c.point.segment, c.point.local);
+      c.hold_start = false;
+    }
+    if (c.is_support) supports.push_back(c);
+  }
+  IkResult r;
+  r.q = q;
+  int iterations = toward.iterations;
+  if (!supports.empty()) {
+    IkOptions restore = options;
+    restore.regularization = 0.0;
+    restore.step_tolerance = 0.0;
+    restore.reference.resize(0);
+    // The region around the centre, wide enough to hold the scaled pose.
+    TrustRegion region = box;
+    region.half = region.half.cwiseMax((q - box.centre).cwiseAbs());
+    region.shrinks = kTrustShrinks;
+    r = solve_from(figure, data, q, supports, restore, free_dofs, &region);
+    iterations += r.iterations;
+  }
+  forward_kinematics(figure, data, r.q);
+  IkResult out;
+  out.q = r.q;
+  out.iterations = iterations;
+  out.bounded = true;
+  out.converged = true;
+  out.residual.reserve(held.size());
+  for (const IkConstraint& c : held) {
+    out.residual.push_back(constraint_residual(figure, data, c));
+    const double tol = c.tolerance >= 0 ? c.tolerance
+                       : c.type == IkConstraint::Type::Orientation ? options.angle_tolerance
+                                                                   : options.tolerance;
+    out.converged = out.converged && out.residual.back() <= tol;
+  }
+  if (!balance_holds(constraints, options, out)) return std::nullopt;
+  return out;
+}
+
 }  // namespace
 
 IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::VectorXd& q_start,
@@ -832,6 +894,11 @@ IkResult solve_ik(const Figure& figure, KinematicsData& data, const Eigen::Vecto
     return unbounded;
   forward_kinematics(figure, data, box.centre);
   box.half = trust_half_widths(figure, data, box.travel);
+  if (options.trust_pursuit) {
+    std::optional<IkResult> pursued = pursue(figure, data, box, unbounded, constraints, options, free_dofs);
+    if (pursued) return *pursued;
+    forward_kinematics(figure, data, box.centre);
+  }
   box.shrinks = kTrustShrinks;
   IkResult r = solve_from(figure, data, box.centre, constraints, options, free_dofs, &box);
   int iterations = unbounded.iterations + r.iterations;

@@ -486,6 +486,61 @@ TEST_F(IkTest, TrustRegionKeepsTheUnboundedAnswerWhenItIsWithinTheTravel) {
   EXPECT_TRUE(within_limits(c.q));
 }
 
+TEST_F(IkTest, TrustPursuitScalesTheUnboundedAnswerAndRestoresTheSupports) {
+  // IkOptions::trust_pursuit (session 16): standing, the feet held and balance at priority 0
+  // (supports), the right palm pulled 1 m ahead and down by the whole body at priority 1. With a
+  // 4 cm travel the answer heads where the unbounded one goes (the palm nearer the goal by most of
+  // the travel), moves no site farther than the travel, and the feet and balance are restored on
+  // it (the scaled pose alone leaves the feet off their holds by more than the tolerance).
+  const Eigen::VectorXd q0 = f.neutral();
+  forward_kinematics(f, d, q0);
+  std::vector<Eigen::Vector3d> sites0;
+  site_positions(f, d, sites0);
+  const std::vector<Eigen::Vector2d> support = feet_polygon(q0);
+  std::vector<IkConstraint> cs;
+  std::vector<Eigen::Vector3d> feet;
+  for (const char* s : {"left_sole", "left_heel", "right_sole", "right_heel"}) {
+    cs.push_back(IkConstraint::hold(f, s, JointSet::all(), 0, 400.0));
+    cs.back().is_support = true;
+    feet.push_back(site_position(f, d, f.site_index(s)));
+  }
+  cs.push_back(IkConstraint::balance(support, 0.01, JointSet::all(), 0, 400.0));
+  cs.back().is_support = true;
+  const Eigen::Vector3d palm0 = site_position(f, d, f.site_index("right_palm"));
+  const Eigen::Vector3d goal = palm0 + Eigen::Vector3d(1.0, 0.0, -0.6);
+  cs.push_back(IkConstraint::point_to_point(f, "right_palm", goal, JointSet::all(), 1));
+  IkOptions opt;
+  const IkResult unbounded = solve_ik(f, d, q0, cs, opt);
+  forward_kinematics(f, d, unbounded.q);
+  const Eigen::Vector3d toward = (site_position(f, d, f.site_index("right_palm")) - palm0).normalized();
+  ASSERT_GT(largest_site_move(f, d, sites0), 0.2);
+  opt.max_site_travel = 0.04;
+  opt.trust_pursuit = true;
+  const IkResult r = solve_ik(f, d, q0, cs, opt);
+  EXPECT_TRUE(r.bounded);
+  EXPECT_TRUE(within_limits(r.q));
+  forward_kinematics(f, d, r.q);
+  EXPECT_LE(largest_site_move(f, d, sites0), 0.04 * 1.001);
+  for (std::size_t k = 0; k < feet.size(); ++k) {
+    EXPECT_LE(r.residual[k], 1e-4) << cs[k].name;
+    EXPECT_NEAR(r.residual[k], (site_position(f, d, f.site_index(cs[k].name.substr(0, cs[k].name.find(' ')))) - feet[k]).norm(), 1e-12);
+  }
+  EXPECT_LE(r.residual[4], 1e-4);
+  const Eigen::Vector3d palm = site_position(f, d, f.site_index("right_palm"));
+  EXPECT_GT((goal - palm0).norm() - r.residual[5], 0.02) << "the palm should close in by most of the travel";
+  EXPECT_GT((palm - palm0).normalized().dot(toward), 0.9) << "the palm should head where the unbounded answer goes";
+  // The scaled pose without its restore: the holds off by more than their tolerance.
+  const double s = 0.04 / [&] {
+    forward_kinematics(f, d, unbounded.q);
+    return largest_site_move(f, d, sites0);
+  }();
+  forward_kinematics(f, d, q0 + s * (unbounded.q - q0));
+  double worst = 0.0;
+  for (std::size_t k = 0; k < feet.size(); ++k)
+    worst = std::max(worst, (site_position(f, d, f.site_index(cs[k].name.substr(0, cs[k].name.find(' ')))) - feet[k]).norm());
+  EXPECT_GT(worst, 1e-4) << "the scaled pose should need its supports restored (else this test shows nothing)";
+}
+
 TEST_F(IkTest, FreeDofsRestrictEveryConstraint) {
   std::vector<bool> free(f.dof_count(), false);
   free[f.dof_index("right_elbow_flex")] = true;

@@ -140,6 +140,14 @@ struct IkOptions {
   /// frame time for the per-frame IK: TimelineOptions::max_site_speed (off by default;
   /// docs/kinematics.md, "A trust region per frame", sessions 13 and 14).
   double max_site_travel = 0.0;
+  /// How a frame the trust region decides is solved (with max_site_travel). false: the bounded
+  /// solve above. true (the timeline's speed limit, TimelineOptions::max_site_speed, session 16):
+  /// a pursuit of the unbounded answer: that answer (or the iterate where the solve was stopped
+  /// as too far) scaled back toward q_start until no site moves farther than the travel, then the
+  /// supports (constraints with is_support: planted contacts, balance) restored near it by an
+  /// unregularised solve inside the region; the bounded solve runs only when that loses a
+  /// balance. About a third of the bounded solve's work (docs/kinematics.md, session 16).
+  bool trust_pursuit = false;
   /// One-sided planes as inequalities of the step (0: off; m). Off, a one-sided PointToPlane gives
   /// a row only while it is violated (d < 0): a step ignores a plane it is about to cross, the next
   /// iterate is through it, and the solve chatters across it. On, every one-sided plane nearer than
