@@ -39,7 +39,10 @@ constexpr double kMaxSpeed = 2.0;  // m/s, any site
 // Session 15: j passes since the torso leans over the front foot while the knee and toes let go
 // (measured and fading: the COM had to travel 35 cm to the front foot, pushed by balance alone, and
 // the hand moved 92.6 cm in a frame).
-const std::set<std::string> kKnownJumps = {"c", "d", "f", "g", "h", "k", "l", "m", "n"};
+// Session 16: d passes since the pelvis sits back as it goes down (shift -0.32 m), the torso leans
+// over the feet while the hands go down beside the hips, and the legs go out over 0.8 s after the
+// feet's holds fade (the knees sat at their flexion limit and the head flipped 90 cm in one frame).
+const std::set<std::string> kKnownJumps = {"c", "f", "g", "h", "k", "l", "m", "n"};
 
 struct Jump {
   double distance = 0.0;
