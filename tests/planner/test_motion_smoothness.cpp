@@ -42,7 +42,10 @@ constexpr double kMaxSpeed = 2.0;  // m/s, any site
 // Session 16: d passes since the pelvis sits back as it goes down (shift -0.32 m), the torso leans
 // over the feet while the hands go down beside the hips, and the legs go out over 0.8 s after the
 // feet's holds fade (the knees sat at their flexion limit and the head flipped 90 cm in one frame).
-const std::set<std::string> kKnownJumps = {"c", "f", "g", "h", "k", "l", "m", "n"};
+// c passes since the buttocks land 0.22 m in front of the seat's centre and the torso sits up only to
+// 0.25 rad (they were aimed at the centre, 0.3 m behind the heels, while balance held the COM over the
+// feet: when they touched the seat's height the pelvis went 17 cm back in one frame, the arms with it).
+const std::set<std::string> kKnownJumps = {"f", "g", "h", "k", "l", "m", "n"};
 
 struct Jump {
   double distance = 0.0;

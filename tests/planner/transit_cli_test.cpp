@@ -128,24 +128,25 @@ TEST(TransitCli, BadSpeedLimitsAreBadInputAndWriteNothing) {
   }
 }
 
-// --ik-speed-limit: Squat -> Sit on Chair (arc c alone). Without it the solve, stuck 23 cm short
-// of the seat at the knees' limits, makes it up in one frame when the press starts (a site moves
-// over 15 cm in one frame, docs/motion.md); with a 1.8 m/s trust region no site moves much more
-// than 6 cm a frame, and the path still ends in its posture (exit 0).
-TEST(TransitCli, IkSpeedLimitKeepsSitOnChairWithinAPersonsSpeed) {
+// --ik-speed-limit: Kneel on Both Knees -> Crawl (arc m alone). Without it the hands cannot reach
+// the floor while balance keeps the COM behind the knees, and the landing's press twists the trunk:
+// the head moves about 50 cm in one frame (docs/motion.md, session 16; arc c was the example until
+// its buttocks landed on the front of the seat); with a 1.8 m/s trust region no site moves much
+// more than 6 cm a frame, and the path still ends in its posture (exit 0).
+TEST(TransitCli, IkSpeedLimitKeepsKneelToCrawlWithinAPersonsSpeed) {
   const posture::Figure f = posture::load_figure(POSTURE_DATA_DIR "/figures/human.json");
   double largest[2] = {0.0, 0.0};
   for (int limited = 0; limited < 2; ++limited) {
-    const std::string out = ::testing::TempDir() + "/sit_speed_" + std::to_string(limited) + ".json";
+    const std::string out = ::testing::TempDir() + "/crawl_speed_" + std::to_string(limited) + ".json";
     std::filesystem::remove(out);
-    const auto r = run_cli("transit --from Squat --to \"Sit on Chair\" " +
+    const auto r = run_cli("transit --from \"Kneel on Both Knees\" --to Crawl " +
                            std::string(limited ? "--ik-speed-limit 1.8 " : "") + "--out " + out);
     ASSERT_EQ(r.code, 0) << r.out;
     largest[limited] = posture::test::largest_site_step(f, posture::read_trajectory(out)).distance;
   }
-  std::printf("Squat -> Sit on Chair: largest site step %.4f m a frame, %.4f m with --ik-speed-limit 1.8\n",
+  std::printf("Kneel on Both Knees -> Crawl: largest site step %.4f m a frame, %.4f m with --ik-speed-limit 1.8\n",
               largest[0], largest[1]);
-  EXPECT_GT(largest[0], 0.15) << "without the trust region arc c jumps";
+  EXPECT_GT(largest[0], 0.15) << "without the trust region arc m jumps";
   EXPECT_LT(largest[1], 0.07) << "1.8 m/s at 30 fps is 6 cm a frame (the region may end a little past it)";
 }
 
