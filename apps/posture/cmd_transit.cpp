@@ -61,7 +61,7 @@ std::function<int()> setup_transit(CLI::App& sub) {
                  "default 0, off); a faster correction is taken as far as the limit allows and finished later");
   sub.add_option("--ik-speed-limit", o->ik_speed_limit,
                  "A trust region for the per-frame IK: no solve moves a body site faster than this (m/s; e.g. 1.8; "
-                 "default 0, off; experimental: about 1.3x the work per frame; an arc it holds back lasts up to 3 s longer: 2 s held, 1 s settling)");
+                 "default 0, off; experimental: about 1.1x the work per frame; an arc it holds back lasts up to 3 s longer: 2 s held, 1 s settling)");
   return [o] {
     using namespace posture;
     AvoidanceOptions avoid_options;

@@ -105,7 +105,10 @@ Trajectory run_arcs(const MotionLibrary& lib, const std::vector<std::size_t>& ar
     throw std::invalid_argument("run_arcs: hold_wait and settle_wait must be times in s >= 0");
   // The per-frame IK (with the trust region of max_site_speed, if on).
   IkOptions frame_ik = options.ik;
-  if (options.max_site_speed > 0) frame_ik.max_site_travel = options.max_site_speed / options.fps;
+  if (options.max_site_speed > 0) {
+    frame_ik.max_site_travel = options.max_site_speed / options.fps;
+    frame_ik.trust_pursuit = true;  // the region's frames pursue the unbounded answer (ik.hpp)
+  }
   const bool bounded = frame_ik.max_site_travel > 0;
   const int hold_cap = bounded ? static_cast<int>(std::lround(options.hold_wait * options.fps)) : 0;
   const int settle_cap = bounded ? static_cast<int>(std::lround(options.settle_wait * options.fps)) : 0;
