@@ -19,13 +19,33 @@ namespace {
 
 using detail::ConvexResult;
 
-// World-frame support map of a shape (pose baked in).
+// World-frame support map of a shape (pose baked in). Cylinders and elliptical cylinders (most
+// of GJK's and EPA's calls) are read once: their support is support_local's arithmetic, the same
+// values, without the type dispatch per call.
 struct WorldSupport {
   const ShapeGeometry* g;
   Eigen::Matrix3d R;
   Eigen::Vector3d t;
-  WorldSupport(const ShapeGeometry& geom, const Pose& pose) : g(&geom), R(pose.linear()), t(pose.translation()) {}
-  Eigen::Vector3d operator()(const Eigen::Vector3d& d) const { return R * support_local(*g, R.transpose() * d) + t; }
+  double rx = 0.0, ry = 0.0, half = 0.0;  // a cylinder's or elliptical cylinder's radii and half length
+  bool prism = false;
+  WorldSupport(const ShapeGeometry& geom, const Pose& pose) : g(&geom), R(pose.linear()), t(pose.translation()) {
+    if (const auto* c = std::get_if<Cylinder>(&geom)) {
+      rx = ry = c->radius;
+      half = 0.5 * c->length;
+      prism = true;
+    } else if (const auto* e = std::get_if<EllipticalCylinder>(&geom)) {
+      rx = e->radius_x;
+      ry = e->radius_y;
+      half = 0.5 * e->length;
+      prism = true;
+    }
+  }
+  Eigen::Vector3d operator()(const Eigen::Vector3d& d) const {
+    const Eigen::Vector3d l = R.transpose() * d;
+    if (!prism) return R * support_local(*g, l) + t;
+    const Eigen::Vector2d e = ellipse_support(rx, ry, l.x(), l.y());
+    return R * Eigen::Vector3d(e.x(), e.y(), l.z() >= 0 ? half : -half) + t;
+  }
 };
 
 // Sphere and capsule are a core (point / segment along local Z) swept by a radius.
