@@ -1,6 +1,8 @@
 // Straight-line directions of an effector along its link, and the retreat along it.
 #include "posture/link_retreat.hpp"
 
+#include "posture/kinematics_update.hpp"
+
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <stdexcept>
@@ -41,6 +43,19 @@ LinkLines::LinkLines(const Figure& figure, const Eigen::VectorXd& q_base, std::v
   if (joint_segment >= 0 && !(joint_segment < figure.segment_count() && figure.is_ancestor(joint_segment, site_.segment)))
     throw std::invalid_argument("LinkLines: segment " + std::to_string(joint_segment) + " does not carry site '" + site_.name + "'");
   joint_segment_ = joint_segment >= 0 ? joint_segment : automatic;
+  // The site's ancestors that a moving DOF's segment is (or is above): the site's chain below its
+  // highest moving joint. Segments off this chain never move the site, the link joint or the
+  // Jacobian's anchors, so at() places only these.
+  for (int d : dofs_) dof_segment_.push_back(figure.dof_segment(d));
+  for (int s = site_.segment; s >= 0; s = figure.segments[std::size_t(s)].parent) {
+    chain_.push_back(s);
+    bool above = false;  // another moving DOF's segment higher up still
+    for (int m : dof_segment_) above = above || (m != s && figure.is_ancestor(m, s));
+    if (!above) break;
+  }
+  std::reverse(chain_.begin(), chain_.end());
+  q_ = q_base_;
+  forward_kinematics(figure, kd_, q_);
 }
 
 Eigen::VectorXd LinkLines::full(const Eigen::VectorXd& x) const {
@@ -49,17 +64,28 @@ Eigen::VectorXd LinkLines::full(const Eigen::VectorXd& x) const {
   return q;
 }
 
-Eigen::Matrix3Xd LinkLines::columns(const Eigen::Matrix3Xd& j) const {
-  Eigen::Matrix3Xd out(3, Eigen::Index(dofs_.size()));
-  for (std::size_t i = 0; i < dofs_.size(); ++i) out.col(Eigen::Index(i)) = j.col(dofs_[i]);
+Eigen::Matrix3Xd LinkLines::jacobian(int segment, const Eigen::Vector3d& p) const {
+  // As point_jacobian fills the columns of the DOFs that move `segment` (the rest zero).
+  Eigen::Matrix3Xd out = Eigen::Matrix3Xd::Zero(3, Eigen::Index(dofs_.size()));
+  for (std::size_t i = 0; i < dofs_.size(); ++i) {
+    const int s = dof_segment_[i];
+    if (s != segment && !figure_->is_ancestor(s, segment)) continue;
+    const int d = dofs_[i];
+    const Dof& dof = figure_->segments[std::size_t(s)].joint.dofs[std::size_t(d - figure_->segments[std::size_t(s)].first_dof)];
+    out.col(Eigen::Index(i)) = dof.type == Dof::Type::Prismatic ? kd_.axis[std::size_t(d)]
+                                                                 : Eigen::Vector3d(kd_.axis[std::size_t(d)].cross(p - kd_.anchor[std::size_t(d)]));
+  }
   return out;
 }
 
 void LinkLines::at(const Eigen::VectorXd& x) {
-  forward_kinematics(*figure_, kd_, full(x));
+  // The chain's frames as forward_kinematics places them (detail::place_segment, root first), the
+  // rest of the figure left at q_base's: the same bits for every frame the lines read.
+  for (std::size_t i = 0; i < dofs_.size(); ++i) q_[dofs_[i]] = x[Eigen::Index(i)];
+  for (int s : chain_) detail::place_segment(*figure_, kd_, q_, std::size_t(s));
   effector_ = world_point(kd_, site_.segment, site_.position);
   joint_ = world_point(kd_, joint_segment_, Eigen::Vector3d::Zero());
-  je_ = columns(point_jacobian(*figure_, kd_, site_.segment, site_.position));
+  je_ = jacobian(site_.segment, kd_.world[std::size_t(site_.segment)] * site_.position);
 }
 
 Eigen::VectorXd LinkLines::out(const Eigen::VectorXd& x) {
@@ -69,7 +95,7 @@ Eigen::VectorXd LinkLines::out(const Eigen::VectorXd& x) {
 
 std::vector<Eigen::VectorXd> LinkLines::all(const Eigen::VectorXd& x) {
   at(x);
-  const Eigen::Matrix3Xd jj = columns(point_jacobian(*figure_, kd_, joint_segment_, Eigen::Vector3d::Zero()));
+  const Eigen::Matrix3Xd jj = jacobian(joint_segment_, kd_.world[std::size_t(joint_segment_)] * Eigen::Vector3d::Zero());
   const Eigen::Index k = je_.cols();
   Eigen::MatrixXd both(6, k);
   both << je_, kJointWeight * jj;

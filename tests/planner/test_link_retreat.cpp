@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "posture/kinematics.hpp"
 #include "posture/link_retreat.hpp"
@@ -142,4 +143,73 @@ TEST(LinkRetreat, RetreatStepsOutUntilTheNextPoseIsRefused) {
   checks = 0;
   EXPECT_TRUE(link_retreat(lines, lower, upper, arm.x, valid, [] { return false; }).empty());
   EXPECT_EQ(checks, 0);
+}
+
+// The lines place only the site's chain below its highest moving joint and compute only the
+// moving DOFs' Jacobian columns (session 16): the directions must be those of the whole figure's
+// forward kinematics and point_jacobian, to the bit, at states visited in any order, with the
+// shoulder, elbow and pronation moving and with the spine too (a moving joint above the arm).
+TEST(LinkRetreat, ChainOnlyLinesAreTheWholeFiguresToTheBit) {
+  const Figure figure = load_figure(POSTURE_DATA_DIR "/figures/human.json");
+  const int palm = figure.site_index("right_palm");
+  auto damped = [](const Eigen::MatrixXd& j, const Eigen::VectorXd& v) {  // link_retreat.cpp's solve
+    const Eigen::MatrixXd a = j * j.transpose() + 0.05 * 0.05 * Eigen::MatrixXd::Identity(j.rows(), j.rows());
+    return Eigen::VectorXd(j.transpose() * a.ldlt().solve(v));
+  };
+  for (const std::vector<std::string>& names :
+       {std::vector<std::string>{"right_shoulder_flex", "right_shoulder_abduct", "right_shoulder_rotate", "right_elbow_flex",
+                                 "right_forearm_pronate"},
+        std::vector<std::string>{"lumbar_lower_flex", "right_shoulder_flex", "right_shoulder_abduct", "right_elbow_flex",
+                                 "right_wrist_flex"}}) {
+    std::vector<int> dofs;
+    for (const auto& n : names) dofs.push_back(figure.dof_id(n));
+    Eigen::VectorXd base = figure.neutral();
+    base[figure.dof_id("thorax_lower_twist")] = 0.2;  // a frozen joint off neutral above the arm
+    const Eigen::Vector3d target(0.45, -0.35, 1.1);
+    LinkLines lines(figure, base, dofs, palm, target);
+    const int joint = lines.joint_segment();
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    KinematicsData kd(figure);
+    int compared = 0;
+    for (int trial = 0; trial < 200; ++trial) {
+      Eigen::VectorXd x(Eigen::Index(dofs.size()));
+      for (std::size_t i = 0; i < dofs.size(); ++i)
+        x[Eigen::Index(i)] = figure.q_min()[dofs[i]] + u(rng) * (figure.q_max()[dofs[i]] - figure.q_min()[dofs[i]]);
+      // The reference: the whole figure placed, the Jacobians' columns picked from the full ones.
+      forward_kinematics(figure, kd, lines.full(x));
+      const Site& site = figure.sites[std::size_t(palm)];
+      const Eigen::Vector3d effector = world_point(kd, site.segment, site.position);
+      const Eigen::Vector3d joint_at = world_point(kd, joint, Eigen::Vector3d::Zero());
+      const Eigen::Matrix3Xd je_full = point_jacobian(figure, kd, site.segment, site.position);
+      const Eigen::Matrix3Xd jj_full = point_jacobian(figure, kd, joint, Eigen::Vector3d::Zero());
+      Eigen::Matrix3Xd je(3, Eigen::Index(dofs.size())), jj(3, Eigen::Index(dofs.size()));
+      for (std::size_t i = 0; i < dofs.size(); ++i) {
+        je.col(Eigen::Index(i)) = je_full.col(dofs[i]);
+        jj.col(Eigen::Index(i)) = jj_full.col(dofs[i]);
+      }
+      Eigen::MatrixXd both(6, je.cols());
+      both << je, 0.7 * jj;
+      const Eigen::Vector3d axis = (joint_at - effector).normalized();
+      std::vector<Eigen::VectorXd> expected;
+      for (double sign : {1.0, -1.0}) {
+        expected.push_back(damped(je, sign * axis));
+        Eigen::VectorXd v(6);
+        v << sign * axis, 0.7 * sign * axis;
+        expected.push_back(damped(both, v));
+      }
+      expected.push_back(damped(je, (target - effector).normalized()));
+      const std::vector<Eigen::VectorXd> got = lines.all(x);
+      ASSERT_EQ(got.size(), expected.size());
+      for (std::size_t k = 0; k < got.size(); ++k) {
+        ASSERT_EQ(got[k].size(), expected[k].size());
+        for (Eigen::Index i = 0; i < got[k].size(); ++i)
+          ASSERT_EQ(got[k][i], expected[k][i]) << names[0] << " trial " << trial << " direction " << k;
+        ++compared;
+      }
+      const Eigen::VectorXd out = lines.out(x);
+      for (Eigen::Index i = 0; i < out.size(); ++i) ASSERT_EQ(out[i], expected[0][i]);
+    }
+    EXPECT_EQ(compared, 1000);
+  }
 }

@@ -55,10 +55,18 @@ class LinkLines {
 
  private:
   void at(const Eigen::VectorXd& x);
-  Eigen::Matrix3Xd columns(const Eigen::Matrix3Xd& j) const;
+  /// The 3 x dofs Jacobian of a point fixed on `segment` (given in the world), from kd_'s state:
+  /// point_jacobian's columns of dofs_, computed for those columns only.
+  Eigen::Matrix3Xd jacobian(int segment, const Eigen::Vector3d& p) const;
   const Figure* figure_;
   Eigen::VectorXd q_base_;
   std::vector<int> dofs_;
+  /// The site's chain from the highest segment a DOF of dofs_ turns down to the site's segment,
+  /// root first: the only frames at() places again (the rest stay at q_base's, as
+  /// forward_kinematics left them).
+  std::vector<int> chain_;
+  std::vector<int> dof_segment_;  // per entry of dofs_: the segment its joint belongs to
+  Eigen::VectorXd q_;             // the full pose of the last at()
   KinematicsData kd_;
   Site site_;
   int joint_segment_ = -1;
