@@ -82,16 +82,16 @@ class SeededKPIECE : public og::KPIECE1 {
 class MaxNormMotionValidator : public ob::MotionValidator {
  public:
   MaxNormMotionValidator(const ob::SpaceInformationPtr& si, double resolution, const OmplCertifier* cert,
-                         std::function<std::pair<bool, double>(const Eigen::VectorXd&, double)> measure)
+                         std::function<std::pair<bool, Clearances>(const Eigen::VectorXd&, const Clearances&)> measure)
       : ob::MotionValidator(si), resolution_(resolution), cert_(cert), measure_(std::move(measure)) {}
   bool checkMotion(const ob::State* s1, const ob::State* s2) const override {
     if (cert_) {
       const Eigen::VectorXd a = vec(s1), b = vec(s2);
       const int n = samples(s1, s2);
-      const double step = cert_->bound.displacement(b - a) / n;
-      const bool ok = certified_motion(n, step, cert_->known(a), std::numeric_limits<double>::quiet_NaN(),
+      const Clearances step = cert_->bound.displacement(b - a) / double(n);
+      const bool ok = certified_motion(n, step, cert_->known(a), Clearances::Constant(step.size(), std::numeric_limits<double>::quiet_NaN()),
                                        /*check_0=*/false, /*check_n=*/true,
-                                       [&](int i, double need) { return measure_(a + (b - a) * (double(i) / n), need); });
+                                       [&](int i, const Clearances& need) { return measure_(a + (b - a) * (double(i) / n), need); });
       ok ? ++valid_ : ++invalid_;
       return ok;
     }
@@ -120,18 +120,20 @@ class MaxNormMotionValidator : public ob::MotionValidator {
     const int n = samples(s1, s2);
     ob::State* test = si_->allocState();
     bool ok = true;
-    // Certified: the last measured (or proved) sample's distance, and how many samples back it is.
+    // Certified: the last measured (or proved) sample's certificate, and how many samples back it is.
     const Eigen::VectorXd a = vec(s1), b = vec(s2);
-    const double step = cert_ ? cert_->bound.displacement(b - a) / n : 0.0;
-    double known = cert_ ? cert_->known(a) : std::numeric_limits<double>::quiet_NaN();
+    const Clearances step = cert_ ? Clearances(cert_->bound.displacement(b - a) / double(n)) : Clearances(Clearances::Zero(1));
+    Clearances known = cert_ ? cert_->known(a) : Clearances(Clearances::Constant(1, std::numeric_limits<double>::quiet_NaN()));
     int known_at = 0;
     for (int j = 1; j <= n && ok; ++j) {
       si_->getStateSpace()->interpolate(s1, s2, double(j) / n, test);
-      if (cert_ && !std::isnan(known) && known - (j - known_at) * step > kSweepMargin) continue;  // proved free
+      // Proved free when every entry covers it (a NaN entry, unknown, covers nothing).
+      if (cert_ && ((known.array() - (j - known_at) * step.array()) > kSweepMargin).all()) continue;
       bool free;
       if (cert_) {
-        // Its distance proves the samples after it, up to the motion's end (then all of it).
-        const double need = j == n ? std::numeric_limits<double>::infinity() : kSweepMargin + (double(n - j) + 1e-3) * step;
+        // Its certificate proves the samples after it, up to the motion's end (then all of it).
+        const Clearances need = j == n ? Clearances::Constant(step.size(), std::numeric_limits<double>::infinity())
+                                       : Clearances((kSweepMargin + (double(n - j) + 1e-3) * step.array()).matrix());
         const auto [f, d] = measure_(a + (b - a) * (double(j) / n), need);
         free = f;
         known = d;
@@ -166,7 +168,7 @@ class MaxNormMotionValidator : public ob::MotionValidator {
   }
   double resolution_;
   const OmplCertifier* cert_;
-  std::function<std::pair<bool, double>(const Eigen::VectorXd&, double)> measure_;  // counted, within the budget
+  std::function<std::pair<bool, Clearances>(const Eigen::VectorXd&, const Clearances&)> measure_;  // counted, within the budget
 };
 
 /// PRM with the roadmap grown and checked in one thread: grow, expand, then look for a start–goal
@@ -258,13 +260,14 @@ OmplOutcome run_ompl(const std::string& planner, const Eigen::VectorXd& lower, c
   auto si = std::make_shared<ob::SpaceInformation>(space);
   std::atomic<long> checks{0};
   // With a certifier the checks are those it really makes (a state measured before is recalled).
-  auto measure = [&](const Eigen::VectorXd& x, double need) -> std::pair<bool, double> {
+  const Eigen::Index entries = certifier ? std::max<Eigen::Index>(1, certifier->bound.entries()) : 1;
+  auto measure = [&](const Eigen::VectorXd& x, const Clearances& need) -> std::pair<bool, Clearances> {
     // Past the budget every state is refused unchecked: PRM connects a new milestone to its
     // neighbours before it looks at the termination condition again.
-    if (checks.load() >= budget.checks) return {false, 0.0};
+    if (checks.load() >= budget.checks) return {false, Clearances::Zero(entries)};
     if (!certifier) {
       ++checks;
-      return {valid(x), std::numeric_limits<double>::quiet_NaN()};
+      return {valid(x), Clearances::Constant(entries, std::numeric_limits<double>::quiet_NaN())};
     }
     const auto r = certifier->measure(x, need);
     checks.store(certifier->evaluations());
@@ -274,7 +277,7 @@ OmplOutcome run_ompl(const std::string& planner, const Eigen::VectorXd& lower, c
     const auto* v = s->as<ob::RealVectorStateSpace::StateType>();
     Eigen::VectorXd x(d);
     for (unsigned i = 0; i < d; ++i) x[i] = v->values[i];
-    return measure(x, std::numeric_limits<double>::infinity()).first;
+    return measure(x, Clearances::Constant(entries, std::numeric_limits<double>::infinity())).first;
   });
   si->setStateValidityCheckingResolution(0.05 / space->getMaximumExtent());
   si->setMotionValidator(std::make_shared<MaxNormMotionValidator>(si, 0.05, certifier, measure));

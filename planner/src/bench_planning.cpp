@@ -18,6 +18,7 @@
 #include <limits>
 
 #include "posture/avoidance_model.hpp"
+#include "posture/bench_clearance.hpp"
 #include "posture/bench_sweep.hpp"
 #include "posture/bench_witness.hpp"
 #include "posture/descent.hpp"
@@ -45,46 +46,6 @@ const char* const kFamilies[] = {"box", "pillar", "shelf", "bars", "back"};
 
 }  // namespace
 
-SweepBound sweep_bound(const Figure& figure, const std::vector<int>& dofs, const std::vector<bool>& moving) {
-  SweepBound out;
-  const int segments = figure.segment_count();
-  // Each moving segment's extent: the farthest point of its shapes from its frame's origin.
-  std::vector<double> extent(std::size_t(segments), 0.0);
-  for (int s = 0; s < segments; ++s)
-    for (const Shape& shape : figure.segments[std::size_t(s)].shapes) {
-      const Aabb box = world_aabb(shape);  // in the segment frame
-      extent[std::size_t(s)] = std::max(extent[std::size_t(s)], box.min.cwiseAbs().cwiseMax(box.max.cwiseAbs()).norm());
-    }
-  Eigen::VectorXd levers(Eigen::Index(dofs.size()));
-  for (std::size_t k = 0; k < dofs.size(); ++k) {
-    const Dof& dof = figure.segments[std::size_t(figure.dof_segment(dofs[k]))]
-                         .joint.dofs[std::size_t(dofs[k] - figure.segments[std::size_t(figure.dof_segment(dofs[k]))].first_dof)];
-    if (dof.type != Dof::Type::Revolute) return {};
-    const int j = figure.dof_segment(dofs[k]);
-    double lever = 0.0;
-    for (int s = 0; s < segments; ++s) {
-      if (!moving[std::size_t(s)] || (s != j && !figure.is_ancestor(j, s))) continue;
-      // The joint chain from j's origin down to s's origin, then s's extent.
-      double chain = 0.0;
-      for (int m = s; m != j && m >= 0; m = figure.segments[std::size_t(m)].parent)
-        chain += figure.segments[std::size_t(m)].origin.translation().norm();
-      lever = std::max(lever, chain + extent[std::size_t(s)]);
-    }
-    levers[Eigen::Index(k)] = lever;
-  }
-  // Sibling branches: two moving shapes may both move; the bound is doubled.
-  bool one_chain = true;
-  for (int a : dofs)
-    for (int b : dofs) {
-      const int sa = figure.dof_segment(a), sb = figure.dof_segment(b);
-      if (sa != sb && !figure.is_ancestor(sa, sb) && !figure.is_ancestor(sb, sa)) one_chain = false;
-    }
-  out.levers = one_chain ? levers : Eigen::VectorXd(2.0 * levers);
-  return out;
-}
-
-namespace {
-
 BodyProximityOptions checker_options(const std::vector<int>& dofs) {
   BodyProximityOptions o;
   o.moving_dofs = dofs;
@@ -94,15 +55,25 @@ BodyProximityOptions checker_options(const std::vector<int>& dofs) {
   return o;
 }
 
+namespace {
+
 /// The shared checker of a problem: BodyProximity over the moving segments, the rest frozen.
-/// With `certify` (the planning runs; never the generator), a state measured once is recalled
-/// instead of checked again (the same pose gives the same answer), and segment_free proves
-/// samples free by the swept bound (bench_sweep.hpp) where a measured neighbour leaves room.
+/// With `certify` (the planning runs; never the generator), states are checked by GroupProximity
+/// (bench_clearance.hpp: BodyProximity::check's verdict, with a clearance per certificate group
+/// and one for the moving pairs), a state measured once is recalled instead of checked again (the
+/// same pose gives the same answer), and segment_free proves samples free by the per-group swept
+/// bound (bench_sweep.hpp) where a measured neighbour leaves room.
 struct Checker {
   Checker(const Figure& f, const PlanningProblem& p, bool certify_motions = false)
       : problem(&p), moving(posture::moving_segments(f, p.dofs)), body(f, &p.scene, checker_options(p.dofs), &moving, &p.q_base),
         certify(certify_motions) {
-    if (certify) sweep = sweep_bound(f, p.dofs, moving);
+    if (certify) {
+      const CertificateGroups groups = certificate_groups(f, p.dofs, moving);
+      sweep = sweep_bound(f, p.dofs, moving, groups);
+      if (sweep.entries() == 0) sweep.levers = Eigen::MatrixXd::Constant(groups.count + 1, Eigen::Index(p.dofs.size()),
+                                                                          std::numeric_limits<double>::infinity());
+      grouped = std::make_unique<GroupProximity>(f, &p.scene, checker_options(p.dofs), moving, p.q_base, groups);
+    }
   }
   /// Free or not. Uncertified (the generator's witnesses, path_free): BodyProximity::check with
   /// need 0, evaluate()'s verdict without its potential, forces or any distance beyond what the
@@ -110,38 +81,51 @@ struct Checker {
   /// the band around -tolerance stops early).
   bool valid(const Eigen::VectorXd& x) { return certify ? measure(x).first : body.check(problem->full(x), 0.0).free; }
   double clearance(const Eigen::VectorXd& x) { return body.evaluate(problem->full(x)).clearance; }
-  /// {free, certified distance}: the smallest signed distance of every measured pair, the floor's
-  /// included, capped at the horizon (m). Recalled when x was measured before.
   static std::string key(const Eigen::VectorXd& x) {  // the state bit for bit
     return std::string(reinterpret_cast<const char*>(x.data()), std::size_t(x.size()) * sizeof(double));
   }
-  /// `need` (m): the distance is wanted up to this (BodyProximity::check: pairs farther apart
-  /// are not measured; a state recalled keeps the bound it was measured with).
-  std::pair<bool, double> measure(const Eigen::VectorXd& x, double need = std::numeric_limits<double>::infinity()) {
+  int entries() const { return grouped ? grouped->entries() : 1; }
+  Clearances everything() const { return Clearances::Constant(entries(), std::numeric_limits<double>::infinity()); }
+  /// {free, certificate}: per group the smallest signed distance of its measured pairs (the floor's
+  /// included), then the moving pairs', each capped at the horizon and at `need` (m; pairs farther
+  /// apart are not measured). Recalled when x was measured before (with the bounds it was
+  /// measured with).
+  std::pair<bool, Clearances> measure(const Eigen::VectorXd& x) { return measure(x, everything()); }
+  std::pair<bool, Clearances> measure(const Eigen::VectorXd& x, const Clearances& need) {
     const std::string k = key(x);
     if (auto it = seen.find(k); it != seen.end()) return it->second;
-    const BodyCheck c = body.check(problem->full(x), need);
-    return seen[k] = {c.free, c.lower_bound};
+    // Every entry asked for the most any entry wants (the moving pairs' need: their step is the
+    // largest): each entry's bound is then at least the single bound the same need would give, so
+    // the groups prove every sample the single certificate proves, also on the later motions that
+    // start from x (its bounds are kept as measured).
+    const GroupCheck c = grouped->check(problem->full(x), Clearances::Constant(need.size(), need.maxCoeff()));
+    return seen[k] = {c.free, c.lower};
   }
   /// A state the body measured outside measure() (the descent's own evaluations): recalled from
-  /// now on as if measured here, its bound a certificate for the motions from it (same pose,
-  /// same answer; a state measured before keeps its entry).
+  /// now on as if measured here, its single bound a certificate of every entry for the motions
+  /// from it (same pose, same answer; a state measured before keeps its entry).
   void remember(const Eigen::VectorXd& x, const TracedMeasure& m) {
     if (!certify) return;
     const double nan = std::numeric_limits<double>::quiet_NaN();
-    seen.emplace(key(x), std::pair<bool, double>{m.free, m.free ? (std::isnan(m.bound) ? -std::numeric_limits<double>::infinity() : m.bound) : nan});
+    const double b = m.free ? (std::isnan(m.bound) ? -std::numeric_limits<double>::infinity() : m.bound) : nan;
+    seen.emplace(key(x), std::pair<bool, Clearances>{m.free, Clearances::Constant(entries(), b)});
   }
-  /// The certified distance of a state measured before (NaN: not measured).
-  double known(const Eigen::VectorXd& x) const {
+  /// The certificate of a state measured before (NaN entries: not measured).
+  Clearances known(const Eigen::VectorXd& x) const {
     const auto it = seen.find(key(x));
-    return it == seen.end() || !it->second.first ? std::numeric_limits<double>::quiet_NaN() : it->second.second;
+    if (it == seen.end() || !it->second.first) return Clearances::Constant(entries(), std::numeric_limits<double>::quiet_NaN());
+    return it->second.second;
   }
+  /// Collision checks so far: the body's evaluations (the descent's, the walks', the generator's)
+  /// and the grouped checks.
+  long evaluations() const { return body.evaluations() + (grouped ? grouped->evaluations() : 0); }
   const PlanningProblem* problem;
   std::vector<bool> moving;
   BodyProximity body;
   bool certify = false;
   SweepBound sweep;
-  std::unordered_map<std::string, std::pair<bool, double>> seen;
+  std::unique_ptr<GroupProximity> grouped;
+  std::unordered_map<std::string, std::pair<bool, Clearances>> seen;
 };
 
 /// The straight motion a -> b sampled every `resolution` (max-norm): b (unless !check_b), a
@@ -153,10 +137,10 @@ bool segment_free(Checker& c, const Eigen::VectorXd& a, const Eigen::VectorXd& b
                   bool ends = true, bool check_b = true, const std::function<bool()>& more = {}) {
   const int n = std::max(1, int(std::ceil((b - a).lpNorm<Eigen::Infinity>() / resolution)));
   if (c.certify) {  // the same samples, those a measured neighbour proves free skipped
-    const double nan = std::numeric_limits<double>::quiet_NaN();
-    return certified_motion(n, c.sweep.displacement(b - a) / n, ends ? nan : c.known(a), check_b ? nan : c.known(b), ends,
-                            check_b, [&](int i, double need) -> std::pair<bool, double> {
-                              if (more && !more()) return {false, 0.0};
+    const Clearances unknown = Clearances::Constant(c.entries(), std::numeric_limits<double>::quiet_NaN());
+    return certified_motion(n, c.sweep.displacement(b - a) / double(n), ends ? unknown : c.known(a), check_b ? unknown : c.known(b),
+                            ends, check_b, [&](int i, const Clearances& need) -> std::pair<bool, Clearances> {
+                              if (more && !more()) return {false, Clearances::Zero(c.entries())};
                               return c.measure(a + (b - a) * (double(i) / n), need);
                             });
   }
@@ -570,9 +554,9 @@ void run_planning_method(const Figure& figure, const PlanningProblem& problem, c
 
   if (method == "RRTConnect" || method == "PRM" || method == "KPIECE1") {
     OmplCertifier cert;
-    cert.measure = [&](const Eigen::VectorXd& x, double need) { return checker.measure(x, need); };
+    cert.measure = [&](const Eigen::VectorXd& x, const Clearances& need) { return checker.measure(x, need); };
     cert.known = [&](const Eigen::VectorXd& x) { return checker.known(x); };
-    cert.evaluations = [&] { return checker.body.evaluations(); };
+    cert.evaluations = [&] { return checker.evaluations(); };
     cert.bound = checker.sweep;
     const OmplOutcome o = run_ompl(method, problem.lower, problem.upper, problem.start, problem.goal,
                                    [&](const Eigen::VectorXd& x) { return checker.valid(x); }, seed, budget, &cert);
@@ -598,7 +582,7 @@ void run_planning_method(const Figure& figure, const PlanningProblem& problem, c
     Eigen::VectorXd x_free = problem.start;  // last free pose reached (the search starts there)
     auto arrived = [&](const Eigen::VectorXd& y) { return (y - problem.goal).lpNorm<Eigen::Infinity>() <= goal_tol; };
     auto out_of_budget = [&] {
-      return checker.body.evaluations() >= budget.checks || elapsed() > budget.seconds;
+      return checker.evaluations() >= budget.checks || elapsed() > budget.seconds;
     };
     // Descends towards the goal in chunks of 8 iterations, following every iterate as a motion
     // checked at 0.05 rad: stuck (a local minimum) when the descent stalls, stops moving, or its
@@ -645,8 +629,8 @@ void run_planning_method(const Figure& figure, const PlanningProblem& problem, c
       wopt.descent = dopt;
       // The walk's own path is the motion: every perturbation and descent step is checked at
       // the suite's 0.05 rad resolution as it is made.
-      const long walk_limit = std::min(budget.checks, checker.body.evaluations() + (search ? kWalkChecksBeforeSearch : kWalkChecks));
-      auto walks_spent = [&] { return out_of_budget() || checker.body.evaluations() >= walk_limit; };
+      const long walk_limit = std::min(budget.checks, checker.evaluations() + (search ? kWalkChecksBeforeSearch : kWalkChecks));
+      auto walks_spent = [&] { return out_of_budget() || checker.evaluations() >= walk_limit; };
       // The walk's descent measured b (the same pose, the same answer): only the samples between.
       wopt.motion_valid_measured = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b, const TracedMeasure& mb) {
         if (mb.free) checker.remember(sub(b, problem.dofs), mb);
@@ -657,7 +641,7 @@ void run_planning_method(const Figure& figure, const PlanningProblem& problem, c
       for (int round = 0; round < kWalkRounds && !solved && !walks_spent(); ++round) {
         // A walk (perturbation, 8 descent iterations, their motion checks) costs some 30-50
         // checks: no more walks than the walks' checks left pay for.
-        wopt.max_walks = int(std::min<long>(8, (walk_limit - checker.body.evaluations()) / 50));
+        wopt.max_walks = int(std::min<long>(8, (walk_limit - checker.evaluations()) / 50));
         if (wopt.max_walks < 1) break;
         while (path.size() > 1 && (path.back() - x_free).lpNorm<Eigen::Infinity>() > 1e-12) path.pop_back();
         x = x_free;  // walk from the last free pose
@@ -683,7 +667,7 @@ void run_planning_method(const Figure& figure, const PlanningProblem& problem, c
       while (path.size() > 1 && (path.back() - x_free).lpNorm<Eigen::Infinity>() > 1e-12) path.pop_back();
       cp.start = x_free;
       // Past the budget every state is refused without a check, so the search stops within it.
-      auto in_budget = [&] { return checker.body.evaluations() < budget.checks; };
+      auto in_budget = [&] { return checker.evaluations() < budget.checks; };
       cp.valid = [&](const Eigen::VectorXd& y) { return in_budget() && checker.valid(y); };
       cp.goal_distance = [&](const Eigen::VectorXd& y) { return (y - problem.goal).norm(); };
       cp.goal_tolerance = 0.0;
@@ -701,7 +685,7 @@ void run_planning_method(const Figure& figure, const PlanningProblem& problem, c
       bool retreated = false;
       for (std::size_t level = 0; level < std::size(kLevels); ++level) {
         const int resolution = kLevels[level];
-        if (solved || checker.body.evaluations() >= budget.checks || elapsed() > budget.seconds) break;
+        if (solved || checker.evaluations() >= budget.checks || elapsed() > budget.seconds) break;
         GridSearchOptions gopt;
         gopt.cells = resolution;
         gopt.anchor_at_start = true;
@@ -713,7 +697,7 @@ void run_planning_method(const Figure& figure, const PlanningProblem& problem, c
         // the full escape suite, A* lost box 45 and 95 and shelf 72).
         gopt.bidirectional = method != "astar";
         gopt.bidirectional_after = kGoalTreeAfter;
-        gopt.termination.max_checks = budget.checks - checker.body.evaluations();
+        gopt.termination.max_checks = budget.checks - checker.evaluations();
         gopt.termination.max_expansions = 0;
         gopt.termination.max_seconds = std::max(1e-3, budget.seconds - elapsed());
         gopt.termination.exhausted = [&] { return !in_budget(); };  // checks spent in motion checks too
@@ -744,10 +728,10 @@ void run_planning_method(const Figure& figure, const PlanningProblem& problem, c
     // Shortcut the path found (timed and counted): straight checked motions over as many of its
     // poses as are free, within a share of the budget left.
     if (solved) {
-      const long cap = std::min(budget.checks, checker.body.evaluations() + kShortcutChecks);
-      path = shortcut_path(checker, path, [&] { return checker.body.evaluations() < cap && elapsed() <= budget.seconds; });
+      const long cap = std::min(budget.checks, checker.evaluations() + kShortcutChecks);
+      path = shortcut_path(checker, path, [&] { return checker.evaluations() < cap && elapsed() <= budget.seconds; });
     }
-    checks = checker.body.evaluations();
+    checks = checker.evaluations();
   }
   row.time_s = elapsed();
   row.cpu_time_s = thread_cpu_seconds() - cpu0;

@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "posture/avoidance_model.hpp"
 #include "posture/bench_result.hpp"
 #include "posture/bench_suite.hpp"
 #include "posture/bench_sweep.hpp"
@@ -54,6 +55,10 @@ struct PlanningBudget {
   double seconds = 10.0;
 };
 
+/// The shared checker's options for a problem searching `dofs`: analytic distances, free = no
+/// pair deeper than 1 mm, the descent's penetration weight 100.
+BodyProximityOptions checker_options(const std::vector<int>& dofs);
+
 /// Generates problem `index` of the escape (families cycle, difficulty = (index / 5) % 5) or
 /// reach suite from `seed`. Start and goal are always free. An escape problem is kept only with a
 /// witness path (PlanningProblem::witness): the straight way, else a path through one or two
@@ -84,13 +89,14 @@ struct OmplOutcome {
 bool have_ompl();
 /// The suite's certified motion checks for an OMPL run (bench_sweep.hpp), the same ones our
 /// methods use: `measure` checks a state (or recalls it: a state measured before is not checked
-/// again) and returns {free, certified distance}, the distance wanted up to its second argument
-/// (m; infinity: all of it, see certified_motion); `known` recalls a state's certified distance
-/// without checking (NaN: not measured); `evaluations` counts the checks really made (the budget
-/// and the reported checks use it).
+/// again) and returns {free, certificate} (per certificate group, then the moving pairs), each
+/// entry wanted up to its entry of the second argument (m; infinity: all of it, see
+/// certified_motion); `known` recalls a state's certificate without checking (NaN: not
+/// measured); `evaluations` counts the checks really made (the budget and the reported checks
+/// use it); `bound` has as many entries as the certificates.
 struct OmplCertifier {
-  std::function<std::pair<bool, double>(const Eigen::VectorXd&, double)> measure;
-  std::function<double(const Eigen::VectorXd&)> known;
+  std::function<std::pair<bool, Clearances>(const Eigen::VectorXd&, const Clearances&)> measure;
+  std::function<Clearances(const Eigen::VectorXd&)> known;
   std::function<long()> evaluations;
   SweepBound bound;
 };
