@@ -117,6 +117,7 @@ GoalContinuationResult continue_toward_goal(const Figure& figure, const BodyMap&
   std::vector<Eigen::Matrix3d> from, to;
   double span = 0.0;
   double pelvis_move = 0.0;  // m the held height moves, at pelvis_rate per frame
+  double pelvis_low = 0.0;   // m it moves to the bottom of the posture's band (ContinuationVariant::low)
   for (IkConstraint& g : goals) {
     if (g.type == IkConstraint::Type::Orientation) {
       g.priority = 3;
@@ -130,6 +131,7 @@ GoalContinuationResult continue_toward_goal(const Figure& figure, const BodyMap&
         const double want = g.target.z(), at = data.world[0].translation().z();
         const double within = std::max(0.0, options.pelvis_tolerance - options.pelvis_margin);
         if (std::abs(at - want) > options.pelvis_tolerance) pelvis_move = std::clamp(at, want - within, want + within) - at;
+        pelvis_low = want - within - at;
         g.target = data.world[0].translation();
       }
     }
@@ -306,7 +308,8 @@ GoalContinuationResult continue_toward_goal(const Figure& figure, const BodyMap&
     // posture's pelvis tolerance moves its held height into it meanwhile, at pelvis_rate.
     const int down = ramp;
     const int up = variant.dip > 0 ? int(std::ceil(variant.dip / variant.dip_rate - 1e-9)) : 0;
-    const int rise = pelvis_move != 0.0 ? int(std::ceil(std::abs(pelvis_move) / options.pelvis_rate - 1e-9)) : 0;
+    const double moves = variant.low ? pelvis_low : pelvis_move;
+    const int rise = moves != 0.0 ? int(std::ceil(std::abs(moves) / options.pelvis_rate - 1e-9)) : 0;
     // One appended frame (q, e, com, check set): its straightness counted; true if the goal is met.
     const auto append = [&](int iterations) {
       TrajectoryFrame f = last;
@@ -333,7 +336,7 @@ GoalContinuationResult continue_toward_goal(const Figure& figure, const BodyMap&
       const double s = std::min(1.0, double(k) / ramp);
       dipping = variant.dip > 0 && k <= down + up;
       moving = dipping || k <= rise;
-      lowered = rise > 0 ? -pelvis_move * std::min(1.0, double(k) / rise) : 0.0;
+      lowered = rise > 0 ? -moves * std::min(1.0, double(k) / rise) : 0.0;
       if (variant.dip > 0)
         lowered += k <= down ? variant.dip * k / down : std::max(0.0, variant.dip * (1.0 - double(k - down) / up));
       // The planes of what the frame before has near; a solve that closes another pair is solved
@@ -435,16 +438,17 @@ GoalContinuationResult continue_toward_goal(const Figure& figure, const BodyMap&
   r.stop = "time";
   const std::vector<ContinuationVariant> variants =
       options.variants.empty() ? std::vector<ContinuationVariant>{ContinuationVariant{}} : options.variants;
-  std::optional<bool> dips;  // whether the dips run: decided at the first one, from the ends before it
-  std::optional<bool> rests;  // the same for the rest pulls without a dip
+  // The groups after the plain ones: the rest pulls, the variants held low, the other dips;
+  // whether each runs is decided at its first variant, from the ends before it.
+  const auto group = [](const ContinuationVariant& c) { return c.low ? 2 : c.dip > 0 ? 3 : c.rest > 0 ? 1 : 0; };
+  const double above[] = {0.0, options.rest_above, options.low_above, options.dip_above};
+  std::optional<bool> runs_group[4];
   for (std::size_t v = 0; v < variants.size(); ++v) {
     // The dips only when no end before them is within dip_above of the posture (what a dip leaves
-    // is a basin whose ends are far from it); then all of them. The rest pulls likewise.
-    if (v > 0 && (variants[v].dip > 0 || variants[v].rest > 0)) {
-      std::optional<bool>& runs = variants[v].dip > 0 ? dips : rests;
-      if (!runs)
-        runs = (added.empty() && !start_ends) ||
-               best_check.angle_error > (variants[v].dip > 0 ? options.dip_above : options.rest_above);
+    // is a basin whose ends are far from it); then all of them. The rest pulls and the low ones likewise.
+    if (const int g = group(variants[v]); v > 0 && g > 0) {
+      std::optional<bool>& runs = runs_group[g];
+      if (!runs) runs = (added.empty() && !start_ends) || best_check.angle_error > above[g];
       if (!*runs) {
         ++r.variants_skipped;
         continue;

@@ -19,7 +19,10 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include "posture/avoidance_model.hpp"
 #include "posture/behaviour_state.hpp"
@@ -446,111 +449,40 @@ TEST(AvoidTransit, Figs9to11EndStageIsTheStraightestOfADenserSweepOfItsFamily) {
 // The end stage reaches the straight stand from bent arc-b ends, wherever arc b happened to stop.
 // Figs. 9-11's corrected motion is chaotic in its inputs (docs/avoidance.md, session 14): with the
 // beam moved by k nm (the lead's protocol, /tmp/s15/perturb.sh), arc b (sensor, seed 3) ended
-// 0.12-0.96 rad from upright at 0d2f56f and the end stage then 0.069-0.217 rad, 3 of 7 over 0.14.
-// The starts here are three of those arc-b ends (k = 1, 2, -2: 0.601, 0.296, 0.957 rad; the arms
-// left raised beside the beam, the head against a clavicle), written as joint vectors, so they do
-// not move with the filter; the stage runs from each with a sensor filter's checker on the
-// shipped scene. At 0d2f56f it ended 0.217 (a frame hitting the beam), 0.197 and 0.189 rad
-// (stationary); session 15, with the trust-region retries and the arms brought down: 0.132,
-// 0.134, 0.113. Each end is re-checked like the transit runs' and must be within the same 0.14 rad.
+// 0.12-0.96 rad from upright at 0d2f56f and the end stage then 0.069-0.217 rad, 3 of 7 over 0.14;
+// with it moved by k um (session 16, at d417b1a) the stage ended 0.32-0.38 rad at 4 of 19 heights.
+// The starts (tests/planner/data/figs9to11_bent_arc_ends.json, joint vectors, so they do not move
+// with the filter) are three of 0d2f56f's nm arc-b ends (k = 1, 2, -2: 0.601, 0.296, 0.957 rad;
+// the arms left raised beside the beam, the head against a clavicle) and four of d417b1a's um
+// ends (k = -2, -1, 4, 5: 0.494, 0.381, 0.453, 0.410 rad; the trunk leaning forward, the head
+// upright or tilted back under the beam); the stage runs from each with a sensor filter's checker
+// on the shipped scene. At 0d2f56f it ended 0.217 (a frame hitting the beam), 0.197 and 0.189 rad
+// from the nm ones; at d417b1a (session 15's trust-region retries and arms brought down) 0.131,
+// 0.133, 0.112 from those and 0.337, 0.337, 0.310, 0.378 from the um ones (stationary); session
+// 16 (the variants held at the bottom of the pelvis band, the head bowed): the um ones 0.116,
+// 0.107, 0.096, 0.113, the nm ones as before. Each end is re-checked like the transit runs' and
+// must be within the same 0.14 rad.
 TEST(AvoidTransit, Figs9to11EndStageStraightFromBentArcEnds) {
   const Outcome off = run("--avoid off", "off8");
   const Fig911 p;
   struct Start {
-    int k;  // nm the beam was moved for the run this arc end comes from
+    std::string name;  // the beam's shift for the run this arc end comes from ("nm+1", "um-2")
     std::vector<double> q;
   };
-  const Start starts[] = {
-    {1,
-     {
-      0.3753699740422023, 0.12368907081710238, -0.016655542325706325, -0.10123531185965604,
-      0.026825747156151634, 0.35378706702056156, 0.6544979838334019, 0.00047970629729807737,
-      -0.062734859189116, 0.006086678455291588, -0.05868827640206369, -0.13078529830740157,
-      -0.21730323853997352, -0.11236349170580957, -0.17314392711023507, -0.21730211804001,
-      -0.16127249925554032, 0.2041942491011894, -0.2684638167847884, -0.27245184959889884,
-      0.3645687328466427, 0.027471670119259117, 0.06777948532317592, -0.10844725689466506,
-      0.4187933892773848, 0.4363323129985824, 0.4096755736641007, 1.176529885961946,
-      2.0501860675554386, -0.01998958660326059, 0.33584619510308916, 0.5766799165411732,
-      0.8774631007490532, -0.3815083060566155, 0.0, 0.0,
-      0.0, 0.0, 0.0, 0.0,
-      0.0, 0.0, 0.0, 0.0,
-      0.0, 0.0, 0.0, 0.0,
-      0.0, 0.0, 0.0, 0.0,
-      0.0, 0.0, 0.0, 0.24054621121643877,
-      -0.12508187340453833, 0.24627370835325138, 0.8366619241967079, 0.5546876200484471,
-      -0.121155196048076, 1.2060467347798762, 0.3993626494651564, -0.21649956839821277,
-      -0.37665224696600585, 0.0, 0.0, 0.0,
-      0.0, 0.0, 0.0, 0.0,
-      0.0, 0.0, 0.0, 0.0,
-      0.0, 0.0, 0.0, 0.0,
-      0.0, 0.0, 0.0, 0.0,
-      0.0, 0.0, 0.5203090626214465, -0.1601441860406517,
-      -0.1038934246399543, 0.19589858582383346, 0.04238672171295699, -0.14773489555370176,
-      -0.024339158808460357, 0.006322048748362777, 0.58059043378929, 0.1804824798845903,
-      -0.07057498594647572, 0.2683867574801436, 0.029345234707811706, 0.13262577556727276,
-      0.21139743137266617, 0.011576789867183624
-     }},
-    {2,
-     {
-      0.306744187961596, 0.10005133830991879, -0.016490558652232007, 0.0315038126224021,
-      -0.026837752268756385, 0.2130112935857269, 0.6544984694978736, 0.30543261909900765,
-      0.1308996938995747, -0.16633748124052125, -0.2918287582207536, 0.1308996938995747,
-      -0.2181661564992912, 0.1819515795392221, -0.03599294538230264, -0.2181661564992912,
-      0.09414661600545773, -0.30543261909900765, 0.4363323129985824, 0.23961170102722382,
-      -0.13942309999200692, 0.31341186504876734, 0.055074024634543826, -0.07689305298620962,
-      0.5852743382454328, 0.37377843210640604, -0.17453292519943295, 0.8533225140980373,
-      1.2440201622492524, -0.9007601692409126, 1.160621834164068, 0.7147736835519269,
-      0.43393063270914906, -0.45239087056742444, 0.0, 0.0,
-      0.0, 0.0, 0.0, 0.0,
-      0.0, 0.0, 0.0, 0.0,
-      0.0, 0.0, 0.0, 0.0,
-      0.0, 0.0, 0.0, 0.0,
-      0.0, 0.0, 0.0, 0.0658087329168257,
-      0.09239120259248364, 0.09160664847559723, 1.332757245210231, 1.3599077216843787,
-      -1.5505394515075974, 0.058117109975228266, -0.5355592355958445, -0.14404867674193453,
-      -0.5845262853590758, 0.0, 0.0, 0.0,
-      0.0, 0.0, 0.0, 0.0,
-      0.0, 0.0, 0.0, 0.0,
-      0.0, 0.0, 0.0, 0.0,
-      0.0, 0.0, 0.0, 0.0,
-      0.0, 0.0, 0.4541700186208455, -0.08806826428932246,
-      -0.11355075141709722, 0.19037548231402998, -0.03833279672442178, -0.13900956361494032,
-      0.12166285760969858, -0.19424032323671575, 0.34979532764297644, 0.0979837348215124,
-      0.12806542205477472, 0.0, -0.1204866825444812, 0.1408133108533681,
-      -0.14622967196463918, -0.22340130301862396
-     }},
-    {-2,
-     {
-      0.4683993343073801, 0.37547307621855447, -0.09732658119640901, -0.9493052157093047,
-      0.15350026625835245, 0.6584977595086188, 0.4784351489069023, -0.290386698912593,
-      0.1308996938995747, 0.07690886834458703, 0.11335018134963544, 0.1308996938995747,
-      -0.2140081488975534, 0.034773905946367575, 0.30543261909900765, -0.16687920967394362,
-      0.20279712579210257, 0.0684298625878918, 0.3156813839762313, -0.2838442119419947,
-      -0.178196374127849, -0.012962497910820754, -0.07222241825504837, -0.15744917833235167,
-      0.38893138474119554, 0.2021717054540066, 0.14184496009964334, 0.7362392624545531,
-      2.3295067924560815, 0.07163806245782324, 0.9469473088177004, 0.3077451610831322,
-      -0.22801137291370074, -0.02072656200292878, 0.0, 0.0,
-      0.0, 0.0, 0.0, 0.0,
-      0.0, 0.0, 0.0, 0.0,
-      0.0, 0.0, 0.0, 0.0,
-      0.0, 0.0, 0.0, 0.0,
-      0.0, 0.0, 0.0, 0.49433219594425487,
-      -0.05829215506337758, 0.004346421036448243, 1.965755615680769, 0.9649522639513494,
-      -0.13961287453271873, 0.7063058709365032, 0.3628472454658986, -0.044523191856312504,
-      -0.20192401402162502, 0.0, 0.0, 0.0,
-      0.0, 0.0, 0.0, 0.0,
-      0.0, 0.0, 0.0, 0.0,
-      0.0, 0.0, 0.0, 0.0,
-      0.0, 0.0, 0.0, 0.0,
-      0.0, 0.0, 1.0321065757129977, -0.4363323129985824,
-      -0.7502018322504161, 0.19834956559788494, 0.09458520855192876, -0.4363323129985824,
-      -0.3490658503988659, -0.12480250560933256, 1.1364115243516852, 0.39923259131509814,
-      0.6981317007977318, 0.0, -0.24567482531086537, 0.46254476957502166,
-      0.4363323129985824, -0.2102181510499185
-     }},
-  };
+  // POSTURE_DATA_DIR is the source tree's data/ (CMakeLists.txt); the test data sit beside it.
+  const std::string path = POSTURE_DATA_DIR "/../tests/planner/data/figs9to11_bent_arc_ends.json";
+  std::ifstream in(path);
+  ASSERT_TRUE(in) << path << ": cannot open (the bent arc-b ends)";
+  const nlohmann::json file = nlohmann::json::parse(in);
+  ASSERT_EQ(file.value("format", ""), "posture-test-arc-ends") << path << ": field 'format'";
+  ASSERT_EQ(file.at("dofs").get<std::vector<std::string>>(), p.figure.dof_names())
+      << path << ": field 'dofs' must list the figure's DOFs in its order";
+  std::vector<Start> starts;
+  for (const nlohmann::json& s : file.at("starts"))
+    starts.push_back({s.at("name").get<std::string>(), s.at("q").get<std::vector<double>>()});
+  ASSERT_EQ(starts.size(), 7u) << path << ": field 'starts'";
   for (const Start& start : starts) {
-    SCOPED_TRACE("arc b's end with the beam moved by " + std::to_string(start.k) + " nm");
+    SCOPED_TRACE("arc b's end with the beam moved by " + start.name);
     ASSERT_EQ(int(start.q.size()), p.figure.dof_count());
     AvoidanceOptions o;
     o.walk.seed = 3;
@@ -578,9 +510,9 @@ TEST(AvoidTransit, Figs9to11EndStageStraightFromBentArcEnds) {
     EXPECT_EQ(r.continued_unbalanced, 0);
     EXPECT_LT(r.foot_drift, 5e-3);
     EXPECT_LE(std::abs(r.final_pelvis_z - off.final_pelvis_z), 0.01) << "the pelvis within Stand's 1 cm";
-    std::printf("arc b's end at %+d nm: %.4f rad; the end stage %.4f rad (%d frames, continuation %d of %d, %s, %d frames "
-                "solved within a trust region)\n",
-                start.k, r.arc_end_angle, r.final_angle, r.continued, g.variant + 1, g.variants_run, g.stop.c_str(),
-                g.shrunk);
+    std::printf("arc b's end at %s: %.4f rad; the end stage %.4f rad (%d frames, continuation %d, %d run, %s, %d frames "
+                "solved within a trust region, %ld checks)\n",
+                start.name.c_str(), r.arc_end_angle, r.final_angle, r.continued, g.variant + 1, g.variants_run, g.stop.c_str(),
+                g.shrunk, g.evaluations);
   }
 }

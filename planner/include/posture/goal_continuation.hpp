@@ -43,6 +43,12 @@
 // farther than rest_above, continuations that also bring the arms down toward the figure's
 // standing pose (`rest`) run: arc b's corrections can leave an arm raised beside the beam (the
 // shoulder abducted to 2 rad), which holds the torso bent wherever the arc happened to stop.
+//
+// Session 16: when those end farther than low_above, continuations held at the bottom of the
+// posture's pelvis band (`low`) run, plain and with dips that bow the head far forward (0.9-1.2
+// rad): from arc-b ends with the trunk leaning forward and the head upright or tilted back under
+// the beam, the straight stand is the one with the head bowed out past the beam's edge, the pelvis
+// as low as the posture allows, the COM at the front of the feet.
 #include <Eigen/Core>
 #include <optional>
 #include <string>
@@ -79,6 +85,11 @@ struct ContinuationVariant {
   /// at rest_priority (4: below the orientations, in what they leave free) with this weight. 0: none.
   double rest = 0.0;
   int rest_priority = 4;
+  /// The held pelvis height taken to the bottom of the posture's band (pelvis_tolerance -
+  /// pelvis_margin below the posture's height) at pelvis_rate from the first frame, wherever in the
+  /// band the start has it (with the ramp and any dip: a dip comes back up to there): under a low
+  /// ceiling the lowest stand the posture allows leaves the head the most room (session 16).
+  bool low = false;
   static ContinuationVariant resting(double weight) {
     ContinuationVariant v;
     v.rest = weight;
@@ -88,6 +99,13 @@ struct ContinuationVariant {
     ContinuationVariant v;
     v.dip = dip;
     v.head_pitch = head_pitch;
+    return v;
+  }
+  /// Held at the bottom of the band (`low`), with a dip of `dip` m and the head bowed to
+  /// `head_pitch` while it lasts when dip > 0.
+  static ContinuationVariant held_low(double dip = 0.0, double head_pitch = 0.0) {
+    ContinuationVariant v = dip > 0 ? dipping(dip, head_pitch) : ContinuationVariant{};
+    v.low = true;
     return v;
   }
 };
@@ -152,10 +170,18 @@ struct GoalContinuationOptions {
   /// the 14 arc-b ends of session 15 the plain ones end at 0.089-0.0997 rad or at 0.11-0.20, the
   /// rest pulls at 0.11-0.14 (docs/avoidance.md). 0: every variant runs.
   double rest_above = 0.1;
+  /// rad: the variants held at the bottom of the pelvis band (`low`, with or without a dip) run
+  /// (all of them) only if the straightest end of the variants before the first of them is
+  /// farther than this (or there is none). Session 16: from 5 of 13 arc-b ends of the
+  /// um-perturbed Figs. 9-11 sensor runs every variant before them ended at 0.14-0.38 rad
+  /// (docs/avoidance.md). 0: every variant runs.
+  double low_above = 0.12;
   /// The continuation as it was (session 11) at `step` and at 0.005 rad per frame; the arms
-  /// brought down with weights 1, 3 and 0.3 (session 15); then dips of 6, 4 and 8 cm with the
-  /// head brought forward to 0.3 rad (measured 2026-12-14 on five starts of Figs. 9-11,
-  /// docs/avoidance.md).
+  /// brought down with weights 1, 3 and 0.3 (session 15); dips of 6, 4 and 8 cm with the head
+  /// brought forward to 0.3 rad (measured 2026-12-14 on five starts of Figs. 9-11); then held at
+  /// the bottom of the pelvis band, plain and with dips of 4 cm and 8 cm bowing the head to 0.9 and
+  /// 1.2 rad and of 2 cm to 0.9 (session 16, docs/avoidance.md). Each group only adds to those
+  /// before it: it runs when their ends are far, and its end is kept only when straighter.
   static std::vector<ContinuationVariant> default_variants() {
     ContinuationVariant fine;
     fine.step = 0.005;
@@ -166,7 +192,11 @@ struct GoalContinuationOptions {
             ContinuationVariant::resting(0.3),
             ContinuationVariant::dipping(0.06, 0.3),
             ContinuationVariant::dipping(0.04, 0.3),
-            ContinuationVariant::dipping(0.08, 0.3)};
+            ContinuationVariant::dipping(0.08, 0.3),
+            ContinuationVariant::held_low(),
+            ContinuationVariant::held_low(0.04, 0.9),
+            ContinuationVariant::held_low(0.08, 1.2),
+            ContinuationVariant::held_low(0.02, 0.9)};
   }
   static ClearanceConstraintOptions default_clearance() {
     ClearanceConstraintOptions c;
@@ -190,7 +220,7 @@ struct GoalContinuationResult {
   double min_clearance = 0.0;       // m, the checker's, over the appended frames and the frame before them
   long evaluations = 0;             // checks made (poses and motion samples), all variants
   int variants_run = 0;             // continuations tried
-  int variants_skipped = 0;         // variants not run: an end before them was within rest_above or dip_above
+  int variants_skipped = 0;         // variants not run: an end before them was within rest_above, low_above or dip_above
   int variant = -1;                 // the one appended (index into GoalContinuationOptions::variants)
   int splits = 0;                   // frames of split steps (max_site_speed), every variant run
   int shrunk = 0;                   // frames solved within a trust region (shrinks), every variant run
