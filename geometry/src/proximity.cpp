@@ -7,6 +7,7 @@
 #include "posture/body_potential.hpp"
 #include "posture/distance.hpp"
 #include "posture/potential.hpp"
+#include "mesh_bvh.hpp"
 
 namespace posture {
 
@@ -14,6 +15,43 @@ namespace {
 const Eigen::Vector3d& force_point(const ProximityTerm& t) {
   return t.potential_point.allFinite() ? t.potential_point : t.point;
 }
+// A pair certified farther apart than the horizon by this much more (m; far above the solvers'
+// 1e-9 and the boxes' rounding) is beyond the horizon whatever its measure: it is not measured in
+// full (DistanceRequest::stop_above, mesh_apart) and, like every measured pair beyond the horizon
+// (ProximityModel::evaluate), gives no term.
+constexpr double kBeyondSlack = 1e-6;
+
+// Whether `s` is certified farther than `above` from the mesh obstacle `m`: no triangle's box of the
+// mesh's BVH comes within `above` of s's box (in the mesh's frame), so no point of the surface
+// does, and the box, wholly on one side of the surface, is outside it (its centre is not inside).
+bool mesh_apart(const Shape& s, const Shape& m, double above) {
+  const detail::MeshBvh& bvh = detail::mesh_bvh(std::get<Mesh>(m.geometry).mesh);
+  const Aabb box = world_aabb(Shape{s.geometry, m.pose.inverse() * s.pose});
+  const auto& nodes = bvh.nodes();
+  if (nodes.empty() || !box.min.allFinite() || !box.max.allFinite()) return false;
+  int stack[128];
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const detail::MeshBvh::Node& n = nodes[std::size_t(stack[--top])];
+    if (!(n.box.distance(box) > above)) {
+      if (n.left >= 0) {
+        if (top + 2 > 128) return false;  // deeper than any median-split tree here: not certified
+        stack[top++] = n.left;
+        stack[top++] = n.right;
+        continue;
+      }
+      for (int k = n.first; k < n.first + n.count; ++k) {
+        const int t = bvh.order()[std::size_t(k)];
+        Aabb tri;
+        for (int v = 0; v < 3; ++v) tri.extend(bvh.vertex(t, v));
+        if (!(tri.distance(box) > above)) return false;
+      }
+    }
+  }
+  return !bvh.closed() || !bvh.inside(box.center());
+}
+
 // The world boxes of a scene's obstacles, in its order.
 void obstacle_boxes(const Scene& scene, std::vector<Aabb>& out) {
   out.resize(scene.obstacles.size());
@@ -94,6 +132,10 @@ const ProximityReport& ProximityModel::evaluate(const std::vector<Shape>& world,
     r.shape_min_distance[std::size_t(term.shape)] = std::min(r.shape_min_distance[std::size_t(term.shape)], term.distance);
     r.potential += term.potential;
   };
+  // Analytic obstacle terms and all part terms of a pair measured beyond the horizon are dropped:
+  // their distance lowers no minimum (capped at the horizon) and they carry no potential, so the
+  // pairs certified beyond it need not be measured in full (kBeyondSlack).
+  const bool drop_far_obstacles = method() == "analytic";
   Eigen::Vector3d vec;
   if (scene) {
     const bool prepared = scene == static_scene_ && !options_.full_recompute;
@@ -114,6 +156,7 @@ const ProximityReport& ProximityModel::evaluate(const std::vector<Shape>& world,
       } else {
         obstacle_term(i, world[std::size_t(i)], obstacle, term, vec);
       }
+      if (drop_far_obstacles && term.distance > horizon) continue;
       r.shape_potential[std::size_t(i)] += term.potential;
       if (term.potential > 0) r.forces.push_back({i, force_point(term), -vec});
       record(term);
@@ -145,6 +188,7 @@ const ProximityReport& ProximityModel::evaluate(const std::vector<Shape>& world,
       vec = Eigen::Vector3d::UnitX();
       part_term(i, world[std::size_t(i)], j, world[std::size_t(j)], term, vec);
       ++r.narrow_phase_calls;
+      if (term.distance > horizon) continue;
       const double m = options_.pair_margin;
       term.potential = distance_potential(term.distance, m);
       if (term.potential > 0) {
@@ -252,6 +296,17 @@ void AnalyticProximity::obstacle_term(int, const Shape& ws, const Shape& obstacl
                                       Eigen::Vector3d& gradient) {
   DistanceRequest req;
   req.mesh_depth = options_.mesh_depth;
+  if (!options_.full_recompute) {  // beyond the horizon: no term (evaluate), so not measured in full
+    const double beyond = options_.horizon + kBeyondSlack;
+    if (std::holds_alternative<Mesh>(obstacle.geometry)) {
+      if (mesh_apart(ws, obstacle, beyond)) {
+        term.distance = beyond;  // a lower bound; the pair gives no term
+        return;
+      }
+    } else {
+      req.stop_above = beyond;  // stopped: distance > beyond, potential 0 (fill_obstacle_term)
+    }
+  }
   fill_obstacle_term(ws, obstacle, distance(ws, obstacle, req), term, gradient);
 }
 
@@ -309,7 +364,9 @@ void AnalyticProximity::floor_term(int, const Shape& ws, double h, ProximityTerm
 
 void AnalyticProximity::part_term(int, const Shape& ws, int, const Shape& wt, ProximityTerm& term,
                                   Eigen::Vector3d& normal) {
-  const DistanceResult d = distance(ws, wt);
+  DistanceRequest req;
+  if (!options_.full_recompute) req.stop_above = options_.horizon + kBeyondSlack;  // beyond: no term (evaluate)
+  const DistanceResult d = distance(ws, wt, req);
   term.distance = d.distance;
   term.point = d.point_a;
   term.other_point = d.point_b;
@@ -346,12 +403,32 @@ void SensorProximity::obstacle_term(int s, const Shape&, const Shape& obstacle, 
                                     Eigen::Vector3d& gradient) {
   double best_p = 0.0, best_d = 1e300;
   const Aabb box = world_aabb(obstacle);
+  // The last sensors measured (a ring): a signed distance is 1-Lipschitz, d(p) >= d_k - |p - p_k|,
+  // so a sensor whose bound is above both best_d and 0 by kLipschitzSlack (far above the point
+  // queries' rounding, ~1e-15 m) can be neither nearer than best_d nor inside: it would change
+  // nothing below, and is not measured, as the box bound leaves sensors unmeasured.
+  constexpr int kAnchors = 8;
+  constexpr double kLipschitzSlack = 1e-6;  // m
+  Eigen::Vector3d anchor_p[kAnchors];
+  double anchor_d[kAnchors];
+  int anchors = 0, next_anchor = 0;
   for (const auto& p : world_points_[std::size_t(s)]) {
     // Outside the obstacle's box by more than the best distance: neither closer nor inside.
     const double lb = (box.min - p).cwiseMax(p - box.max).cwiseMax(0.0).norm();
     if (lb > 0.0 && lb >= best_d) continue;
+    const double floor = std::max(best_d, 0.0) + kLipschitzSlack;  // a bound at least this skips p
+    bool skip = false;
+    for (int k = 0; k < anchors && !skip; ++k) {
+      const double room = anchor_d[k] - floor;
+      skip = room > 0.0 && (p - anchor_p[k]).squaredNorm() <= room * room;
+    }
+    if (skip) continue;
     Eigen::Vector3d q;
     const double d = point_distance(obstacle, p, &q);
+    anchor_p[next_anchor] = p;
+    anchor_d[next_anchor] = d;
+    next_anchor = (next_anchor + 1) % kAnchors;
+    anchors = std::min(anchors + 1, kAnchors);
     if (d < best_d) {
       best_d = d;
       if (best_p == 0.0) {

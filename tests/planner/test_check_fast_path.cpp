@@ -135,7 +135,7 @@ double compare(const Case& c, std::uint64_t seed) {
     EXPECT_TRUE(same(fast.kinematics().com, slow.kinematics().com));
     for (std::size_t i = 0; i < fast.report().terms.size(); ++i)
       EXPECT_TRUE(same(fast.shape(fast.report().terms[i].shape).pose, slow.shape(slow.report().terms[i].shape).pose));
-    measured += fast.report().terms.empty() ? 0 : 1;
+    measured += fast.report().narrow_phase_calls > 0 ? 1 : 0;  // pairs measured (since session 16 those beyond the horizon give no term)
   }
   EXPECT_EQ(fast.evaluations(), slow.evaluations());
   return double(measured) / c.poses;
