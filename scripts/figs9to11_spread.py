@@ -33,7 +33,7 @@ DEFAULT_ARGS = ["--avoid", "full", "--distance", "sensor", "--seed", "3"]
 
 CONTINUED = re.compile(r"continued toward Stand: .*?, ([-0-9.e+]+) -> ([-0-9.e+]+) rad from its orientation")
 ARC_B = re.compile(r"arc b: ends .*?, ([-0-9.e+]+) rad from its orientation")
-CLEARANCE = re.compile(r"min clearance ([-0-9.e+]+) cm \(([^)]*)\)")
+CLEARANCE = re.compile(r"min clearance ([-0-9.e+]+) cm \(([^,;)]*)")
 COMPUTED = re.compile(r"(\d+) frames at .* computed in ([0-9.e+]+) s")
 
 

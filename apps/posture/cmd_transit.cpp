@@ -131,16 +131,15 @@ std::function<int()> setup_transit(CLI::App& sub) {
       const std::optional<GoalContinuationResult>& end_stage = run.end_stage;
       if (avoid && !cli::global_options().quiet) {
         const AvoidanceStats& s = avoid->stats();
-        double min_clearance = s.min_clearance;
-        std::string pair = s.min_clearance_pair;
-        if (!traj.frames.empty() && traj.frames.front().clearance < min_clearance) {
-          min_clearance = traj.frames.front().clearance;
-          pair = traj.frames.front().closest_pair;
-        }
+        // Over the written frames (the end stage's too); a pose is free down to -tolerance, so the
+        // frames measuring below 0 are counted apart from those deeper (issue 5's "penetrates").
+        const ClearanceSummary& c = *run.clearance;
         const double avoid_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         std::cout << "avoidance " << o->avoid << " (" << o->distance << "): " << traj.frames.size() << " frames, "
-                  << s.frames_corrected << " corrected, min clearance " << min_clearance * 100 << " cm ("
-                  << (pair.empty() ? "nothing within 5 cm" : pair) << "), escapes: " << s.random_walks
+                  << s.frames_corrected << " corrected, min clearance " << c.min_clearance * 100 << " cm ("
+                  << (c.pair.empty() ? "nothing within 5 cm" : c.pair + ", frame " + std::to_string(c.frame)) << "; "
+                  << c.frames_below_zero << " frames below 0, " << c.frames_beyond_tolerance << " deeper than the "
+                  << c.tolerance * 100 << " cm penetration tolerance), escapes: " << s.random_walks
                   << " random walks, " << s.searches << " searches (" << s.cells_searched << " cells searched), "
                   << s.goal_escapes << " motion goals escaped (" << s.goal_escapes_succeeded << " reached, their path followed for "
                   << s.frames_following << " frames), " << s.frames_goal_held << " frames with a goal held back by collision, "

@@ -2,6 +2,22 @@
 
 namespace posture {
 
+ClearanceSummary summarize_clearance(const Trajectory& trajectory, double tolerance) {
+  ClearanceSummary s;
+  s.tolerance = tolerance;
+  for (std::size_t i = 0; i < trajectory.frames.size(); ++i) {
+    const TrajectoryFrame& f = trajectory.frames[i];
+    if (f.clearance < s.min_clearance) {
+      s.min_clearance = f.clearance;
+      s.pair = f.closest_pair;
+      s.frame = int(i);
+    }
+    if (f.clearance < 0.0) ++s.frames_below_zero;
+    if (f.clearance < -tolerance) ++s.frames_beyond_tolerance;
+  }
+  return s;
+}
+
 TransitRun run_arcs_avoiding(const MotionLibrary& library, const std::vector<std::size_t>& arcs,
                              const Eigen::VectorXd& q_start, const TimelineOptions& options, CollisionFilter* filter,
                              const GoalContinuationOptions& end) {
@@ -22,6 +38,7 @@ TransitRun run_arcs_avoiding(const MotionLibrary& library, const std::vector<std
     f0.potential = e.potential;
     f0.closest_pair = e.closest_pair;
   }
+  if (filter) r.clearance = summarize_clearance(r.trajectory, filter->options().body.penetration_tolerance);
   return r;
 }
 

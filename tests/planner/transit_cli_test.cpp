@@ -7,7 +7,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "posture/goal_escape.hpp"
 #include "posture/kinematics.hpp"
@@ -223,4 +225,73 @@ TEST(TransitCli, SpeedLimitKeepsTheReactiveTrapWithinIt) {
   const posture::Figure f = posture::load_figure(POSTURE_DATA_DIR "/figures/human.json");
   const posture::test::SiteStep worst = posture::test::largest_site_step(f, t);
   EXPECT_LE(worst.distance, 2.0 / t.fps + 1e-9) << worst.site << " moves " << worst.distance << " m at frame " << worst.frame;
+}
+
+// Issue 5's "no frame penetrates" allows the checker's 1 mm penetration tolerance: a pose is free
+// down to -1 mm, so a run can measure a negative minimum clearance with no frame left colliding
+// (Figs. 9-11, sensor, seed 3 in session 16: right_middle_3|right_thigh at -0.0997 cm, frames 84-85,
+// the exact distance of that self pair). The summary says so: its minimum is the written frames'
+// (the end stage's too), with the frame, how many frames measure below 0 and how many deeper than
+// the tolerance, and none deeper than it when no frame is left colliding.
+TEST(TransitCli, SummaryMinimumClearanceIsTheWrittenFramesAgainstTheTolerance) {
+  const std::string out = ::testing::TempDir() + "/figs9to11_sensor_summary.json";
+  std::filesystem::remove(out);
+  const auto r = run_cli("transit --from \"Sit on Chair\" --to Stand --scene scenes/chair_low_beam.json --avoid full "
+                         "--distance sensor --seed 3 --out " + out);
+  ASSERT_TRUE(std::filesystem::exists(out)) << r.out;
+  const std::size_t at = r.out.find(" corrected, min clearance ");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  const std::string line = r.out.substr(at, r.out.find('\n', at) - at);
+  // The line read in order: each literal where expected, each number right after it.
+  std::size_t b = 0;
+  const auto literal = [&](const std::string& text) {
+    const bool ok = line.compare(b, text.size(), text) == 0;
+    b += ok ? text.size() : 0;
+    return ok;
+  };
+  const auto number = [&] {
+    std::size_t used = 0;
+    const double v = std::stod(line.substr(b), &used);
+    b += used;
+    return v;
+  };
+  ASSERT_TRUE(literal(" corrected, min clearance ")) << line;
+  const double printed_cm = number();
+  ASSERT_TRUE(literal(" cm (")) << line;
+  const std::size_t frame_at = line.find(", frame ", b);
+  ASSERT_NE(frame_at, std::string::npos) << line;
+  const std::string pair = line.substr(b, frame_at - b);
+  b = frame_at;
+  ASSERT_TRUE(literal(", frame ")) << line;
+  const int frame = int(number());
+  ASSERT_TRUE(literal("; ")) << line;
+  const int below = int(number());
+  ASSERT_TRUE(literal(" frames below 0, ")) << line;
+  const int beyond = int(number());
+  ASSERT_TRUE(literal(" deeper than the ")) << line;
+  const double tolerance_cm = number();
+  ASSERT_TRUE(literal(" cm penetration tolerance)")) << line;
+  EXPECT_DOUBLE_EQ(tolerance_cm, 0.1) << line;
+
+  const posture::Trajectory t = posture::read_trajectory(out);
+  ASSERT_FALSE(t.frames.empty());
+  double lowest = std::numeric_limits<double>::infinity();
+  int lowest_frame = -1, n_below = 0, n_beyond = 0;
+  for (std::size_t i = 0; i < t.frames.size(); ++i) {
+    const double c = t.frames[i].clearance;
+    if (c < lowest) lowest = c, lowest_frame = int(i);
+    n_below += c < 0 ? 1 : 0;
+    n_beyond += c < -tolerance_cm / 100 ? 1 : 0;
+  }
+  ASSERT_GE(lowest_frame, 0);
+  EXPECT_NEAR(printed_cm, lowest * 100, 1e-5 * std::max(1.0, std::abs(lowest * 100))) << line;
+  EXPECT_EQ(frame, lowest_frame) << line;
+  EXPECT_EQ(pair, t.frames[std::size_t(lowest_frame)].closest_pair) << line;
+  EXPECT_EQ(below, n_below) << line;
+  EXPECT_EQ(beyond, n_beyond) << line;
+  // A written frame deeper than the tolerance is not free: the filter counts it colliding (the end
+  // stage appends free frames only).
+  if (posture::test::summary_count(r.out, "frames still colliding") == 0) {
+    EXPECT_EQ(beyond, 0) << r.out;
+  }
 }
