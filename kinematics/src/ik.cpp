@@ -403,6 +403,9 @@ IkResult solve_from(const Figure& figure, KinematicsData& data, const Eigen::Vec
   Eigen::Matrix3Xd Jp(3, n), Jc(3, n);
   Eigen::MatrixXd Jl(0, k);  // k columns even before a row (a level of satisfied one-sided planes has none)
   Eigen::VectorXd el, dq(k);
+  // Workspaces of linearise (session 16: kept, not allocated per constraint and iteration).
+  Eigen::MatrixXd row_ws, rows_ws;
+  Eigen::VectorXd e1_ws(1), err_ws;
 
   // Append the rows of one constraint (full Jacobian J_rows over cols, masked) to Jl / el.
   // Rows of the level being built: Jl.topRows(rcount), el.head(rcount) (capacity grows as needed).
@@ -410,7 +413,9 @@ IkResult solve_from(const Figure& figure, KinematicsData& data, const Eigen::Vec
   Eigen::Index rcount = 0;
   const bool inequalities = options.one_sided_band > 0.0;
   std::vector<char> inequality;
-  auto append = [&](const Prepared& p, const Eigen::MatrixXd& rows, const Eigen::VectorXd& err, bool one_sided = false) {
+  // rows / err: any dense matrix and vector (Matrix3Xd, a block, a kept workspace: no temporary
+  // MatrixXd per constraint; the values copied are the same).
+  auto append = [&](const Prepared& p, const auto& rows, const auto& err, bool one_sided = false) {
     const double w = std::sqrt(p.c.weight);
     const Eigen::Index r0 = rcount, m = rows.rows();
     if (Jl.rows() < r0 + m) {
@@ -439,10 +444,9 @@ IkResult solve_from(const Figure& figure, KinematicsData& data, const Eigen::Vec
         const bool inequality_row = c.one_sided && inequalities;
         if (c.one_sided && d >= (inequality_row ? options.one_sided_band : 0.0)) break;
         point_jacobian(figure, data, c.point.segment, c.point.local, Jp);
-        Eigen::MatrixXd row = c.normal.transpose() * Jp;
-        Eigen::VectorXd e(1);
-        e[0] = std::clamp(-d, -options.max_task_step, options.max_task_step);
-        append(p, row, e, inequality_row);
+        row_ws.noalias() = c.normal.transpose() * Jp;
+        e1_ws[0] = std::clamp(-d, -options.max_task_step, options.max_task_step);
+        append(p, row_ws, e1_ws, inequality_row);
         break;
       }
       case IkConstraint::Type::Orientation: {
@@ -460,7 +464,9 @@ IkResult solve_from(const Figure& figure, KinematicsData& data, const Eigen::Vec
           if (s > 1e-12) e = axis / s * std::min(angle, 0.5);
           else if (angle > 1.0) e = u.unitOrthogonal() * 0.5;  // opposite: any perpendicular axis
           Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - u * u.transpose();
-          append(p, P * J6.bottomRows<3>(), P * e);
+          rows_ws.noalias() = P * J6.bottomRows<3>();
+          err_ws.noalias() = P * e;
+          append(p, rows_ws, err_ws);
         }
         break;
       }
@@ -476,10 +482,9 @@ IkResult solve_from(const Figure& figure, KinematicsData& data, const Eigen::Vec
           const Eigen::Vector2d nn(-e2.y() / len, e2.x() / len);
           const double viol = c.margin - nn.dot(com - a);
           if (viol <= 0) continue;
-          Eigen::MatrixXd row = nn.transpose() * Jc.topRows<2>();
-          Eigen::VectorXd e(1);
-          e[0] = std::min(viol, options.max_task_step);
-          append(p, row, e);
+          row_ws.noalias() = nn.transpose() * Jc.topRows<2>();
+          e1_ws[0] = std::min(viol, options.max_task_step);
+          append(p, row_ws, e1_ws);
         }
         if (m < 3) {  // point or segment support: pull the COM onto it
           Eigen::Vector2d target = h[0];
@@ -487,10 +492,9 @@ IkResult solve_from(const Figure& figure, KinematicsData& data, const Eigen::Vec
             const Eigen::Vector2d e2 = h[1] - h[0];
             target = h[0] + std::clamp((com - h[0]).dot(e2) / e2.squaredNorm(), 0.0, 1.0) * e2;
           }
-          Eigen::MatrixXd rows = Jc.topRows<2>();
           Eigen::Vector2d e = target - com;
           if (e.norm() > options.max_task_step) e *= options.max_task_step / e.norm();
-          append(p, rows, e);
+          append(p, Jc.topRows<2>(), e);
         }
         break;
       }

@@ -48,23 +48,32 @@ void PrioritizedStep::add_level(const Eigen::Ref<const Eigen::MatrixXd>& J, cons
     levels_[used_ - 1].inequality = inequality;
 }
 
-// y_ = A_^-1 rhs_ (Cholesky; pivoted LDLT if A_ is only semi-definite, with no damping).
-void PrioritizedStep::solve_spd() {
-  llt_.compute(A_);
-  if (llt_.info() == Eigen::Success) {
-    y_ = llt_.solve(rhs_);
+// w.y = w.A^-1 w.rhs (Cholesky; pivoted LDLT if A is only semi-definite, with no damping).
+void PrioritizedStep::solve_spd(Level::Work& w) {
+  w.llt.compute(w.A);
+  if (w.llt.info() == Eigen::Success) {
+    w.y = w.llt.solve(w.rhs);
   } else {
-    ldlt_.compute(A_);
-    y_ = ldlt_.solve(rhs_);
+    w.ldlt.compute(w.A);
+    w.y = w.ldlt.solve(w.rhs);
   }
 }
 
 void extend_orthonormal_basis(Eigen::MatrixXd& Z, Eigen::Index& count, const Eigen::MatrixXd& J) {
+  // Workspaces kept between calls (no heap traffic once sized). Each pass is exactly what
+  // `v -= Z_c * (Z_c^T v)` evaluates (both products into temporaries, then the subtraction), so
+  // the result is the same to the bit (session 16).
+  thread_local Eigen::VectorXd v, c, p;
+  if (c.size() < Z.cols()) c.resize(Z.cols());  // c.head(count): no reallocation as count grows
   for (Eigen::Index r = 0; r < J.rows(); ++r) {
-    Eigen::VectorXd v = J.row(r).transpose();
+    v = J.row(r).transpose();
     const double n0 = v.norm();
     if (n0 < 1e-12) continue;
-    for (int pass = 0; pass < 2; ++pass) v -= Z.leftCols(count) * (Z.leftCols(count).transpose() * v);
+    for (int pass = 0; pass < 2; ++pass) {
+      c.head(count).noalias() = Z.leftCols(count).transpose() * v;
+      p.noalias() = Z.leftCols(count) * c.head(count);
+      v -= p;
+    }
     const double nv = v.norm();
     if (nv < 1e-8 * n0 || nv < 1e-12) continue;
     Z.col(count++) = v / nv;
@@ -102,7 +111,11 @@ double PrioritizedStep::prior_pull(std::size_t l, double lambda2, const Eigen::V
   const double s = lambda2 + mu_;
   pull_ = (mu_ / s) * (prior_ - base - dq_);
   for (Eigen::Index j : locked_list_) pull_[j] = 0.0;
-  if (zc_ > 0) pull_.noalias() -= Zbuf_.leftCols(zc_) * (Zbuf_.leftCols(zc_).transpose() * pull_);
+  if (zc_ > 0) {
+    if (zt_.size() < zc_) zt_.resize(Zbuf_.cols());
+    zt_.head(zc_).noalias() = Zbuf_.leftCols(zc_).transpose() * pull_;  // the inner product's temporary, kept
+    pull_.noalias() -= Zbuf_.leftCols(zc_) * zt_.head(zc_);
+  }
   dq_ += pull_;
   return s;
 }
@@ -113,42 +126,45 @@ double PrioritizedStep::prior_pull(std::size_t l, double lambda2, const Eigen::V
 void PrioritizedStep::solve_general_level(std::size_t l, double lambda2, std::size_t level_limit,
                                           const Eigen::VectorXd& base) {
   Level& level = levels_[l];
+  Level::Work& w = level.work;
   const Eigen::MatrixXd* J = &level.J;
   const Eigen::VectorXd* e = &level.e;
   if (!level.inequality.empty()) {
     const std::vector<char>& a = active_[l];
     const Eigen::Index rows = static_cast<Eigen::Index>(std::count_if(a.begin(), a.end(), held));
-    Jsub_.resize(rows, k_);
-    esub_.resize(rows);
+    w.Jsub.resize(rows, k_);
+    w.esub.resize(rows);
     Eigen::Index r = 0;
     for (Eigen::Index i = 0; i < level.J.rows(); ++i)
       if (held(a[static_cast<std::size_t>(i)])) {
-        Jsub_.row(r) = level.J.row(i);
-        esub_[r++] = level.e[i];
+        w.Jsub.row(r) = level.J.row(i);
+        w.esub[r++] = level.e[i];
       }
-    J = &Jsub_;
-    e = &esub_;
+    J = &w.Jsub;
+    e = &w.esub;
   }
   const double s = prior_pull(l, lambda2, base);
   if (J->rows() == 0) return;
   const bool more = l + 1 < used_ && l + 1 < level_limit;
-  rhs_ = *e - *J * dq_;
-  Jm_ = *J;
-  for (Eigen::Index j : locked_list_) Jm_.col(j).setZero();
-  if (zc_ > 0)
-    Jt_.noalias() = Jm_ - (Jm_ * Zbuf_.leftCols(zc_)) * Zbuf_.leftCols(zc_).transpose();
-  else
-    Jt_ = Jm_;
-  A_.noalias() = Jt_ * Jt_.transpose();
-  A_.diagonal().array() += s;
-  if (exact_) {
-    ldlt_.compute(A_);
-    y_ = ldlt_.solve(rhs_);
-  } else {
-    solve_spd();
+  w.rhs.noalias() = *e - *J * dq_;
+  w.Jm = *J;
+  for (Eigen::Index j : locked_list_) w.Jm.col(j).setZero();
+  if (zc_ > 0) {
+    w.JZ.noalias() = w.Jm * Zbuf_.leftCols(zc_);  // the inner product's temporary, kept
+    w.Jt.noalias() = w.Jm - w.JZ * Zbuf_.leftCols(zc_).transpose();
   }
-  dq_.noalias() += Jt_.transpose() * y_;
-  if (more) extend_orthonormal_basis(Zbuf_, zc_, Jm_);
+  else
+    w.Jt = w.Jm;
+  w.A.noalias() = w.Jt * w.Jt.transpose();
+  w.A.diagonal().array() += s;
+  if (exact_) {
+    w.ldlt.compute(w.A);
+    w.y = w.ldlt.solve(w.rhs);
+  } else {
+    solve_spd(w);
+  }
+  dq_.noalias() += w.Jt.transpose() * w.y;
+  if (more) extend_orthonormal_basis(Zbuf_, zc_, w.Jm);
 }
 
 constexpr double kMetResidual = 1e-8;  // in the rows' (weighted) units
@@ -176,21 +192,27 @@ double PrioritizedStep::release_gain(std::size_t top, std::size_t l, Eigen::Inde
   }
   pull_ = levels_[l].J.row(i).transpose();
   for (Eigen::Index j : locked_list_) pull_[j] = 0.0;
-  if (count > 0) pull_.noalias() -= Zd_.leftCols(count) * (Zd_.leftCols(count).transpose() * pull_);
+  if (count > 0) {
+    if (zt_.size() < count) zt_.resize(Zd_.cols());
+    zt_.head(count).noalias() = Zd_.leftCols(count).transpose() * pull_;
+    pull_.noalias() -= Zd_.leftCols(count) * zt_.head(count);
+  }
   if (pull_.norm() < 1e-12) return 0.0;
   for (std::size_t p = l + 1; p < levels; ++p) {
-    const Level& below = levels_[p];
-    rhs_ = below.e - below.J * best_;
-    back_ = below.J * pull_;
-    double v = rhs_.dot(back_), scale = rhs_.norm() * back_.norm();
+    Level& below = levels_[p];
+    Eigen::VectorXd& rhs = below.work.rhs;
+    Eigen::VectorXd& back = below.work.back;
+    rhs.noalias() = below.e - below.J * best_;
+    back.noalias() = below.J * pull_;
+    double v = rhs.dot(back), scale = rhs.norm() * back.norm();
     if (mu_ > 0.0 && p + 1 == used_) {  // the prior is part of the last level's objective
-      y_ = mu_ * (prior_ - base - best_);
-      v += y_.dot(pull_);
-      scale += y_.norm() * pull_.norm();
+      gap_ = mu_ * (prior_ - base - best_);
+      v += gap_.dot(pull_);
+      scale += gap_.norm() * pull_.norm();
     }
     // Only a level the step leaves short by more than rounding decides (a met level's residual
     // of 1e-12 would give its direction any sign).
-    if (rhs_.norm() > kMetResidual && scale > 0.0 && std::abs(v) > 1e-9 * scale) return v / scale;
+    if (rhs.norm() > kMetResidual && scale > 0.0 && std::abs(v) > 1e-9 * scale) return v / scale;
   }
   return 0.0;
 }
@@ -314,16 +336,17 @@ const Eigen::VectorXd& PrioritizedStep::solve_cascade(double lambda2, std::size_
     const bool any_locked = !locked_list_.empty();
     for (std::size_t l = 0; l < top; ++l) {
       Level& level = levels_[l];
+      Level::Work& w = level.work;
       const Eigen::Index m = level.J.rows();
       const double s = prior_pull(l, lambda2, base);
       if (m == 0) continue;
       const bool more = l + 1 < used_ && l + 1 < level_limit;
-      rhs_ = level.e - level.J * dq_;
+      w.rhs.noalias() = level.e - level.J * dq_;
       if (any_locked && (zc_ > 0 || more || exact_)) {
-        Jm_ = level.J;
-        for (Eigen::Index j : locked_list_) Jm_.col(j).setZero();
+        w.Jm = level.J;
+        for (Eigen::Index j : locked_list_) w.Jm.col(j).setZero();
       }
-      const Eigen::MatrixXd& J = any_locked && (zc_ > 0 || more || exact_) ? Jm_ : level.J;
+      const Eigen::MatrixXd& J = any_locked && (zc_ > 0 || more || exact_) ? w.Jm : level.J;
       if (zc_ == 0 && !exact_) {
         // Nothing above: A = J J^T over the unpinned columns, from the Gram matrix of the level
         // minus the pinned columns (subtracted once per solve, as they are pinned).
@@ -336,7 +359,7 @@ const Eigen::VectorXd& PrioritizedStep::solve_cascade(double lambda2, std::size_
         }
         const Eigen::MatrixXd& gram = level.gram;
         if (locked_list_.empty()) {
-          A_ = gram;
+          w.A = gram;
         } else {
           if (pinned_level != l) {
             pinned_gram_ = gram;
@@ -350,28 +373,31 @@ const Eigen::VectorXd& PrioritizedStep::solve_cascade(double lambda2, std::size_
             pinned_gram_.selfadjointView<Eigen::Lower>().rankUpdate(Jp_, -1.0);
             pinned_in_gram = locked_list_.size();
           }
-          A_ = pinned_gram_;
+          w.A = pinned_gram_;
         }
-        A_.diagonal().array() += s;
-        solve_spd();
-        back_.noalias() = level.J.transpose() * y_;
+        w.A.diagonal().array() += s;
+        solve_spd(w);
+        back_.noalias() = level.J.transpose() * w.y;
         for (Eigen::Index j : locked_list_) back_[j] = 0.0;
         dq_ += back_;
       } else {
         // Jt: the rows projected on the null space of the levels above; A = Jt Jt^T formed (or
         // taken from the cache for this pinned set) and factorised by LDLT when exact.
-        if (zc_ > 0)
-          Jt_.noalias() = J - (J * Zbuf_.leftCols(zc_)) * Zbuf_.leftCols(zc_).transpose();
+        if (zc_ > 0) {
+          w.JZ.noalias() = J * Zbuf_.leftCols(zc_);
+          w.Jt.noalias() = J - w.JZ * Zbuf_.leftCols(zc_).transpose();
+        }
         else
-          Jt_ = J;
-        A_ = gram_for(level, Jt_);
-        A_.diagonal().array() += s;
+          w.Jt = J;
+        w.A = gram_for(level, w.Jt);
+        w.A.diagonal().array() += s;
         if (exact_) {
-          ldlt_.compute(A_);
-          dq_.noalias() += Jt_.transpose() * ldlt_.solve(rhs_);
+          w.ldlt.compute(w.A);
+          w.y = w.ldlt.solve(w.rhs);  // the solve's temporary, kept
+          dq_.noalias() += w.Jt.transpose() * w.y;
         } else {
-          solve_spd();
-          dq_.noalias() += Jt_.transpose() * y_;
+          solve_spd(w);
+          dq_.noalias() += w.Jt.transpose() * w.y;
         }
       }
       if (more) extend_orthonormal_basis(Zbuf_, zc_, J);

@@ -87,8 +87,16 @@ class PrioritizedStep {
     };
     std::vector<Gram> grams;     // formed since add_level (any damping, any level limit)
     std::size_t next_gram = 0;   // the entry replaced next when the cache is full
+    // The level's solve workspaces (session 16): kept per level, so that their sizes (the level's
+    // rows) stay put between solves and nothing is reallocated in the cascade.
+    struct Work {
+      Eigen::VectorXd rhs, y, back, esub;
+      Eigen::MatrixXd Jm, Jt, JZ, A, Jsub;
+      Eigen::LLT<Eigen::MatrixXd> llt;    // A is positive definite (lambda2 > 0 added to a Gram matrix)
+      Eigen::LDLT<Eigen::MatrixXd> ldlt;  // for lambda2 = 0
+    } work;
   };
-  void solve_spd();
+  void solve_spd(Level::Work& w);
   const Eigen::VectorXd& solve_cascade(double lambda2, std::size_t level_limit, const Eigen::VectorXd& base,
                                        const Eigen::VectorXd& lo, const Eigen::VectorXd& hi);
   double prior_pull(std::size_t l, double lambda2, const Eigen::VectorXd& base);
@@ -113,16 +121,13 @@ class PrioritizedStep {
   Eigen::VectorXd best_, dq_top_;
   Eigen::Index zc_top_ = 0;
   Eigen::MatrixXd Zd_;
-  Eigen::MatrixXd Jsub_;
-  Eigen::VectorXd esub_;
-  // Work buffers, reused between solves.
-  Eigen::VectorXd dq_, fixed_, rhs_, y_, back_, pull_;
+  Eigen::MatrixXd Jsub_;  // release_gain's rows
+  // Work buffers, reused between solves (the levels' own in Level::work).
+  Eigen::VectorXd dq_, fixed_, back_, pull_, zt_, gap_;
   std::vector<char> locked_;
   std::vector<Eigen::Index> locked_list_;
-  Eigen::MatrixXd Jm_, Jt_, A_, Zbuf_, Jp_, pinned_gram_;
+  Eigen::MatrixXd Zbuf_, Jp_, pinned_gram_;
   Eigen::Index zc_ = 0;
-  Eigen::LLT<Eigen::MatrixXd> llt_;  // A is positive definite (lambda2 > 0 added to a Gram matrix)
-  Eigen::LDLT<Eigen::MatrixXd> ldlt_;  // for lambda2 = 0
 };
 
 }  // namespace posture
