@@ -133,7 +133,7 @@ def main():
                                                base, transit_args), ks))
     fields = list(rows[0].keys())
     with open(os.path.join(out, "spread.csv"), "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=fields)
+        writer = csv.DictWriter(f, fieldnames=fields, lineterminator="\n")
         writer.writeheader()
         writer.writerows(rows)
     ends = [float(r["end_rad"]) for r in rows if r["end_rad"]]
